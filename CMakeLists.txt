@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.20)
+project(visgrad LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Every dependency comes from Debian 12 packages (scripts/install-deps).
+find_package(embree 3 REQUIRED)
+find_package(OpenMesh REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(Eigen3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PNG REQUIRED)
+
+file(GLOB_RECURSE VISGRAD_CORE_SOURCES CONFIGURE_DEPENDS
+  src/core/*.cpp src/scene/*.cpp src/render/*.cpp src/estimators/*.cpp src/metrics/*.cpp)
+add_library(visgrad_core STATIC ${VISGRAD_CORE_SOURCES})
+target_include_directories(visgrad_core PUBLIC src)
+target_compile_options(visgrad_core PUBLIC -Wall -Wextra -Wno-unused-parameter)
+target_link_libraries(visgrad_core PUBLIC
+  embree OpenMeshCore CGAL::CGAL OpenEXR::OpenEXR Ceres::ceres Eigen3::Eigen TBB::tbb
+  nlohmann_json::nlohmann_json PNG::PNG)
+
+file(GLOB VISGRAD_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
+add_executable(visgrad ${VISGRAD_CLI_SOURCES})
+target_link_libraries(visgrad PRIVATE visgrad_core CLI11::CLI11)
+
+enable_testing()
+file(GLOB VISGRAD_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
+add_executable(visgrad_tests ${VISGRAD_TEST_SOURCES})
+target_link_libraries(visgrad_tests PRIVATE visgrad_core GTest::gtest GTest::gtest_main)
+target_compile_definitions(visgrad_tests PRIVATE
+  VISGRAD_BIN="$<TARGET_FILE:visgrad>"
+  VISGRAD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(visgrad_tests visgrad)
+include(GoogleTest)
+gtest_discover_tests(visgrad_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+
+file(GLOB VISGRAD_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+add_executable(visgrad_bench ${VISGRAD_BENCH_SOURCES})
+target_link_libraries(visgrad_bench PRIVATE visgrad_core benchmark::benchmark)
+target_compile_definitions(visgrad_bench PRIVATE VISGRAD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

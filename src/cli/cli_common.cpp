@@ -1,0 +1,54 @@
+#include "cli/cli_common.h"
+
+#include <filesystem>
+#include <regex>
+#include <stdexcept>
+
+#include "scene/scene_loader.h"
+
+namespace vg::cli {
+
+void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& default_out) {
+  cmd.add_option("scene", o.scene_path, "scene file (JSON)")->required();
+  cmd.add_option("--spp", o.spp, "samples per pixel (default: the scene's render.spp)")
+      ->check(CLI::Range(1, 1 << 20));
+  cmd.add_option("--seed", o.seed, "random seed (runs of compare use seed, seed+1, ...)");
+  cmd.add_option("--size", o.size, "image size WxH (default: the scene's camera.size)");
+  cmd.add_option("--threads", o.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd.add_option("--fd-eps", o.fd_eps, "finite-difference step h, in the parameter's unit (default 1e-3)")
+      ->check(CLI::PositiveNumber);
+  cmd.add_flag("--quiet", o.quiet, "no progress on stderr");
+  o.out = default_out;
+  cmd.add_option("--out", o.out, "output folder")->capture_default_str();
+}
+
+Scene prepare_scene(const CommonOptions& o) {
+  Scene scene = load_scene(o.scene_path);
+  if (!o.size.empty()) {
+    std::smatch m;
+    if (!std::regex_match(o.size, m, std::regex(R"((\d{1,5})x(\d{1,5}))")))
+      throw std::runtime_error("--size: expected WxH, e.g. 64x64, got '" + o.size + "'");
+    int w = std::stoi(m[1]), h = std::stoi(m[2]);
+    if (w < 1 || h < 1 || w > 8192 || h > 8192)
+      throw std::runtime_error("--size: width and height must be between 1 and 8192, got '" + o.size + "'");
+    scene.camera.width = w, scene.camera.height = h;
+  }
+  return scene;
+}
+
+int effective_spp(const CommonOptions& o, const Scene& scene) { return o.spp > 0 ? o.spp : scene.render.spp; }
+
+TileOptions tile_options(const CommonOptions& o) {
+  TileOptions t;
+  t.threads = o.threads;
+  t.progress = !o.quiet;
+  return t;
+}
+
+void make_output_dir(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create output folder (" + ec.message() + ")");
+}
+
+}  // namespace vg::cli

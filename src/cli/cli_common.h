@@ -1,0 +1,37 @@
+#pragma once
+// What the subcommands share: the options every render takes, and how a scene is prepared from them.
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "estimators/estimator.h"
+
+namespace vg::cli {
+
+struct CommonOptions {
+  std::string scene_path;
+  std::string size;  ///< "WxH", empty: the scene's
+  int spp = 0;       ///< 0: the scene's
+  uint64_t seed = 0;
+  int threads = 0;
+  double fd_eps = 1e-3;
+  bool quiet = false;
+  std::string out;
+};
+
+/// Adds SCENE, --spp, --seed, --size, --threads, --fd-eps, --quiet, --out.
+void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& default_out);
+
+/// Loads the scene and applies --size; throws with a one-line message on any problem.
+Scene prepare_scene(const CommonOptions& o);
+int effective_spp(const CommonOptions& o, const Scene& scene);
+TileOptions tile_options(const CommonOptions& o);
+
+/// Creates the output folder (after every input was checked, so failures leave nothing behind).
+void make_output_dir(const std::string& dir);
+
+void add_render_command(CLI::App& app);
+void add_compare_command(CLI::App& app);
+void add_info_commands(CLI::App& app);
+
+}  // namespace vg::cli

@@ -1,0 +1,54 @@
+#include "core/parallel_tiles.h"
+
+#include <sys/resource.h>
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+
+namespace vg {
+
+void for_each_pixel_parallel(int width, int height, const TileOptions& options,
+                             const std::function<void(int, int)>& pixel_fn) {
+  const int ts = options.tile_size;
+  const int tiles_x = (width + ts - 1) / ts, tiles_y = (height + ts - 1) / ts;
+  const int tile_count = tiles_x * tiles_y;
+  std::atomic<int> done{0};
+  std::mutex print_mutex;
+  auto last_print = std::chrono::steady_clock::now();
+  auto render_tile = [&](int tile) {
+    const int x0 = (tile % tiles_x) * ts, y0 = (tile / tiles_x) * ts;
+    for (int y = y0; y < std::min(y0 + ts, height); ++y)
+      for (int x = x0; x < std::min(x0 + ts, width); ++x) pixel_fn(x, y);
+    int finished = ++done;
+    if (options.progress) {
+      std::lock_guard<std::mutex> lock(print_mutex);
+      auto now = std::chrono::steady_clock::now();
+      if (finished == tile_count || now - last_print > std::chrono::milliseconds(250)) {
+        last_print = now;
+        std::fprintf(stderr, "\r%s: %3d%% (%d/%d tiles)%s", options.label.c_str(), 100 * finished / tile_count,
+                     finished, tile_count, finished == tile_count ? "\n" : "");
+        std::fflush(stderr);
+      }
+    }
+  };
+  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, tile_count, 1), [&](const tbb::blocked_range<int>& r) {
+      for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
+    });
+  });
+}
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+}  // namespace vg

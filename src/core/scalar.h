@@ -1,0 +1,88 @@
+#pragma once
+// The scalar type T that scene evaluation is templated on: double for the primal and for finite differences,
+// ceres::Jet<double, N> for forward-mode derivatives (DESIGN.md, "the one idea to keep visible").
+#include <ceres/jet.h>
+
+#include <cmath>
+#include <type_traits>
+
+namespace vg {
+
+template <int N>
+using Jet = ceres::Jet<double, N>;
+using Dual = Jet<1>;  // one parameter: a gradient image
+
+template <class T>
+struct is_jet : std::false_type {};
+template <int N>
+struct is_jet<ceres::Jet<double, N>> : std::true_type {};
+template <class T>
+inline constexpr bool is_jet_v = is_jet<T>::value;
+
+// Number of derivative components carried by T (0 for double).
+template <class T>
+struct derivative_count : std::integral_constant<int, 0> {};
+template <int N>
+struct derivative_count<ceres::Jet<double, N>> : std::integral_constant<int, N> {};
+
+/// The primal part of a scalar: what the θ₀ computation sees.
+inline double value(double x) { return x; }
+template <int N>
+inline double value(const ceres::Jet<double, N>& x) { return x.a; }
+
+/// Derivative component k (0 for double).
+inline double derivative(double, int) { return 0.0; }
+template <int N>
+inline double derivative(const ceres::Jet<double, N>& x, int k) { return x.v[k]; }
+
+/// detach(x): the same value with its derivatives dropped ("evaluated at θ₀", paper §3).
+template <class T>
+inline T detach(const T& x) { return T(value(x)); }
+
+/// A scalar that is θ itself in derivative slot k (for T = double: just the value).
+template <class T>
+inline T seed_variable(double v, int k) {
+  if constexpr (is_jet_v<T>) return T(v, k);
+  else return T(v);
+}
+
+/// True when the value and every derivative are finite.
+inline bool all_finite(double x) { return std::isfinite(x); }
+template <int N>
+inline bool all_finite(const ceres::Jet<double, N>& x) {
+  if (!std::isfinite(x.a)) return false;
+  for (int k = 0; k < N; ++k)
+    if (!std::isfinite(x.v[k])) return false;
+  return true;
+}
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInvPi = 1.0 / kPi;
+
+inline double deg_to_rad(double d) { return d * kPi / 180.0; }
+
+// Unified maths for both scalar kinds: ceres provides the Jet overloads found by ADL.
+using std::abs;
+using std::acos;
+using std::atan2;
+using std::cos;
+using std::exp;
+using std::log;
+using std::pow;
+using std::sin;
+using std::sqrt;
+
+template <class T>
+inline T safe_sqrt(const T& x) {
+  return value(x) > 0.0 ? sqrt(x) : T(0.0);
+}
+template <class T>
+inline T clamp_value(const T& x, double lo, double hi) {
+  if (value(x) < lo) return T(lo);
+  if (value(x) > hi) return T(hi);
+  return x;
+}
+template <class T>
+inline T sqr(const T& x) { return x * x; }
+
+}  // namespace vg

@@ -1,0 +1,55 @@
+#pragma once
+// The estimator interface: one call renders the primal image and (for differentiating estimators) the
+// gradient image of one parameter. Runtime polymorphism here, templates in the hot loop (DESIGN.md).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/image.h"
+#include "core/parallel_tiles.h"
+#include "scene/parameters.h"
+
+namespace vg {
+
+/// Options shared by every estimator; each reads the ones it understands.
+struct EstimatorOptions {
+  double fd_eps = 1e-3;  ///< fd step, in the parameter's unit (scene units, degrees, ...)
+};
+
+struct EstimateRequest {
+  const Scene* scene = nullptr;
+  const Parameter* param = nullptr;  ///< null: primal only
+  int spp = 16;
+  uint64_t seed = 0;
+  TileOptions tiles;
+  EstimatorOptions options;
+};
+
+struct Estimate {
+  Image primal;
+  Image gradient;  ///< d(pixel)/dθ, RGB; empty when no parameter was asked for
+  uint64_t rays = 0;
+  uint64_t nonfinite = 0;
+  double time_s = 0;  ///< wall time of run(), filled by run_estimator()
+};
+
+class Estimator {
+ public:
+  virtual ~Estimator() = default;
+  virtual std::string name() const = 0;
+  virtual std::string description() const = 0;
+  /// Whether it produces a gradient (false for `none`).
+  virtual bool differentiates() const { return true; }
+  /// Throws std::runtime_error with a clear message when the scene or parameter is out of its scope.
+  virtual void check_supported(const Scene& scene, const Parameter* param) const {}
+  virtual Estimate run(const EstimateRequest& request) const = 0;
+};
+
+/// Every estimator, in a fixed order (the explicit registry).
+const std::vector<std::unique_ptr<Estimator>>& estimator_registry();
+/// The estimator with this name; throws std::runtime_error listing the known names if absent.
+const Estimator& find_estimator(const std::string& name);
+/// check_supported, then run, timing the call.
+Estimate run_estimator(const Estimator& estimator, const EstimateRequest& request);
+
+}  // namespace vg

@@ -1,0 +1,35 @@
+#include "estimators/fd.h"
+
+#include <stdexcept>
+
+#include "render/render_image.h"
+
+namespace vg {
+
+Estimate FiniteDifferenceEstimator::run(const EstimateRequest& r) const {
+  const Scene& scene = *r.scene;
+  const double h = r.options.fd_eps;
+  if (!(h > 0)) throw std::runtime_error("--fd-eps must be positive");
+  RenderOutput side[2];
+  for (int k = 0; k < 2; ++k) {
+    const double theta = k == 0 ? h : -h;
+    SceneState<double> state = scene_state_at<double>(scene, r.param, theta);
+    Accel accel(scene, state.positions);
+    TileOptions tiles = r.tiles;
+    tiles.label = "fd " + r.param->name + (k == 0 ? " (+h)" : " (-h)");
+    side[k] = render_image(scene, state, accel, r.spp, r.seed, tiles);
+  }
+  Estimate e;
+  e.primal = Image(scene.camera.width, scene.camera.height);
+  e.gradient = Image(scene.camera.width, scene.camera.height);
+  const auto &plus = side[0].primal.values(), &minus = side[1].primal.values();
+  for (size_t i = 0; i < plus.size(); ++i) {
+    e.gradient.values()[i] = (plus[i] - minus[i]) / (2 * h);
+    e.primal.values()[i] = 0.5 * (plus[i] + minus[i]);
+  }
+  e.rays = side[0].stats.rays + side[1].stats.rays;
+  e.nonfinite = side[0].stats.nonfinite + side[1].stats.nonfinite;
+  return e;
+}
+
+}  // namespace vg

@@ -1,0 +1,23 @@
+#include "estimators/naive.h"
+
+#include "render/render_image.h"
+
+namespace vg {
+
+Estimate NaiveEstimator::run(const EstimateRequest& r) const {
+  const Scene& scene = *r.scene;
+  // θ is the dual variable: every quantity the parameter moves carries its tangent at θ₀ = 0.
+  SceneState<Dual> state = scene_state_at<Dual>(scene, r.param, Dual(0.0, 0));
+  Accel accel(scene, base_positions(scene));
+  TileOptions tiles = r.tiles;
+  tiles.label = "naive " + r.param->name;
+  RenderOutput out = render_image(scene, state, accel, r.spp, r.seed, tiles);
+  Estimate e;
+  e.primal = std::move(out.primal);
+  e.gradient = std::move(out.derivatives[0]);
+  e.rays = out.stats.rays;
+  e.nonfinite = out.stats.nonfinite;
+  return e;
+}
+
+}  // namespace vg

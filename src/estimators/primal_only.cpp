@@ -1,0 +1,21 @@
+#include "estimators/primal_only.h"
+
+#include "render/render_image.h"
+
+namespace vg {
+
+Estimate PrimalOnlyEstimator::run(const EstimateRequest& r) const {
+  const Scene& scene = *r.scene;
+  SceneState<double> state = lift<double>(scene);
+  Accel accel(scene, base_positions(scene));
+  TileOptions tiles = r.tiles;
+  tiles.label = "render primal";
+  RenderOutput out = render_image(scene, state, accel, r.spp, r.seed, tiles);
+  Estimate e;
+  e.primal = std::move(out.primal);
+  e.rays = out.stats.rays;
+  e.nonfinite = out.stats.nonfinite;
+  return e;
+}
+
+}  // namespace vg

@@ -1,0 +1,41 @@
+#include <chrono>
+#include <stdexcept>
+
+#include "estimators/estimator.h"
+#include "estimators/fd.h"
+#include "estimators/naive.h"
+#include "estimators/primal_only.h"
+
+namespace vg {
+
+const std::vector<std::unique_ptr<Estimator>>& estimator_registry() {
+  static const std::vector<std::unique_ptr<Estimator>> registry = [] {
+    std::vector<std::unique_ptr<Estimator>> r;
+    r.push_back(std::make_unique<PrimalOnlyEstimator>());
+    r.push_back(std::make_unique<NaiveEstimator>());
+    r.push_back(std::make_unique<FiniteDifferenceEstimator>());
+    return r;
+  }();
+  return registry;
+}
+
+const Estimator& find_estimator(const std::string& name) {
+  std::string known;
+  for (const auto& e : estimator_registry()) {
+    if (e->name() == name) return *e;
+    known += (known.empty() ? "" : ", ") + e->name();
+  }
+  throw std::runtime_error("unknown estimator '" + name + "' (known: " + known + ")");
+}
+
+Estimate run_estimator(const Estimator& estimator, const EstimateRequest& request) {
+  if (estimator.differentiates() && !request.param)
+    throw std::runtime_error("estimator '" + estimator.name() + "' needs --param");
+  estimator.check_supported(*request.scene, request.param);
+  auto start = std::chrono::steady_clock::now();
+  Estimate e = estimator.run(request);
+  e.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return e;
+}
+
+}  // namespace vg

@@ -1,0 +1,74 @@
+#include "metrics/error_metrics.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace vg {
+
+namespace {
+
+void check_sizes(const Image& g, const Image& ref) {
+  if (g.width() != ref.width() || g.height() != ref.height())
+    throw std::invalid_argument("image sizes differ: " + std::to_string(g.width()) + "x" +
+                                std::to_string(g.height()) + " vs reference " + std::to_string(ref.width()) + "x" +
+                                std::to_string(ref.height()));
+}
+
+// max |ref| and the mask of values that count (|ref| > 1% of the max).
+double reference_max(const Image& ref) {
+  double m = 0;
+  for (double v : ref.values()) m = std::max(m, std::abs(v));
+  if (!(m > 0)) throw std::invalid_argument("the reference gradient is zero everywhere");
+  return m;
+}
+
+}  // namespace
+
+double mae_rel(const Image& g, const Image& ref) {
+  check_sizes(g, ref);
+  const double m = reference_max(ref), threshold = 0.01 * m;
+  double sum = 0;
+  size_t count = 0;
+  for (size_t i = 0; i < ref.values().size(); ++i) {
+    if (std::abs(ref.values()[i]) <= threshold) continue;
+    sum += std::abs(g.values()[i] - ref.values()[i]);
+    ++count;
+  }
+  return sum / double(count) / m;
+}
+
+double rmse(const Image& g, const Image& ref) {
+  check_sizes(g, ref);
+  double sum = 0;
+  for (size_t i = 0; i < ref.values().size(); ++i) sum += std::pow(g.values()[i] - ref.values()[i], 2);
+  return std::sqrt(sum / double(ref.values().size()));
+}
+
+RunStatistics run_statistics(const std::vector<Image>& runs, const Image& ref) {
+  if (runs.empty()) throw std::invalid_argument("no runs");
+  RunStatistics s;
+  s.runs = int(runs.size());
+  Image mean(ref.width(), ref.height());
+  for (const Image& r : runs) {
+    s.mae_rel += mae_rel(r, ref) / runs.size();
+    s.rmse += rmse(r, ref) / runs.size();
+    for (size_t i = 0; i < r.values().size(); ++i) mean.values()[i] += r.values()[i] / runs.size();
+  }
+  s.bias_rel = mae_rel(mean, ref);
+  if (runs.size() >= 2) {
+    const double m = reference_max(ref), threshold = 0.01 * m;
+    double sum = 0;
+    size_t count = 0;
+    for (size_t i = 0; i < ref.values().size(); ++i) {
+      if (std::abs(ref.values()[i]) <= threshold) continue;
+      double var = 0;
+      for (const Image& r : runs) var += std::pow(r.values()[i] - mean.values()[i], 2);
+      sum += std::sqrt(var / (runs.size() - 1));
+      ++count;
+    }
+    s.std_rel = sum / double(count) / m;
+  }
+  return s;
+}
+
+}  // namespace vg

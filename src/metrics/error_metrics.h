@@ -1,0 +1,24 @@
+#pragma once
+// Gradient error metrics (ALGORITHMS.md §5). Every channel value of every pixel is one sample.
+#include <vector>
+
+#include "core/image.h"
+
+namespace vg {
+
+/// MAE_rel, the paper's Fig. 3 metric: mean |g − g_ref| over the values where |g_ref| > 1% of max |g_ref|,
+/// divided by max |g_ref|. Throws std::invalid_argument if sizes differ or the reference is all zero.
+double mae_rel(const Image& g, const Image& ref);
+/// Root mean squared error over all values (not normalised).
+double rmse(const Image& g, const Image& ref);
+
+struct RunStatistics {
+  int runs = 0;
+  double mae_rel = 0;   ///< mean over runs of MAE_rel
+  double rmse = 0;      ///< mean over runs
+  double bias_rel = 0;  ///< MAE_rel of the mean image of the runs (noise averages out, bias stays)
+  double std_rel = -1;  ///< mean over the masked values of the std across runs, / max |g_ref|; −1 if runs < 2
+};
+RunStatistics run_statistics(const std::vector<Image>& runs, const Image& ref);
+
+}  // namespace vg

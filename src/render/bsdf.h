@@ -1,0 +1,157 @@
+#pragma once
+// The three materials the experiments need: diffuse, roughconductor (GGX), roughdielectric (GGX, Walter et al.
+// 2007). All in the local shading frame (normal +z), templated on T. Diffuse and conductor are two-sided (the
+// caller flips the frame towards wo); the dielectric uses the frame of the outward geometric normal.
+#include "render/microfacet.h"
+#include "scene/scene_state.h"
+
+namespace vg {
+
+template <class T>
+struct BsdfSample {
+  Vec3<T> wi;
+  Vec3<T> weight;  ///< f · |cos θi| / pdf
+  T pdf{0.0};      ///< per solid angle
+  bool valid = false;
+};
+
+template <class T>
+class Bsdf {
+ public:
+  Bsdf(MaterialType type, const MaterialState<T>& m) : type_(type), m_(m) {}
+
+  MaterialType type() const { return type_; }
+  /// Whether the material transmits (then its frame must not be flipped).
+  bool two_sided() const { return type_ != MaterialType::kRoughDielectric; }
+
+  /// f(wo, wi) · |cos θi|.
+  Vec3<T> eval(const Vec3<T>& wo, const Vec3<T>& wi) const {
+    switch (type_) {
+      case MaterialType::kDiffuse:
+        if (value(wo.z) <= 0 || value(wi.z) <= 0) return Vec3<T>();
+        return m_.albedo * (wi.z * T(kInvPi));
+      case MaterialType::kRoughConductor: {
+        if (value(wo.z) <= 0 || value(wi.z) <= 0) return Vec3<T>();
+        Vec3<T> h = normalize(wo + wi);
+        Ggx<T> ggx{m_.roughness};
+        T d = ggx.D(h), g = ggx.G2(wo, wi);
+        return fresnel_schlick(m_.specular, dot(wo, h)) * (d * g / (T(4.0) * wo.z));
+      }
+      case MaterialType::kRoughDielectric: return dielectric_eval(wo, wi);
+    }
+    return Vec3<T>();
+  }
+
+  /// pdf of sample() per solid angle.
+  T pdf(const Vec3<T>& wo, const Vec3<T>& wi) const {
+    switch (type_) {
+      case MaterialType::kDiffuse:
+        if (value(wo.z) <= 0) return T(0.0);
+        return pdf_cosine_hemisphere_local(wi);
+      case MaterialType::kRoughConductor: {
+        if (value(wo.z) <= 0 || value(wi.z) <= 0) return T(0.0);
+        Vec3<T> h = normalize(wo + wi);
+        return Ggx<T>{m_.roughness}.D_visible(wo, h) / (T(4.0) * dot(wo, h));
+      }
+      case MaterialType::kRoughDielectric: return dielectric_pdf(wo, wi);
+    }
+    return T(0.0);
+  }
+
+  /// Samples wi given wo; u_lobe chooses reflection or transmission for the dielectric.
+  BsdfSample<T> sample(const Vec3<T>& wo, double u_lobe, double u1, double u2) const {
+    BsdfSample<T> s;
+    switch (type_) {
+      case MaterialType::kDiffuse: {
+        if (value(wo.z) <= 0) return s;
+        double a = 2 * u1 - 1, b = 2 * u2 - 1, r, phi;
+        if (a == 0 && b == 0) return s;
+        if (std::abs(a) > std::abs(b)) r = a, phi = (kPi / 4) * (b / a);
+        else r = b, phi = kPi / 2 - (kPi / 4) * (a / b);
+        double x = r * std::cos(phi), y = r * std::sin(phi);
+        s.wi = Vec3<T>(T(x), T(y), T(std::sqrt(std::max(0.0, 1 - x * x - y * y))));
+        break;
+      }
+      case MaterialType::kRoughConductor: {
+        if (value(wo.z) <= 0) return s;
+        Vec3<T> m = Ggx<T>{m_.roughness}.sample_visible(wo, u1, u2);
+        s.wi = reflect(wo, m);
+        if (value(s.wi.z) <= 0) return s;
+        break;
+      }
+      case MaterialType::kRoughDielectric: {
+        Vec3<T> wo_up = value(wo.z) < 0 ? -wo : wo;
+        Vec3<T> m = Ggx<T>{m_.roughness}.sample_visible(wo_up, u1, u2);
+        // Lobe choice by Fresnel at θ₀ (paper App. A: a detached decision; pdf() uses the same probability).
+        double f = value(fresnel_dielectric(dot(wo, m), m_.ior));
+        if (u_lobe < f) {
+          s.wi = reflect(wo, m);
+          if (value(s.wi.z * wo.z) <= 0) return s;
+        } else {
+          T etap;
+          if (!refract(wo, m, m_.ior, s.wi, etap)) return s;
+          if (value(s.wi.z * wo.z) >= 0) return s;
+        }
+        break;
+      }
+    }
+    s.pdf = pdf(wo, s.wi);
+    if (!(value(s.pdf) > 0)) return s;
+    s.weight = eval(wo, s.wi) / s.pdf;
+    s.valid = true;
+    return s;
+  }
+
+ private:
+  static T pdf_cosine_hemisphere_local(const Vec3<T>& w) { return value(w.z) > 0 ? w.z * T(kInvPi) : T(0.0); }
+
+  // Half vector of a dielectric pair, oriented to +z; returns false for configurations with no density.
+  bool dielectric_half(const Vec3<T>& wo, const Vec3<T>& wi, Vec3<T>& m, T& etap, bool& reflection) const {
+    T co = wo.z, ci = wi.z;
+    if (value(co) == 0 || value(ci) == 0) return false;
+    reflection = value(co * ci) > 0;
+    etap = T(1.0);
+    if (!reflection) etap = value(co) > 0 ? m_.ior : T(1.0) / m_.ior;
+    m = wi * etap + wo;
+    if (value(length_squared(m)) == 0) return false;
+    m = normalize(m);
+    if (value(m.z) < 0) m = -m;
+    // Discard back-facing microfacets.
+    if (value(dot(m, wi) * ci) < 0 || value(dot(m, wo) * co) < 0) return false;
+    return true;
+  }
+
+  Vec3<T> dielectric_eval(const Vec3<T>& wo, const Vec3<T>& wi) const {
+    Vec3<T> m;
+    T etap;
+    bool reflection;
+    if (!dielectric_half(wo, wi, m, etap, reflection)) return Vec3<T>();
+    Ggx<T> ggx{m_.roughness};
+    T F = fresnel_dielectric(dot(wo, m), m_.ior);
+    Vec3<T> wo_up = value(wo.z) < 0 ? -wo : wo, wi_up = value(wi.z) < 0 ? -wi : wi;
+    T G = ggx.G2(wo_up, wi_up), D = ggx.D(m);
+    if (reflection) return Vec3<T>(D * G * F / abs(T(4.0) * wo.z));
+    T denom = sqr(dot(wi, m) + dot(wo, m) / etap) * wi.z * wo.z;
+    T ft = D * (T(1.0) - F) * G * abs(dot(wi, m) * dot(wo, m) / denom);
+    ft = ft / (etap * etap);  // radiance is compressed by the squared ratio of indices
+    return Vec3<T>(ft * abs(wi.z));
+  }
+
+  T dielectric_pdf(const Vec3<T>& wo, const Vec3<T>& wi) const {
+    Vec3<T> m;
+    T etap;
+    bool reflection;
+    if (!dielectric_half(wo, wi, m, etap, reflection)) return T(0.0);
+    double f = value(fresnel_dielectric(dot(wo, m), m_.ior));
+    Vec3<T> wo_up = value(wo.z) < 0 ? -wo : wo;
+    T dv = Ggx<T>{m_.roughness}.D_visible(wo_up, m);  // visible normals are sampled from the upper-side wo
+    if (reflection) return dv / (T(4.0) * abs(dot(wo, m))) * T(f);
+    T dm_dwi = abs(dot(wi, m)) / sqr(dot(wi, m) + dot(wo, m) / etap);
+    return dv * dm_dwi * T(1.0 - f);
+  }
+
+  MaterialType type_;
+  const MaterialState<T>& m_;
+};
+
+}  // namespace vg

@@ -1,0 +1,146 @@
+#pragma once
+// Emitters in T: the radiance they send, and next-event sampling with its pdf per solid angle. Which emitter
+// and which triangle is sampled are discrete choices made at θ₀ (detached probabilities, paper App. A): the
+// estimator stays unbiased for every θ because the choice does not depend on θ.
+#include <algorithm>
+#include <limits>
+
+#include "core/rng.h"
+#include "render/warps.h"
+#include "scene/reintersect.h"
+
+namespace vg {
+
+/// C¹ fall-off from 0 (x <= 0) to 1 (x >= 1).
+template <class T>
+T smooth_step(const T& x) {
+  if (value(x) <= 0) return T(0.0);
+  if (value(x) >= 1) return T(1.0);
+  return x * x * (T(3.0) - T(2.0) * x);
+}
+
+/// The smooth_area profile at uv: 1 inside, falling smoothly to 0 over the border band (paper §6).
+template <class T>
+T falloff_profile(const Emitter& e, const T& u, const T& v) {
+  const T inv_band = T(1.0 / e.band);
+  switch (e.falloff) {
+    case Falloff::kNone: return T(1.0);
+    case Falloff::kSquare:
+      return smooth_step(u * inv_band) * smooth_step((T(1.0) - u) * inv_band) * smooth_step(v * inv_band) *
+             smooth_step((T(1.0) - v) * inv_band);
+    case Falloff::kDisk: return smooth_step((T(1.0) - u) * inv_band);
+  }
+  return T(1.0);
+}
+
+/// Radiance leaving an emissive surface point towards w (unit, pointing away from the surface). One-sided: the
+/// front is the side of the geometric normal.
+template <class T>
+Vec3<T> area_radiance(const Emitter& e, const EmitterState<T>& s, const SurfaceHit<T>& hit, const Vec3<T>& w) {
+  if (value(dot(hit.ng, w)) <= 0) return Vec3<T>();
+  return s.radiance * falloff_profile(e, hit.u, hit.v);
+}
+
+/// Radiance arriving from the environment emitter e along direction w (pointing away from the scene).
+template <class T>
+Vec3<T> environment_radiance(const Emitter& e, const EmitterState<T>& s, const Vec3<T>& w) {
+  if (e.type == EmitterType::kConstant) return s.radiance;
+  // vmf_directional: irradiance-normalised vMF profile, L(w) = E · vMF(w; direction, κ).
+  return s.radiance * pdf_vmf(e.kappa, dot(w, Vec3<T>(e.direction)));
+}
+
+/// pdf per solid angle of next-event sampling of environment emitter e in direction w (without the choice).
+template <class T>
+T environment_pdf(const Emitter& e, const Vec3<T>& w) {
+  if (e.type == EmitterType::kConstant) return T(kUniformSpherePdf);
+  return pdf_vmf(e.kappa, dot(w, Vec3<T>(e.direction)));
+}
+
+/// Probability (at θ₀) that next-event estimation picks a given emitter.
+inline double emitter_choice_probability(const Scene& scene) { return 1.0 / double(scene.emitters.size()); }
+
+/// Probability (at θ₀) of picking triangle tri of an area emitter.
+inline double triangle_choice_probability(const Emitter& e, int tri) {
+  return e.triangle_cdf[tri] - (tri > 0 ? e.triangle_cdf[tri - 1] : 0.0);
+}
+
+/// pdf per solid angle that next-event estimation from the origin of a ray reaches `hit` on area emitter e,
+/// given the squared distance; includes the emitter choice.
+template <class T>
+T area_emitter_pdf(const Scene& scene, const Emitter& e, const SurfaceHit<T>& hit, const T& dist2,
+                   const T& cos_light) {
+  double choice = emitter_choice_probability(scene) * triangle_choice_probability(e, hit.triangle);
+  return T(choice) / hit.area * dist2 / cos_light;
+}
+
+template <class T>
+struct EmitterSample {
+  Vec3<T> wi;         ///< unit direction from the shading point towards the emitter
+  T distance{0.0};    ///< infinity for environment emitters
+  Vec3<T> radiance;   ///< arriving radiance (point lights: intensity / distance²)
+  T pdf{0.0};         ///< per solid angle, including the emitter choice; for point lights the choice alone
+  bool delta = false;
+  bool valid = false;
+};
+
+/// Next-event estimation from x, with the random numbers of this bounce.
+template <class T>
+EmitterSample<T> sample_emitter(const Scene& scene, const SceneState<T>& state, const Vec3<T>& x,
+                                const SampleRng& rng, int depth) {
+  EmitterSample<T> s;
+  const int n = int(scene.emitters.size());
+  const int index = std::min(n - 1, int(rng.get(dims::bounce(depth, dims::kEmitterChoice)) * n));
+  const Emitter& e = scene.emitters[index];
+  const EmitterState<T>& es = state.emitters[index];
+  const double choice = emitter_choice_probability(scene);
+  const double u1 = rng.get(dims::bounce(depth, dims::kEmitterPoint));
+  const double u2 = rng.get(dims::bounce(depth, dims::kEmitterPoint + 1));
+  switch (e.type) {
+    case EmitterType::kSmoothArea:
+    case EmitterType::kArea: {
+      double ut = rng.get(dims::bounce(depth, dims::kEmitterTriangle));
+      int tri = int(std::lower_bound(e.triangle_cdf.begin(), e.triangle_cdf.end(), ut) - e.triangle_cdf.begin());
+      tri = std::min(tri, int(e.triangle_cdf.size()) - 1);
+      Vec2d b = sample_uniform_triangle(u1, u2);
+      SurfaceHit<T> y = surface_point(scene, state, e.mesh, tri, T(b.x), T(b.y));
+      Vec3<T> d = y.p - x;
+      T dist2 = dot(d, d);
+      s.distance = sqrt(dist2);
+      s.wi = d / s.distance;
+      T cos_light = -dot(y.ng, s.wi);
+      if (!(value(cos_light) > 0) || !(value(dist2) > 0)) return s;
+      s.radiance = es.radiance * falloff_profile(e, y.u, y.v);
+      s.pdf = area_emitter_pdf(scene, e, y, dist2, cos_light);
+      break;
+    }
+    case EmitterType::kConstant: {
+      s.wi = Vec3<T>(sample_uniform_sphere(u1, u2));
+      s.distance = T(std::numeric_limits<double>::infinity());
+      s.radiance = es.radiance;
+      s.pdf = T(choice * kUniformSpherePdf);
+      break;
+    }
+    case EmitterType::kVmfDirectional: {
+      Frame<double> frame(e.direction);
+      s.wi = Vec3<T>(frame.to_world(sample_vmf(e.kappa, u1, u2)));
+      s.distance = T(std::numeric_limits<double>::infinity());
+      s.radiance = environment_radiance(e, es, s.wi);
+      s.pdf = T(choice) * environment_pdf(e, s.wi);
+      break;
+    }
+    case EmitterType::kPoint: {
+      Vec3<T> d = es.position - x;
+      T dist2 = dot(d, d);
+      s.distance = sqrt(dist2);
+      s.wi = d / s.distance;
+      s.radiance = es.radiance / dist2;
+      s.pdf = T(choice);
+      s.delta = true;
+      break;
+    }
+  }
+  s.valid = value(s.pdf) > 0;
+  return s;
+}
+
+}  // namespace vg

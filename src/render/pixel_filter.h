@@ -1,0 +1,36 @@
+#pragma once
+// The Gaussian pixel filter, made smooth at its radius: f(x) = max(0, g(x) - g(r)) per axis with g a Gaussian
+// of standard deviation σ (the filter value reaches zero at r, so it has no jump). Sampled by importance
+// (filter importance sampling) through a tabulated inverse CDF; each sample carries f(x)/p(x)/∫f, which is
+// close to 1 and exact in expectation.
+#include <vector>
+
+#include "core/vec3.h"
+
+namespace vg {
+
+class PixelFilter {
+ public:
+  PixelFilter(double stddev, double radius, int bins = 256);
+
+  double radius() const { return radius_; }
+  /// The 1-D filter profile.
+  double eval_1d(double x) const;
+  /// The 2-D filter normalised to integrate to 1.
+  double eval_normalized(double dx, double dy) const { return eval_1d(dx) * eval_1d(dy) / (integral_ * integral_); }
+
+  struct Sample {
+    double dx, dy;   ///< offset from the pixel centre, in pixels
+    double weight;   ///< eval_normalized / pdf
+  };
+  Sample sample(double u1, double u2) const;
+  /// pdf of one axis (per unit offset).
+  double pdf_1d(double x) const;
+
+ private:
+  double sample_1d(double u, double& pdf) const;
+  double stddev_, radius_, integral_ = 0;
+  std::vector<double> cdf_, bin_pdf_;  // piecewise-constant tabulation of eval_1d over [-r, r]
+};
+
+}  // namespace vg

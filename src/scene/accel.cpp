@@ -1,0 +1,90 @@
+#include "scene/accel.h"
+
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+namespace vg {
+
+namespace {
+
+RTCDevice shared_device() {
+  static RTCDevice device = [] {
+    RTCDevice d = rtcNewDevice(nullptr);
+    if (!d) throw std::runtime_error("cannot create Embree device");
+    return d;
+  }();
+  return device;
+}
+
+}  // namespace
+
+Accel::Accel(const Scene& scene, const std::vector<std::vector<Vec3d>>& positions) {
+  RTCDevice device = shared_device();
+  scene_ = rtcNewScene(device);
+  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+  for (size_t m = 0; m < scene.meshes.size(); ++m) {
+    const Mesh& mesh = scene.meshes[m];
+    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                            3 * sizeof(float), positions[m].size()));
+    for (size_t i = 0; i < positions[m].size(); ++i)
+      for (int c = 0; c < 3; ++c) vb[3 * i + c] = float(positions[m][i][c]);
+    unsigned* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                  3 * sizeof(unsigned), mesh.triangles.size()));
+    for (size_t t = 0; t < mesh.triangles.size(); ++t)
+      for (int c = 0; c < 3; ++c) ib[3 * t + c] = mesh.triangles[t][c];
+    rtcCommitGeometry(geom);
+    unsigned id = rtcAttachGeometry(scene_, geom);
+    if (id != m) throw std::runtime_error("unexpected Embree geometry id");
+    rtcReleaseGeometry(geom);
+  }
+  rtcCommitScene(scene_);
+  if (rtcGetDeviceError(device) != RTC_ERROR_NONE) throw std::runtime_error("Embree failed to build the scene");
+}
+
+Accel::~Accel() {
+  if (scene_) rtcReleaseScene(scene_);
+}
+
+RayHit Accel::intersect(const Vec3d& o, const Vec3d& d, double tmin, double tmax) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh;
+  rh.ray.org_x = float(o.x), rh.ray.org_y = float(o.y), rh.ray.org_z = float(o.z);
+  rh.ray.dir_x = float(d.x), rh.ray.dir_y = float(d.y), rh.ray.dir_z = float(d.z);
+  rh.ray.tnear = float(tmin);
+  rh.ray.tfar = tmax > 3e38 ? std::numeric_limits<float>::infinity() : float(tmax);
+  rh.ray.mask = 0xffffffffu;
+  rh.ray.flags = 0;
+  rh.ray.time = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene_, &ctx, &rh);
+  RayHit out;
+  if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
+    out.mesh = int(rh.hit.geomID);
+    out.triangle = int(rh.hit.primID);
+    out.t = rh.ray.tfar;
+  }
+  return out;
+}
+
+bool Accel::occluded(const Vec3d& o, const Vec3d& d, double tmin, double tmax) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRay ray;
+  ray.org_x = float(o.x), ray.org_y = float(o.y), ray.org_z = float(o.z);
+  ray.dir_x = float(d.x), ray.dir_y = float(d.y), ray.dir_z = float(d.z);
+  ray.tnear = float(tmin);
+  ray.tfar = tmax > 3e38 ? std::numeric_limits<float>::infinity() : float(tmax);
+  ray.mask = 0xffffffffu;
+  ray.flags = 0;
+  ray.time = 0;
+  rtcOccluded1(scene_, &ctx, &ray);
+  return ray.tfar < 0;
+}
+
+}  // namespace vg

@@ -1,0 +1,39 @@
+#pragma once
+// Embree 3 acceleration structure (float, robust build). It only answers "which triangle, roughly where";
+// the hit is then recomputed in the scalar type T by reintersect() (DESIGN.md).
+#include <embree3/rtcore.h>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "core/vec3.h"
+#include "scene/scene.h"
+
+namespace vg {
+
+struct RayHit {
+  int mesh = -1, triangle = -1;
+  double t = 0;
+  bool hit() const { return mesh >= 0; }
+};
+
+class Accel {
+ public:
+  /// Builds over the meshes of scene with vertex positions `positions` (per mesh; the θ₀ positions or an fd
+  /// state's).
+  Accel(const Scene& scene, const std::vector<std::vector<Vec3d>>& positions);
+  ~Accel();
+  Accel(const Accel&) = delete;
+  Accel& operator=(const Accel&) = delete;
+
+  /// Closest hit along o + t d, t in (tmin, tmax).
+  RayHit intersect(const Vec3d& o, const Vec3d& d, double tmin = 0, double tmax = 1e30) const;
+  /// True if anything is hit along o + t d with t in (tmin, tmax).
+  bool occluded(const Vec3d& o, const Vec3d& d, double tmin, double tmax) const;
+
+ private:
+  RTCScene scene_ = nullptr;
+};
+
+}  // namespace vg

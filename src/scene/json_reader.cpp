@@ -1,0 +1,95 @@
+#include "scene/json_reader.h"
+
+#include <cmath>
+
+namespace vg {
+
+JsonObject::JsonObject(const nlohmann::json& j, std::string file, std::string where)
+    : j_(j), file_(std::move(file)), where_(std::move(where)) {
+  if (!j_.is_object())
+    throw SceneError(file_ + ": " + (where_.empty() ? std::string("top level") : where_) +
+                     ": expected an object");
+}
+
+void JsonObject::fail(const std::string& key, const std::string& what) const {
+  throw SceneError(file_ + ": " + path(key) + ": " + what);
+}
+
+const nlohmann::json* JsonObject::get(const std::string& key) {
+  known_.insert(key);
+  auto it = j_.find(key);
+  return it == j_.end() ? nullptr : &*it;
+}
+
+const nlohmann::json& JsonObject::require(const std::string& key) {
+  const nlohmann::json* v = get(key);
+  if (!v) fail(key, "missing");
+  return *v;
+}
+
+namespace {
+double finite_number(const JsonObject& o, const std::string& key, const nlohmann::json& v) {
+  if (!v.is_number()) o.fail(key, "expected a number");
+  double d = v.get<double>();
+  if (!std::isfinite(d)) o.fail(key, "not a finite number");
+  return d;
+}
+}  // namespace
+
+double JsonObject::number(const std::string& key, double fallback) {
+  const nlohmann::json* v = get(key);
+  return v ? finite_number(*this, key, *v) : fallback;
+}
+double JsonObject::number(const std::string& key) { return finite_number(*this, key, require(key)); }
+
+int JsonObject::integer(const std::string& key, int fallback, int lo, int hi) {
+  const nlohmann::json* v = get(key);
+  if (!v) return fallback;
+  if (!v->is_number_integer()) fail(key, "expected an integer");
+  long long i = v->get<long long>();
+  if (i < lo || i > hi) fail(key, "must be between " + std::to_string(lo) + " and " + std::to_string(hi));
+  return int(i);
+}
+
+std::string JsonObject::string(const std::string& key) {
+  const nlohmann::json& v = require(key);
+  if (!v.is_string()) fail(key, "expected a string");
+  return v.get<std::string>();
+}
+std::string JsonObject::string(const std::string& key, const std::string& fallback) {
+  return has(key) ? string(key) : (get(key), fallback);
+}
+
+bool JsonObject::boolean(const std::string& key, bool fallback) {
+  const nlohmann::json* v = get(key);
+  if (!v) return fallback;
+  if (!v->is_boolean()) fail(key, "expected true or false");
+  return v->get<bool>();
+}
+
+Vec3d JsonObject::vec3(const std::string& key) {
+  const nlohmann::json& v = require(key);
+  if (!v.is_array() || v.size() != 3) fail(key, "expected an array of 3 numbers");
+  Vec3d out;
+  for (int i = 0; i < 3; ++i) out[i] = finite_number(*this, key, v[i]);
+  return out;
+}
+Vec3d JsonObject::vec3(const std::string& key, const Vec3d& fallback) {
+  return has(key) ? vec3(key) : (get(key), fallback);
+}
+
+Color JsonObject::color(const std::string& key, const Color& fallback) {
+  const nlohmann::json* v = get(key);
+  if (!v) return fallback;
+  if (v->is_number()) return Color(finite_number(*this, key, *v));
+  return vec3(key);
+}
+
+JsonObject JsonObject::object(const std::string& key) { return JsonObject(require(key), file_, path(key)); }
+
+void JsonObject::finish() const {
+  for (auto it = j_.begin(); it != j_.end(); ++it)
+    if (!known_.count(it.key())) fail(it.key(), "unknown key");
+}
+
+}  // namespace vg

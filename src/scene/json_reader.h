@@ -1,0 +1,52 @@
+#pragma once
+// Strict reading of JSON objects: every key must be known, every value of the right type. Errors name the
+// file and the key path ("shadow.json: objects.occluder.transform.rotat: unknown key").
+#include <nlohmann/json.hpp>
+
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include "core/vec3.h"
+
+namespace vg {
+
+class JsonObject {
+ public:
+  JsonObject(const nlohmann::json& j, std::string file, std::string where);
+
+  bool has(const std::string& key) const { return j_.contains(key); }
+  /// The value at key, or nullptr; marks the key as known.
+  const nlohmann::json* get(const std::string& key);
+  const nlohmann::json& require(const std::string& key);
+
+  double number(const std::string& key, double fallback);
+  double number(const std::string& key);
+  int integer(const std::string& key, int fallback, int lo, int hi);
+  std::string string(const std::string& key);
+  std::string string(const std::string& key, const std::string& fallback);
+  bool boolean(const std::string& key, bool fallback);
+  Vec3d vec3(const std::string& key);
+  Vec3d vec3(const std::string& key, const Vec3d& fallback);
+  /// A colour: three numbers, or one number for grey.
+  Color color(const std::string& key, const Color& fallback);
+  JsonObject object(const std::string& key);
+
+  /// Throws on the first key that was never asked for.
+  void finish() const;
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const;
+  std::string path(const std::string& key) const { return where_.empty() ? key : where_ + "." + key; }
+  const std::string& file() const { return file_; }
+
+ private:
+  const nlohmann::json& j_;
+  std::string file_, where_;
+  std::set<std::string> known_;
+};
+
+/// Error with the file and key path already in its message.
+struct SceneError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace vg

@@ -1,0 +1,51 @@
+#pragma once
+// Differentiable scene parameters (DESIGN.md § Parameters). A parameter is a curve θ ↦ scene with θ₀ = 0:
+// apply_parameter() moves a SceneState<T> to θ. With T = double it is exact (finite differences); with
+// T = Jet and θ seeded as a dual variable, the same code yields the tangent at θ₀ (vertex velocities,
+// light velocity, material derivative), so apply and tangent cannot disagree.
+#include <string>
+#include <vector>
+
+#include "scene/scene_state.h"
+
+namespace vg {
+
+enum class ParamKind {
+  kObjectTranslate,   ///< <object>.translate.{x,y,z}: scene units
+  kObjectRotate,      ///< <object>.rotate.{x,y,z}: degrees about the object's centre
+  kObjectScale,       ///< <object>.scale: uniform factor 1 + θ about the object's centre
+  kAlbedo,            ///< <material>.albedo: + θ on every channel
+  kRoughness,         ///< <material>.roughness: + θ on GGX α
+  kRadiance,          ///< <emitter>.radiance: factor 1 + θ
+  kEmitterTranslate,  ///< <emitter>.translate.{x,y,z} (point lights; area lights move with their object)
+  kCameraTranslate,   ///< camera.translate.{x,y,z}
+};
+
+struct Parameter {
+  std::string name;
+  ParamKind kind;
+  int target = -1;  ///< mesh, material or emitter index
+  int axis = 0;     ///< 0, 1, 2 for x, y, z
+  /// True when θ moves a visibility discontinuity (silhouettes, shadows): naive AD misses a term.
+  bool moves_discontinuity = false;
+  std::string unit;  ///< what one unit of θ is
+};
+
+/// Every parameter of a scene, in a stable order.
+std::vector<Parameter> list_parameters(const Scene& scene);
+/// The parameter with this name; throws std::runtime_error naming it (and listing similar ones) if absent.
+Parameter find_parameter(const Scene& scene, const std::string& name);
+
+/// Moves state (lifted from scene at θ₀) to parameter value theta.
+template <class T>
+void apply_parameter(const Scene& scene, const Parameter& p, const T& theta, SceneState<T>& state);
+
+/// The scene state at θ₀ + theta for parameter p (p may be null: the θ₀ state).
+template <class T>
+SceneState<T> scene_state_at(const Scene& scene, const Parameter* p, const T& theta) {
+  SceneState<T> s = lift<T>(scene);
+  if (p) apply_parameter(scene, *p, theta, s);
+  return s;
+}
+
+}  // namespace vg

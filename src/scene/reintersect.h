@@ -1,0 +1,75 @@
+#pragma once
+// Differentiable re-intersection: the triangle Embree found is intersected again in the scalar type T from
+// the (parameter-dependent) vertices of SceneState<T>, so that the hit's distance, position, normals and uv
+// carry derivatives (paper §6; DESIGN.md).
+#include "scene/scene_state.h"
+
+namespace vg {
+
+template <class T>
+struct SurfaceHit {
+  int mesh = -1, triangle = -1;
+  T t{0.0};            ///< distance along the (unit or not) ray direction
+  T b1{0.0}, b2{0.0};  ///< barycentrics of vertices 1 and 2
+  Vec3<T> p;           ///< position
+  Vec3<T> ng;          ///< unit geometric normal, oriented by the triangle's winding
+  Vec3<T> ns;          ///< unit shading normal (interpolated vertex normals, or ng)
+  T u{0.0}, v{0.0};    ///< texture coordinates (mesh uv, or barycentrics)
+  T area{0.0};         ///< area of the hit triangle
+};
+
+/// Fills everything but t from barycentrics (b1, b2) on the given triangle.
+template <class T>
+SurfaceHit<T> surface_point(const Scene& scene, const SceneState<T>& state, int mesh, int tri, const T& b1,
+                            const T& b2) {
+  const Mesh& m = scene.meshes[mesh];
+  const auto& idx = m.triangles[tri];
+  const auto& P = state.positions[mesh];
+  const Vec3<T>&p0 = P[idx[0]], &p1 = P[idx[1]], &p2 = P[idx[2]];
+  SurfaceHit<T> h;
+  h.mesh = mesh, h.triangle = tri, h.b1 = b1, h.b2 = b2;
+  const T b0 = T(1.0) - b1 - b2;
+  h.p = p0 * b0 + p1 * b1 + p2 * b2;
+  Vec3<T> c = cross(p1 - p0, p2 - p0);
+  T len = length(c);
+  h.area = len * T(0.5);
+  h.ng = c / len;
+  if (!m.normals.empty()) {
+    const auto& N = state.normals[mesh];
+    h.ns = normalize(N[idx[0]] * b0 + N[idx[1]] * b1 + N[idx[2]] * b2);
+  } else {
+    h.ns = h.ng;
+  }
+  if (!m.uvs.empty()) {
+    const Vec2d &t0 = m.uvs[idx[0]], &t1 = m.uvs[idx[1]], &t2 = m.uvs[idx[2]];
+    h.u = b0 * T(t0.x) + b1 * T(t1.x) + b2 * T(t2.x);
+    h.v = b0 * T(t0.y) + b1 * T(t1.y) + b2 * T(t2.y);
+  } else {
+    h.u = b1, h.v = b2;
+  }
+  return h;
+}
+
+/// Möller–Trumbore intersection of the ray o + t d with the given triangle, in T. The position is o + t d,
+/// so it slides with the moving triangle along the fixed ray (the "attached" hit of naive AD).
+template <class T>
+SurfaceHit<T> reintersect(const Scene& scene, const SceneState<T>& state, int mesh, int tri, const Vec3<T>& o,
+                          const Vec3<T>& d) {
+  const auto& idx = scene.meshes[mesh].triangles[tri];
+  const auto& P = state.positions[mesh];
+  const Vec3<T>&p0 = P[idx[0]], &p1 = P[idx[1]], &p2 = P[idx[2]];
+  const Vec3<T> e1 = p1 - p0, e2 = p2 - p0;
+  const Vec3<T> pvec = cross(d, e2);
+  const T inv_det = T(1.0) / dot(e1, pvec);
+  const Vec3<T> tvec = o - p0;
+  const T b1 = dot(tvec, pvec) * inv_det;
+  const Vec3<T> qvec = cross(tvec, e1);
+  const T b2 = dot(d, qvec) * inv_det;
+  const T t = dot(e2, qvec) * inv_det;
+  SurfaceHit<T> h = surface_point(scene, state, mesh, tri, b1, b2);
+  h.t = t;
+  h.p = o + d * t;
+  return h;
+}
+
+}  // namespace vg

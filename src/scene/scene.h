@@ -1,0 +1,91 @@
+#pragma once
+// The scene at θ₀: meshes in world space, materials, emitters, camera and render settings, all in double.
+// What a parameter changes is computed from this in SceneState<T> (scene_state.h).
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/vec3.h"
+
+namespace vg {
+
+struct Mesh {
+  std::string name;                              ///< the object's name in the scene file
+  std::string shape;                             ///< generator name, or "mesh" for a file
+  std::vector<Vec3d> positions;                  ///< world space
+  std::vector<Vec3d> normals;                    ///< per-vertex shading normals; empty: flat shading
+  std::vector<Vec2d> uvs;                        ///< per-vertex uv; empty: barycentric uv
+  std::vector<std::array<uint32_t, 3>> triangles;
+  int material = -1;  ///< index into Scene::materials; -1: black (an emitter that reflects nothing)
+  int emitter = -1;   ///< index into Scene::emitters when the object emits
+  Vec3d centre;       ///< centre of the bounding box: the pivot of rotate and scale parameters
+};
+
+enum class MaterialType { kDiffuse, kRoughConductor, kRoughDielectric };
+
+struct Material {
+  std::string name;
+  MaterialType type = MaterialType::kDiffuse;
+  Color albedo{0.5};     ///< diffuse
+  double roughness = 0;  ///< GGX α (roughconductor, roughdielectric)
+  Color specular{1.0};   ///< roughconductor: Fresnel reflectance at normal incidence (Schlick)
+  double ior = 1.5;      ///< roughdielectric: interior / exterior index of refraction
+};
+
+enum class EmitterType { kSmoothArea, kArea, kVmfDirectional, kConstant, kPoint };
+
+/// How a smooth area light's emission falls to zero at its border (paper §6).
+enum class Falloff { kNone, kSquare, kDisk };
+
+struct Emitter {
+  std::string name;
+  EmitterType type = EmitterType::kArea;
+  Color radiance{1.0};   ///< area: radiance; constant: radiance; vmf_directional: irradiance scale; point: intensity
+  int mesh = -1;         ///< area emitters: the emitting mesh
+  Falloff falloff = Falloff::kNone;
+  double band = 0.1;     ///< smooth_area: width of the fall-off band, as a fraction of the uv square / radius
+  Vec3d direction{0, 0, 1};  ///< vmf_directional: unit direction towards the light
+  double kappa = 100;        ///< vmf_directional: concentration of the angular profile
+  Vec3d position;            ///< point
+  // Triangle selection of area emitters, proportional to area at θ₀ (a detached discrete choice).
+  std::vector<double> triangle_cdf;
+  double total_area = 0;
+
+  bool is_area() const { return type == EmitterType::kSmoothArea || type == EmitterType::kArea; }
+  bool is_environment() const { return type == EmitterType::kVmfDirectional || type == EmitterType::kConstant; }
+  bool is_delta() const { return type == EmitterType::kPoint; }
+};
+
+struct Camera {
+  Vec3d origin{0, 0, 5}, target{0, 0, 0}, up{0, 1, 0};
+  double fov_deg = 40;  ///< horizontal field of view
+  int width = 64, height = 64;
+  double filter_stddev = 0.5;  ///< Gaussian pixel filter, in pixels
+  double filter_radius = 1.5;  ///< the filter reaches zero here
+};
+
+struct RenderSettings {
+  int spp = 16;
+  int max_depth = 2;  ///< longest path in segments: 1 = emitters seen directly, 2 = direct illumination
+};
+
+struct Scene {
+  std::string path;          ///< the scene file
+  uint64_t content_hash = 0; ///< hash of the scene file and every mesh file it reads
+  std::vector<Mesh> meshes;
+  std::vector<Material> materials;
+  std::vector<Emitter> emitters;
+  Camera camera;
+  RenderSettings render;
+
+  int find_mesh(const std::string& name) const;
+  int find_material(const std::string& name) const;
+  int find_emitter(const std::string& name) const;
+  size_t triangle_count() const;
+};
+
+/// Fills triangle_cdf / total_area of every area emitter from the mesh positions.
+void prepare_emitters(Scene& scene);
+
+}  // namespace vg

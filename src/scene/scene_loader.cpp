@@ -1,0 +1,326 @@
+#include "scene/scene_loader.h"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "core/atomic_file.h"
+#include "scene/json_reader.h"
+#include "scene/mesh_file.h"
+
+namespace vg {
+
+uint64_t fnv1a(const std::string& bytes, uint64_t h) {
+  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ULL;
+  return h;
+}
+
+namespace {
+
+using nlohmann::json;
+
+// Rotation by Euler angles in degrees, applied about x, then y, then z.
+Vec3d rotate_euler(const Vec3d& v, const Vec3d& deg) {
+  Vec3d r = v;
+  for (int axis = 0; axis < 3; ++axis) {
+    double a = deg_to_rad(deg[axis]), c = std::cos(a), s = std::sin(a);
+    int i = (axis + 1) % 3, j = (axis + 2) % 3;
+    double ri = c * r[i] - s * r[j], rj = s * r[i] + c * r[j];
+    r[i] = ri, r[j] = rj;
+  }
+  return r;
+}
+
+struct Transform {
+  Vec3d translate{0.0}, rotate{0.0}, scale{1.0};
+};
+
+Transform read_transform(JsonObject& obj) {
+  Transform t;
+  if (!obj.get("transform")) return t;
+  JsonObject tr = obj.object("transform");
+  t.translate = tr.vec3("translate", Vec3d(0.0));
+  t.rotate = tr.vec3("rotate", Vec3d(0.0));
+  if (const json* s = tr.get("scale")) {
+    if (s->is_number()) t.scale = Vec3d(tr.number("scale"));
+    else t.scale = tr.vec3("scale");
+    for (int c = 0; c < 3; ++c)
+      if (!(std::abs(t.scale[c]) > 1e-9)) tr.fail("scale", "must be non-zero");
+  }
+  tr.finish();
+  return t;
+}
+
+ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uint64_t& hash) {
+  JsonObject sh = obj.object("shape");
+  ShapeData s;
+  const bool is_file = sh.has("mesh");
+  if (is_file == sh.has("generator")) sh.fail("", "give exactly one of \"mesh\" or \"generator\"");
+  if (is_file) {
+    std::string file = sh.string("mesh");
+    std::filesystem::path p = base_dir / file;
+    try {
+      s = read_mesh_file(p.string());
+      hash = fnv1a(read_text_file(p.string()), hash);
+    } catch (const std::exception& e) {
+      sh.fail("mesh", e.what());
+    }
+    sh.finish();
+    return s;
+  }
+  std::string gen = sh.string("generator");
+  if (gen == "rectangle") s = make_rectangle();
+  else if (gen == "disk") s = make_disk(sh.integer("segments", 64, 3, 1 << 16), sh.integer("rings", 4, 1, 1 << 12));
+  else if (gen == "cube") s = make_cube();
+  else if (gen == "sphere") s = make_icosphere(sh.integer("subdivisions", 3, 0, 9));
+  else if (gen == "cylinder")
+    s = make_cylinder(sh.integer("segments", 64, 3, 1 << 20), sh.boolean("capped", true));
+  else if (gen == "heightfield") {
+    const json& res = sh.require("resolution");
+    if (!res.is_array() || res.size() != 2 || !res[0].is_number_integer() || !res[1].is_number_integer())
+      sh.fail("resolution", "expected [nx, ny] (integers)");
+    int nx = res[0].get<int>(), ny = res[1].get<int>();
+    if (nx < 2 || ny < 2 || nx > 4096 || ny > 4096) sh.fail("resolution", "each must be between 2 and 4096");
+    const json& h = sh.require("heights");
+    if (!h.is_array() || h.size() != size_t(nx) * ny)
+      sh.fail("heights", "expected an array of nx * ny = " + std::to_string(nx * ny) + " numbers");
+    std::vector<double> heights;
+    for (const auto& v : h) {
+      if (!v.is_number() || !std::isfinite(v.get<double>())) sh.fail("heights", "expected finite numbers");
+      heights.push_back(v.get<double>());
+    }
+    s = make_heightfield(nx, ny, heights);
+  } else {
+    sh.fail("generator", "unknown generator '" + gen + "' (rectangle, disk, cube, sphere, cylinder, heightfield)");
+  }
+  sh.finish();
+  return s;
+}
+
+Mesh to_world(const ShapeData& s, const Transform& t) {
+  Mesh m;
+  for (const auto& p : s.positions) m.positions.push_back(rotate_euler(p * t.scale, t.rotate) + t.translate);
+  for (const auto& n : s.normals) m.normals.push_back(normalize(rotate_euler(n / t.scale, t.rotate)));
+  m.uvs = s.uvs;
+  m.triangles = s.triangles;
+  // A mirroring scale flips the winding: restore outward-facing geometric normals.
+  if (t.scale.x * t.scale.y * t.scale.z < 0)
+    for (auto& tri : m.triangles) std::swap(tri[1], tri[2]);
+  Vec3d lo(1e300), hi(-1e300);
+  for (const auto& p : m.positions)
+    for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], p[c]), hi[c] = std::max(hi[c], p[c]);
+  m.centre = (lo + hi) * 0.5;
+  return m;
+}
+
+Material read_material(JsonObject m, const std::string& name) {
+  Material mat;
+  mat.name = name;
+  std::string type = m.string("type");
+  auto in_unit = [&](const char* key, const Color& c) {
+    for (int i = 0; i < 3; ++i)
+      if (c[i] < 0 || c[i] > 1) m.fail(key, "each channel must be in [0, 1]");
+  };
+  if (type == "diffuse") {
+    mat.type = MaterialType::kDiffuse;
+    mat.albedo = m.color("albedo", Color(0.5));
+    in_unit("albedo", mat.albedo);
+  } else if (type == "roughconductor" || type == "roughdielectric") {
+    mat.roughness = m.number("roughness");
+    if (mat.roughness < 1e-3 || mat.roughness > 1) m.fail("roughness", "GGX alpha must be in [0.001, 1]");
+    if (type == "roughconductor") {
+      mat.type = MaterialType::kRoughConductor;
+      mat.specular = m.color("specular", Color(1.0));
+      in_unit("specular", mat.specular);
+    } else {
+      mat.type = MaterialType::kRoughDielectric;
+      mat.ior = m.number("ior", 1.5);
+      if (mat.ior < 1.0001 || mat.ior > 4) m.fail("ior", "must be in (1, 4]");
+    }
+  } else {
+    m.fail("type", "unknown material type '" + type + "' (diffuse, roughconductor, roughdielectric)");
+  }
+  m.finish();
+  return mat;
+}
+
+Color read_radiance(JsonObject& e, const char* key) {
+  Color c = e.color(key, Color(1.0));
+  for (int i = 0; i < 3; ++i)
+    if (c[i] < 0) e.fail(key, "must not be negative");
+  return c;
+}
+
+Emitter read_object_emitter(JsonObject e, const std::string& name, int mesh, const std::string& shape) {
+  Emitter em;
+  em.name = name;
+  em.mesh = mesh;
+  std::string type = e.string("type");
+  em.radiance = read_radiance(e, "radiance");
+  if (type == "area") {
+    em.type = EmitterType::kArea;
+  } else if (type == "smooth_area") {
+    em.type = EmitterType::kSmoothArea;
+    em.band = e.number("band", 0.1);
+    if (em.band <= 0 || em.band > 0.5) e.fail("band", "must be in (0, 0.5]");
+    if (shape == "rectangle") em.falloff = Falloff::kSquare;
+    else if (shape == "disk") em.falloff = Falloff::kDisk;
+    else e.fail("type", "smooth_area needs a rectangle or disk shape, not '" + shape + "'");
+  } else {
+    e.fail("type", "unknown object emitter '" + type + "' (smooth_area, area)");
+  }
+  e.finish();
+  return em;
+}
+
+Emitter read_scene_emitter(JsonObject e, const std::string& name) {
+  Emitter em;
+  em.name = name;
+  std::string type = e.string("type");
+  if (type == "constant") {
+    em.type = EmitterType::kConstant;
+    em.radiance = read_radiance(e, "radiance");
+  } else if (type == "vmf_directional") {
+    em.type = EmitterType::kVmfDirectional;
+    em.radiance = read_radiance(e, "irradiance");
+    Vec3d d = e.vec3("direction");
+    if (!(length(d) > 1e-9)) e.fail("direction", "must be non-zero");
+    em.direction = normalize(d);
+    em.kappa = e.number("kappa", 100);
+    if (em.kappa < 1 || em.kappa > 1e7) e.fail("kappa", "must be in [1, 1e7]");
+  } else if (type == "point") {
+    em.type = EmitterType::kPoint;
+    em.radiance = read_radiance(e, "intensity");
+    em.position = e.vec3("position");
+  } else {
+    e.fail("type", "unknown emitter type '" + type + "' (constant, vmf_directional, point; area lights are objects)");
+  }
+  e.finish();
+  return em;
+}
+
+void check_name(const JsonObject& where, const std::string& name, std::set<std::string>& names) {
+  if (name.empty() || name.find('.') != std::string::npos || name == "camera")
+    where.fail(name, "names must be non-empty, without '.', and not 'camera'");
+  if (!names.insert(name).second) where.fail(name, "name used twice (objects, materials, emitters share names)");
+}
+
+}  // namespace
+
+Scene load_scene_from_text(const std::string& text, const std::string& path) {
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw SceneError(path + ": malformed JSON (" + e.what() + ")");
+  }
+  Scene scene;
+  scene.path = path;
+  uint64_t hash = fnv1a(text);
+  const auto base_dir = std::filesystem::path(path).parent_path();
+  JsonObject top(root, path, "");
+  std::set<std::string> names;
+
+  {
+    JsonObject cam = top.object("camera");
+    JsonObject look = cam.object("look_at");
+    scene.camera.origin = look.vec3("origin");
+    scene.camera.target = look.vec3("target");
+    scene.camera.up = look.vec3("up", Vec3d(0, 1, 0));
+    look.finish();
+    if (!(length(cross(scene.camera.target - scene.camera.origin, scene.camera.up)) > 1e-9))
+      cam.fail("look_at", "origin, target and up must not be collinear");
+    scene.camera.fov_deg = cam.number("fov", 40);
+    if (scene.camera.fov_deg <= 0.01 || scene.camera.fov_deg >= 179) cam.fail("fov", "must be in (0.01, 179) degrees");
+    if (const json* size = cam.get("size")) {
+      if (!size->is_array() || size->size() != 2 || !(*size)[0].is_number_integer() ||
+          !(*size)[1].is_number_integer())
+        cam.fail("size", "expected [width, height] (integers)");
+      scene.camera.width = (*size)[0].get<int>(), scene.camera.height = (*size)[1].get<int>();
+      if (scene.camera.width < 1 || scene.camera.height < 1 || scene.camera.width > 8192 ||
+          scene.camera.height > 8192)
+        cam.fail("size", "width and height must be between 1 and 8192");
+    }
+    if (cam.get("filter")) {
+      JsonObject f = cam.object("filter");
+      scene.camera.filter_stddev = f.number("stddev", 0.5);
+      scene.camera.filter_radius = f.number("radius", 3 * scene.camera.filter_stddev);
+      if (scene.camera.filter_stddev <= 0.05 || scene.camera.filter_stddev > 4) f.fail("stddev", "must be in (0.05, 4]");
+      if (scene.camera.filter_radius <= scene.camera.filter_stddev || scene.camera.filter_radius > 16)
+        f.fail("radius", "must be larger than stddev and at most 16");
+      f.finish();
+    }
+    cam.finish();
+  }
+  if (top.get("render")) {
+    JsonObject r = top.object("render");
+    scene.render.spp = r.integer("spp", 16, 1, 1 << 20);
+    scene.render.max_depth = r.integer("max_depth", 2, 1, 64);
+    r.finish();
+  }
+  if (top.get("materials")) {
+    JsonObject mats = top.object("materials");
+    for (const auto& [name, value] : top.require("materials").items()) {
+      check_name(mats, name, names);
+      mats.get(name);
+      scene.materials.push_back(read_material(JsonObject(value, path, "materials." + name), name));
+    }
+  }
+  JsonObject objs = top.object("objects");
+  for (const auto& [name, value] : top.require("objects").items()) {
+    check_name(objs, name, names);
+    objs.get(name);
+    JsonObject o(value, path, "objects." + name);
+    std::string shape_name = "mesh";
+    if (o.has("shape") && o.require("shape").is_object() && o.require("shape").contains("generator") &&
+        o.require("shape")["generator"].is_string())
+      shape_name = o.require("shape")["generator"].get<std::string>();
+    ShapeData shape = read_shape(o, base_dir, hash);
+    try {
+      validate_shape(shape, path + ": objects." + name + ".shape");
+    } catch (const std::exception& e) {
+      throw SceneError(e.what());
+    }
+    Mesh mesh = to_world(shape, read_transform(o));
+    mesh.name = name;
+    mesh.shape = shape_name;
+    const int mesh_index = int(scene.meshes.size());
+    if (o.has("emitter")) {
+      mesh.emitter = int(scene.emitters.size());
+      scene.emitters.push_back(read_object_emitter(o.object("emitter"), name, mesh_index, shape_name));
+    }
+    if (o.has("material") || mesh.emitter < 0) {
+      std::string mat = o.string("material");
+      mesh.material = scene.find_material(mat);
+      if (mesh.material < 0) o.fail("material", "unknown material '" + mat + "'");
+    }
+    o.finish();
+    scene.meshes.push_back(std::move(mesh));
+  }
+  if (scene.meshes.empty()) top.fail("objects", "the scene has no objects");
+  if (top.get("emitters")) {
+    JsonObject ems = top.object("emitters");
+    for (const auto& [name, value] : top.require("emitters").items()) {
+      check_name(ems, name, names);
+      ems.get(name);
+      scene.emitters.push_back(read_scene_emitter(JsonObject(value, path, "emitters." + name), name));
+    }
+  }
+  if (scene.emitters.empty()) top.fail("objects", "the scene has no emitter (an object with \"emitter\", or \"emitters\")");
+  top.finish();
+  scene.content_hash = hash;
+  prepare_emitters(scene);
+  return scene;
+}
+
+Scene load_scene(const std::string& path) {
+  std::string text;
+  try {
+    text = read_text_file(path);
+  } catch (const std::exception&) {
+    throw SceneError(path + ": scene file not found or unreadable");
+  }
+  return load_scene_from_text(text, path);
+}
+
+}  // namespace vg

@@ -1,0 +1,77 @@
+#pragma once
+// SceneState<T>: every scene quantity a parameter can move, in the scalar type T. Built from the θ₀ scene by
+// lift(), then changed by apply_parameter() (parameters.h). With T = double at θ₀ ± h it is the exact scene
+// for finite differences; with T = Jet it carries the tangent at θ₀ for forward-mode AD.
+#include <vector>
+
+#include "core/frame.h"
+#include "scene/scene.h"
+
+namespace vg {
+
+template <class T>
+struct MaterialState {
+  Vec3<T> albedo, specular;
+  T roughness, ior;
+};
+
+template <class T>
+struct EmitterState {
+  Vec3<T> radiance;
+  Vec3<T> position;  ///< point lights
+};
+
+template <class T>
+struct CameraState {
+  Vec3<T> origin;
+  Vec3<double> forward, right, up;  ///< orientation (parameters translate the camera, never turn it)
+  double tan_half_fov_x = 1, tan_half_fov_y = 1;
+};
+
+template <class T>
+struct SceneState {
+  std::vector<std::vector<Vec3<T>>> positions;  ///< per mesh
+  std::vector<std::vector<Vec3<T>>> normals;    ///< per mesh, empty for flat-shaded meshes
+  std::vector<MaterialState<T>> materials;
+  std::vector<EmitterState<T>> emitters;
+  CameraState<T> camera;
+};
+
+inline CameraState<double> camera_basis(const Camera& c) {
+  CameraState<double> s;
+  s.origin = c.origin;
+  s.forward = normalize(c.target - c.origin);
+  s.right = normalize(cross(s.forward, c.up));
+  s.up = cross(s.right, s.forward);
+  s.tan_half_fov_x = std::tan(deg_to_rad(c.fov_deg) / 2);
+  s.tan_half_fov_y = s.tan_half_fov_x * double(c.height) / double(c.width);
+  return s;
+}
+
+/// The scene at θ₀ in scalar type T (no derivatives yet).
+template <class T>
+SceneState<T> lift(const Scene& scene) {
+  SceneState<T> s;
+  s.positions.resize(scene.meshes.size());
+  s.normals.resize(scene.meshes.size());
+  for (size_t m = 0; m < scene.meshes.size(); ++m) {
+    const Mesh& mesh = scene.meshes[m];
+    s.positions[m].assign(mesh.positions.size(), Vec3<T>());
+    for (size_t i = 0; i < mesh.positions.size(); ++i) s.positions[m][i] = Vec3<T>(mesh.positions[i]);
+    s.normals[m].assign(mesh.normals.size(), Vec3<T>());
+    for (size_t i = 0; i < mesh.normals.size(); ++i) s.normals[m][i] = Vec3<T>(mesh.normals[i]);
+  }
+  for (const auto& mat : scene.materials)
+    s.materials.push_back({Vec3<T>(mat.albedo), Vec3<T>(mat.specular), T(mat.roughness), T(mat.ior)});
+  for (const auto& e : scene.emitters) s.emitters.push_back({Vec3<T>(e.radiance), Vec3<T>(e.position)});
+  CameraState<double> basis = camera_basis(scene.camera);
+  s.camera.origin = Vec3<T>(basis.origin);
+  s.camera.forward = basis.forward, s.camera.right = basis.right, s.camera.up = basis.up;
+  s.camera.tan_half_fov_x = basis.tan_half_fov_x, s.camera.tan_half_fov_y = basis.tan_half_fov_y;
+  return s;
+}
+
+/// Vertex positions as floats, for building the Embree scene of a (possibly moved) state.
+inline std::vector<std::vector<Vec3d>> primal_positions(const SceneState<double>& s) { return s.positions; }
+
+}  // namespace vg
