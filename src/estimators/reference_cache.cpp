@@ -47,6 +47,8 @@ Reference fd_reference(const Scene& scene, const Parameter& param, const Referen
   req.options.fd_eps = s.eps;
   Estimate e = run_estimator(find_estimator("fd"), req);
   ref.gradient = std::move(e.gradient);
+  // Round to float as the cache stores it, so a fresh and a cached reference give identical errors.
+  for (double& v : ref.gradient.values()) v = double(float(v));
   ref.time_s = e.time_s;
   ref.from_cache = false;
   if (!s.cache_dir.empty()) {

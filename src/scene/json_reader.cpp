@@ -87,6 +87,14 @@ Color JsonObject::color(const std::string& key, const Color& fallback) {
 
 JsonObject JsonObject::object(const std::string& key) { return JsonObject(require(key), file_, path(key)); }
 
+void JsonObject::allow_only(std::initializer_list<const char*> allowed) const {
+  for (auto it = j_.begin(); it != j_.end(); ++it) {
+    bool ok = false;
+    for (const char* a : allowed) ok = ok || it.key() == a;
+    if (!ok) fail(it.key(), "unknown key");
+  }
+}
+
 void JsonObject::finish() const {
   for (auto it = j_.begin(); it != j_.end(); ++it)
     if (!known_.count(it.key())) fail(it.key(), "unknown key");

@@ -32,6 +32,8 @@ class JsonObject {
   Color color(const std::string& key, const Color& fallback);
   JsonObject object(const std::string& key);
 
+  /// Throws on the first key not in `allowed` (checked up front, before any content error).
+  void allow_only(std::initializer_list<const char*> allowed) const;
   /// Throws on the first key that was never asked for.
   void finish() const;
   [[noreturn]] void fail(const std::string& key, const std::string& what) const;

@@ -2,8 +2,13 @@
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
 #include <stdexcept>
 
 namespace vg {
@@ -14,15 +19,51 @@ struct DoubleTraits : OpenMesh::DefaultTraits {
   typedef OpenMesh::Vec3d Normal;
 };
 using TriMesh = OpenMesh::TriMesh_ArrayKernelT<DoubleTraits>;
+// OpenMesh's text readers skip values they cannot parse (such as "nan") and go on; find them first so the
+// message says what is wrong. Returns the 1-based line of the first non-finite token, or 0.
+int first_non_finite_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    std::istringstream tokens(line);
+    std::string t;
+    while (tokens >> t) {
+      std::string lower;
+      for (char c : t) lower += char(std::tolower(static_cast<unsigned char>(c)));
+      if (lower.find('#') == 0) break;
+      const size_t start = (lower[0] == '-' || lower[0] == '+') ? 1 : 0;
+      if (lower.compare(start, 3, "nan") == 0 || lower.compare(start, 3, "inf") == 0) return n;
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 ShapeData read_mesh_file(const std::string& path) {
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": mesh file not found");
+  if (int line = first_non_finite_line(path))
+    throw std::runtime_error(path + ": line " + std::to_string(line) + " has a non-finite number");
   TriMesh mesh;
   mesh.request_vertex_normals();
   OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexNormal;
-  if (!OpenMesh::IO::read_mesh(mesh, path, opt))
-    throw std::runtime_error(path + ": cannot read mesh (OBJ, PLY or OFF expected)");
+  // Anything the importer complains about (invalid indices, non-manifold "complex edges") would silently
+  // drop faces: collect its messages and refuse the mesh instead.
+  static std::mutex omerr_mutex;
+  std::lock_guard<std::mutex> lock(omerr_mutex);
+  std::ostringstream complaints;
+  omerr().disconnect(std::cerr);
+  omerr().connect(complaints);
+  const bool ok = OpenMesh::IO::read_mesh(mesh, path, opt);
+  omerr().flush();
+  omerr().disconnect(complaints);
+  omerr().connect(std::cerr);
+  if (!ok) throw std::runtime_error(path + ": cannot read mesh (OBJ, PLY or OFF expected)");
+  std::string message = complaints.str();
+  if (!message.empty()) {
+    message = message.substr(0, message.find('\n'));
+    throw std::runtime_error(path + ": cannot use mesh (" + message + ")");
+  }
   if (mesh.n_faces() == 0) throw std::runtime_error(path + ": mesh has no faces");
   ShapeData s;
   for (auto v : mesh.vertices()) {

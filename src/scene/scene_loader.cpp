@@ -219,6 +219,7 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
   uint64_t hash = fnv1a(text);
   const auto base_dir = std::filesystem::path(path).parent_path();
   JsonObject top(root, path, "");
+  top.allow_only({"camera", "render", "materials", "objects", "emitters"});
   std::set<std::string> names;
 
   {

@@ -1,0 +1,110 @@
+// Properties of whole renders: determinism across thread counts, common random numbers in fd, and the
+// agreement of naive and fd where they must agree.
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "metrics/error_metrics.h"
+#include "test_util.h"
+
+namespace vg {
+
+namespace {
+bool bitwise_equal(const Image& a, const Image& b) {
+  return a.values().size() == b.values().size() &&
+         std::memcmp(a.values().data(), b.values().data(), a.values().size() * sizeof(double)) == 0;
+}
+}  // namespace
+
+TEST(Render, BitwiseIdenticalForOneAndTwoThreads) {
+  for (const char* name : {"shadow.json", "fig3_glossy.json"}) {
+    SCOPED_TRACE(name);
+    Scene scene = test::small_scene(name, 24);
+    const Parameter p = find_parameter(scene, scene.find_mesh("object") >= 0 ? "object.translate.x"
+                                                                                : "occluder.translate.x");
+    Estimate one = test::estimate(scene, "naive", &p, 4, 7, 1);
+    Estimate two = test::estimate(scene, "naive", &p, 4, 7, 2);
+    EXPECT_TRUE(bitwise_equal(one.primal, two.primal));
+    EXPECT_TRUE(bitwise_equal(one.gradient, two.gradient));
+    EXPECT_EQ(one.rays, two.rays);
+    Estimate fd1 = test::estimate(scene, "fd", &p, 4, 7, 1), fd2 = test::estimate(scene, "fd", &p, 4, 7, 2);
+    EXPECT_TRUE(bitwise_equal(fd1.gradient, fd2.gradient));
+    // A different seed gives a different image (the seed is really used).
+    Estimate other = test::estimate(scene, "naive", &p, 4, 8, 2);
+    EXPECT_FALSE(bitwise_equal(one.primal, other.primal));
+  }
+}
+
+TEST(Render, NaivePrimalEqualsThePlainPathTracer) {
+  Scene scene = test::small_scene("fig3_sharp.json", 16);
+  const Parameter p = find_parameter(scene, "object.rotate.z");
+  Estimate primal = test::estimate(scene, "none", nullptr, 4, 3);
+  Estimate naive = test::estimate(scene, "naive", &p, 4, 3);
+  double worst = 0;
+  for (size_t i = 0; i < primal.primal.values().size(); ++i)
+    worst = std::max(worst, std::abs(primal.primal.values()[i] - naive.primal.values()[i]));
+  EXPECT_LT(worst, 1e-12);
+}
+
+// Radiance enters as a factor (1 + θ): with common random numbers every sample of I(θ₀ ± h) is the θ₀ sample
+// times (1 ± h), so fd returns the primal image exactly (up to rounding). Without common random numbers it
+// would be noise of the size of the image divided by h.
+TEST(Render, FdUsesCommonRandomNumbers) {
+  Scene scene = test::small_scene("shadow.json", 16);
+  const Parameter p = find_parameter(scene, "light.radiance");
+  Estimate fd = test::estimate(scene, "fd", &p, 8, 5, 0, 0.1);
+  Estimate primal = test::estimate(scene, "none", nullptr, 8, 5);
+  Estimate naive = test::estimate(scene, "naive", &p, 8, 5);
+  double max_value = 0, worst_fd = 0, worst_naive = 0;
+  for (size_t i = 0; i < primal.primal.values().size(); ++i) {
+    max_value = std::max(max_value, primal.primal.values()[i]);
+    worst_fd = std::max(worst_fd, std::abs(fd.gradient.values()[i] - primal.primal.values()[i]));
+    worst_naive = std::max(worst_naive, std::abs(naive.gradient.values()[i] - primal.primal.values()[i]));
+  }
+  EXPECT_GT(max_value, 0.05);
+  EXPECT_LT(worst_fd, 1e-9 * max_value);
+  EXPECT_LT(worst_naive, 1e-12 * max_value + 1e-15);
+  // The primal fd reports is the mean of the two sides: (1 + h + 1 - h) / 2 = the θ₀ image.
+  EXPECT_LT(mae_rel(fd.primal, primal.primal), 1e-12);
+}
+
+// An object the camera and the light paths never reach: moving it changes no sample, so with common random
+// numbers fd is exactly zero (and so is naive).
+TEST(Render, FdIsExactlyZeroForAnUnseenObject) {
+  const char* text = R"({
+    "camera": {"look_at": {"origin": [0, -3, 1], "target": [0, 0, 0], "up": [0, 0, 1]}, "size": [16, 16]},
+    "materials": {"white": {"type": "diffuse", "albedo": 0.7}},
+    "objects": {
+      "floor": {"shape": {"generator": "rectangle"}, "transform": {"scale": 2}, "material": "white"},
+      "hidden": {"shape": {"generator": "sphere", "subdivisions": 1}, "material": "white",
+                 "transform": {"translate": [0, -50, -20]}},
+      "light": {"shape": {"generator": "rectangle"}, "transform": {"translate": [0, 0, 3], "rotate": [180, 0, 0]},
+                "emitter": {"type": "smooth_area", "radiance": 5}}
+    }
+  })";
+  Scene scene = load_scene_from_text(text, "hidden.json");
+  const Parameter p = find_parameter(scene, "hidden.translate.x");
+  Estimate fd = test::estimate(scene, "fd", &p, 4, 1, 0, 0.01);
+  Estimate naive = test::estimate(scene, "naive", &p, 4, 1);
+  double max_primal = 0;
+  for (double v : fd.primal.values()) max_primal = std::max(max_primal, v);
+  EXPECT_GT(max_primal, 0.05);
+  for (double v : fd.gradient.values()) ASSERT_EQ(v, 0.0);
+  for (double v : naive.gradient.values()) ASSERT_EQ(v, 0.0);
+}
+
+TEST(Render, NoNonFiniteValuesOnShippedScenes) {
+  for (const char* name : {"shadow.json", "fig3_sharp.json", "fig3_smooth.json", "fig3_shadow.json",
+                           "fig3_glossy.json", "fig3_dielectric.json"}) {
+    SCOPED_TRACE(name);
+    Scene scene = test::small_scene(name, 16);
+    for (const Parameter& p : list_parameters(scene)) {
+      if (p.kind == ParamKind::kObjectRotate && p.axis != 1) continue;  // keep it quick: one rotation axis
+      Estimate e = test::estimate(scene, "naive", &p, 2, 11);
+      EXPECT_EQ(e.nonfinite, 0u) << p.name;
+      for (double v : e.gradient.values()) ASSERT_TRUE(std::isfinite(v)) << p.name;
+    }
+  }
+}
+
+}  // namespace vg

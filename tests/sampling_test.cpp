@@ -1,0 +1,409 @@
+// Goodness-of-fit tests of every sampling routine against its pdf (pbrt / Mitsuba style chi-square tests):
+// directions are binned in (cos θ, φ), the expected count of each bin is the pdf integrated over the bin by
+// Gauss–Legendre quadrature, bins with expected count < 5 are pooled, and the statistic is compared with the
+// chi-square quantile at significance 1e-4. Samples a BSDF rejects count in an extra "invalid" cell whose
+// expected count is the mass missing from the pdf, so a wrong pdf normalisation fails the test.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/rng.h"
+#include "render/bsdf.h"
+#include "render/pixel_filter.h"
+#include "render/warps.h"
+
+namespace vg {
+namespace {
+
+constexpr uint64_t kSeed = 0x5eed5a3b1e5ULL;
+
+// ---------------------------------------------------------------------------------------------------------
+// Quadrature and statistics helpers.
+
+// 4-point Gauss–Legendre rule on [-1, 1] (exact to degree 7, no end points: safe at the horizon, where
+// several pdfs jump to zero).
+constexpr double kGlX[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
+constexpr double kGlW[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
+
+/// ∫∫ f(x, y) over [x0, x1] × [y0, y1] with `sub` × `sub` sub-intervals of 4 × 4 Gauss–Legendre nodes.
+double integrate_2d(const std::function<double(double, double)>& f, double x0, double x1, double y0, double y1,
+                    int sub) {
+  const double hx = (x1 - x0) / sub, hy = (y1 - y0) / sub;
+  double sum = 0;
+  for (int i = 0; i < sub; ++i)
+    for (int a = 0; a < 4; ++a) {
+      const double x = x0 + hx * (i + 0.5 + 0.5 * kGlX[a]);
+      for (int j = 0; j < sub; ++j)
+        for (int b = 0; b < 4; ++b) {
+          const double y = y0 + hy * (j + 0.5 + 0.5 * kGlX[b]);
+          sum += kGlW[a] * kGlW[b] * f(x, y);
+        }
+    }
+  return sum * hx * hy * 0.25;
+}
+
+Vec3d direction_from(double z, double phi) {
+  const double r = std::sqrt(std::max(0.0, 1 - z * z));
+  return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+/// Bin edges in cos θ from -1 to 1, `n_half` per hemisphere, always including 0 (the horizon, where BSDF
+/// pdfs are discontinuous). power > 1 packs the bins towards the poles, for peaked lobes.
+std::vector<double> cos_edges(int n_half, double power) {
+  std::vector<double> e;
+  for (int k = 0; k <= n_half; ++k) e.push_back(-(1 - std::pow(double(k) / n_half, power)));
+  for (int k = n_half - 1; k >= 0; --k) e.push_back(1 - std::pow(double(k) / n_half, power));
+  e.front() = -1, e[n_half] = 0, e.back() = 1;
+  return e;
+}
+
+/// Upper quantile of the chi-square distribution with k degrees of freedom at significance alpha
+/// (Wilson–Hilferty), with the normal quantile by bisection on erfc.
+double chi2_quantile(int k, double alpha) {
+  double lo = 0, hi = 40;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (0.5 * std::erfc(mid / std::sqrt(2.0)) > alpha) lo = mid;
+    else hi = mid;
+  }
+  const double z = 0.5 * (lo + hi), a = 2.0 / (9.0 * k);
+  return k * std::pow(1 - a + z * std::sqrt(a), 3);
+}
+
+struct Chi2Result {
+  double statistic = 0, threshold = 0;
+  int dof = 0;
+  std::string error;  ///< non-empty: observations where the expected count is zero
+  bool pass() const { return error.empty() && dof > 0 && statistic <= threshold; }
+};
+
+/// Pearson's statistic with pbrt's pooling of cells whose expected count is below 5.
+Chi2Result chi2_test(const std::vector<double>& observed, const std::vector<double>& expected,
+                     double alpha = 1e-4) {
+  Chi2Result r;
+  std::vector<size_t> order(observed.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return expected[a] < expected[b]; });
+  double pooled_obs = 0, pooled_exp = 0;
+  int pooled_cells = 0;
+  for (size_t i : order) {
+    if (expected[i] <= 0) {
+      if (observed[i] > 0 && r.error.empty())
+        r.error = "cell " + std::to_string(i) + " has " + std::to_string(observed[i]) + " samples, expected 0";
+      continue;
+    }
+    if (expected[i] < 5 || (pooled_cells > 0 && pooled_exp < 5)) {
+      pooled_obs += observed[i], pooled_exp += expected[i], ++pooled_cells;
+    } else {
+      r.statistic += (observed[i] - expected[i]) * (observed[i] - expected[i]) / expected[i];
+      ++r.dof;
+    }
+  }
+  if (pooled_cells > 0) {
+    r.statistic += (pooled_obs - pooled_exp) * (pooled_obs - pooled_exp) / pooled_exp;
+    ++r.dof;
+  }
+  r.dof -= 1;
+  r.threshold = r.dof > 0 ? chi2_quantile(r.dof, alpha) : 0;
+  return r;
+}
+
+/// A direction sampler: sample i of n (nullopt: the sample was rejected).
+using DirectionSampler = std::function<std::optional<Vec3d>(uint64_t i)>;
+using DirectionPdf = std::function<double(const Vec3d&)>;
+
+struct DirectionFit {
+  Chi2Result chi2;
+  double pdf_integral = 0;   ///< ∫ pdf over the sphere (quadrature)
+  double valid_fraction = 0; ///< fraction of samples the sampler did not reject
+  uint64_t samples = 0;
+};
+
+/// Histograms n samples on the (cos θ, φ) grid and tests them against the pdf integrated over each bin. The
+/// expected counts are n × ∫_bin pdf; the rejected samples form one more cell with expected n (1 - ∫ pdf).
+DirectionFit fit_directions(const DirectionSampler& sampler, const DirectionPdf& pdf, uint64_t n,
+                            const std::vector<double>& edges, int n_phi, int sub = 6) {
+  const int n_cos = int(edges.size()) - 1, cells = n_cos * n_phi;
+  std::vector<double> observed(cells + 1, 0.0), expected(cells + 1, 0.0);
+  uint64_t valid = 0;
+  for (uint64_t i = 0; i < n; ++i) {
+    std::optional<Vec3d> w = sampler(i);
+    if (!w) {
+      observed[cells] += 1;
+      continue;
+    }
+    ++valid;
+    const double z = std::clamp(w->z, -1.0, 1.0);
+    double phi = std::atan2(w->y, w->x);
+    if (phi < 0) phi += 2 * kPi;
+    const int ic = std::clamp(int(std::upper_bound(edges.begin(), edges.end(), z) - edges.begin()) - 1, 0, n_cos - 1);
+    const int ip = std::clamp(int(phi / (2 * kPi) * n_phi), 0, n_phi - 1);
+    observed[ic * n_phi + ip] += 1;
+  }
+  DirectionFit fit;
+  fit.samples = n;
+  fit.valid_fraction = double(valid) / double(n);
+  auto f = [&](double z, double phi) { return pdf(direction_from(z, phi)); };
+  for (int ic = 0; ic < n_cos; ++ic)
+    for (int ip = 0; ip < n_phi; ++ip) {
+      const double mass =
+          integrate_2d(f, edges[ic], edges[ic + 1], 2 * kPi * ip / n_phi, 2 * kPi * (ip + 1) / n_phi, sub);
+      fit.pdf_integral += mass;
+      expected[ic * n_phi + ip] = mass * double(n);
+    }
+  expected[cells] = std::max(0.0, 1 - fit.pdf_integral) * double(n);
+  fit.chi2 = chi2_test(observed, expected);
+  return fit;
+}
+
+void expect_fit(const DirectionFit& fit, const std::string& what) {
+  EXPECT_TRUE(fit.chi2.error.empty()) << what << ": " << fit.chi2.error;
+  EXPECT_GT(fit.chi2.dof, 10) << what << ": too few cells to test anything";
+  EXPECT_LE(fit.chi2.statistic, fit.chi2.threshold)
+      << what << ": chi2 = " << fit.chi2.statistic << " with " << fit.chi2.dof << " dof (threshold "
+      << fit.chi2.threshold << ", pdf integral " << fit.pdf_integral << ", valid fraction " << fit.valid_fraction
+      << ")";
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Warps.
+
+TEST(SamplingWarps, CosineHemisphereMatchesPdf) {
+  auto sampler = [](uint64_t i) -> std::optional<Vec3d> {
+    SampleRng rng(kSeed, 1, i);
+    return sample_cosine_hemisphere<double>(rng.get(0), rng.get(1));
+  };
+  auto pdf = [](const Vec3d& w) { return pdf_cosine_hemisphere(w); };
+  DirectionFit fit = fit_directions(sampler, pdf, 1'000'000, cos_edges(10, 1), 20);
+  expect_fit(fit, "cosine hemisphere");
+  EXPECT_NEAR(fit.pdf_integral, 1.0, 1e-6);
+  EXPECT_EQ(fit.valid_fraction, 1.0);
+}
+
+TEST(SamplingWarps, UniformSphereMatchesPdf) {
+  auto sampler = [](uint64_t i) -> std::optional<Vec3d> {
+    SampleRng rng(kSeed, 2, i);
+    return sample_uniform_sphere(rng.get(0), rng.get(1));
+  };
+  auto pdf = [](const Vec3d&) { return kUniformSpherePdf; };
+  DirectionFit fit = fit_directions(sampler, pdf, 1'000'000, cos_edges(10, 1), 20);
+  expect_fit(fit, "uniform sphere");
+  EXPECT_NEAR(fit.pdf_integral, 1.0, 1e-9);
+}
+
+TEST(SamplingWarps, VmfMatchesPdf) {
+  for (double kappa : {10.0, 100.0}) {
+    auto sampler = [&](uint64_t i) -> std::optional<Vec3d> {
+      SampleRng rng(kSeed, 3 + uint64_t(kappa), i);
+      return sample_vmf(kappa, rng.get(0), rng.get(1));
+    };
+    auto pdf = [&](const Vec3d& w) { return pdf_vmf(kappa, w.z); };
+    // Bins packed towards +z so that the lobe (1 - cos θ ~ 1/κ) spans several rings.
+    DirectionFit fit = fit_directions(sampler, pdf, 1'000'000, cos_edges(10, kappa > 50 ? 4 : 2.5), 20);
+    expect_fit(fit, "vMF kappa " + std::to_string(kappa));
+    EXPECT_NEAR(fit.pdf_integral, 1.0, 1e-6) << "kappa " << kappa;
+  }
+}
+
+TEST(SamplingWarps, VmfMeanCosine) {
+  // E[cos θ] = coth κ - 1/κ: a moment check independent of the binning.
+  for (double kappa : {1.0, 10.0, 100.0}) {
+    const int n = 400'000;
+    double sum = 0, sum2 = 0;
+    for (int i = 0; i < n; ++i) {
+      SampleRng rng(kSeed, 7, i);
+      const double c = sample_vmf(kappa, rng.get(0), rng.get(1)).z;
+      sum += c, sum2 += c * c;
+    }
+    const double mean = sum / n, sigma = std::sqrt((sum2 / n - mean * mean) / n);
+    const double expected = 1 / std::tanh(kappa) - 1 / kappa;
+    EXPECT_NEAR(mean, expected, 4 * sigma + 1e-12) << "kappa " << kappa;
+  }
+}
+
+TEST(SamplingWarps, UniformTriangleIsUniform) {
+  // Barycentrics (b1, b2) on an n × n grid of the unit square: cells below the diagonal are inside the
+  // triangle (expected 2/n² of the samples), the n diagonal cells are cut exactly in half (1/n²).
+  const int n = 20;
+  const uint64_t samples = 1'000'000;
+  std::vector<double> observed(n * n + 1, 0.0), expected(n * n + 1, 0.0);
+  double m1 = 0, m2 = 0, m11 = 0, m12 = 0;
+  for (uint64_t s = 0; s < samples; ++s) {
+    SampleRng rng(kSeed, 11, s);
+    Vec2d b = sample_uniform_triangle(rng.get(0), rng.get(1));
+    if (b.x < 0 || b.y < 0 || b.x + b.y > 1 + 1e-15) {
+      observed[n * n] += 1;  // outside the triangle: expected 0
+      continue;
+    }
+    const int i = std::min(n - 1, int(b.x * n)), j = std::min(n - 1, int(b.y * n));
+    observed[i * n + j] += 1;
+    m1 += b.x, m2 += b.y, m11 += b.x * b.x, m12 += b.x * b.y;
+  }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      expected[i * n + j] = (i + j < n - 1 ? 2.0 : i + j == n - 1 ? 1.0 : 0.0) / (n * n) * double(samples);
+  EXPECT_EQ(observed[n * n], 0) << "samples outside the triangle";
+  Chi2Result r = chi2_test(observed, expected);
+  EXPECT_TRUE(r.error.empty()) << r.error;
+  EXPECT_LE(r.statistic, r.threshold) << "chi2 " << r.statistic << " dof " << r.dof;
+  // Moments of the uniform triangle: E[b1] = 1/3, E[b1²] = 1/6, E[b1 b2] = 1/12.
+  const double inv = 1.0 / double(samples);
+  EXPECT_NEAR(m1 * inv, 1.0 / 3, 2e-3);
+  EXPECT_NEAR(m2 * inv, 1.0 / 3, 2e-3);
+  EXPECT_NEAR(m11 * inv, 1.0 / 6, 2e-3);
+  EXPECT_NEAR(m12 * inv, 1.0 / 12, 2e-3);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// BSDF sampling against Bsdf::pdf.
+
+Vec3d direction_at(double cos_theta, double phi) { return direction_from(cos_theta, phi); }
+
+struct BsdfCase {
+  MaterialType type;
+  double roughness, ior;
+  Vec3d wo;
+  std::string name;
+};
+
+MaterialState<double> material_for(const BsdfCase& c) {
+  MaterialState<double> m;
+  m.albedo = Vec3d(0.8, 0.5, 0.2);
+  m.specular = Vec3d(1.0, 0.8, 0.6);
+  m.roughness = c.roughness;
+  m.ior = c.ior;
+  return m;
+}
+
+void check_bsdf_sampling(const BsdfCase& c, uint64_t stream) {
+  const MaterialState<double> state = material_for(c);
+  const Bsdf<double> bsdf(c.type, state);
+  const uint64_t n = 1'000'000;
+  auto sampler = [&](uint64_t i) -> std::optional<Vec3d> {
+    SampleRng rng(kSeed, stream, i);
+    BsdfSample<double> s = bsdf.sample(c.wo, rng.get(0), rng.get(1), rng.get(2));
+    if (!s.valid) return std::nullopt;
+    // The pdf a sample reports must be the pdf of its direction.
+    const double p = bsdf.pdf(c.wo, s.wi);
+    if (std::abs(s.pdf - p) > 1e-9 * p) ADD_FAILURE() << c.name << ": sample pdf " << s.pdf << " vs pdf() " << p;
+    return s.wi;
+  };
+  auto pdf = [&](const Vec3d& wi) { return bsdf.pdf(c.wo, wi); };
+  const double power = c.roughness < 0.2 ? 3 : 1.5;
+  DirectionFit fit = fit_directions(sampler, pdf, n, cos_edges(10, power), 24, 8);
+  expect_fit(fit, c.name);
+  // The pdf must integrate to the probability that sample() returns a valid direction.
+  const double sigma = std::sqrt(fit.valid_fraction * (1 - fit.valid_fraction) / double(n));
+  EXPECT_NEAR(fit.pdf_integral, fit.valid_fraction, 0.01 * fit.valid_fraction + 4 * sigma)
+      << c.name << ": pdf integral vs valid fraction";
+  EXPECT_GT(fit.valid_fraction, 0.2) << c.name << ": most samples rejected, the test says little";
+}
+
+TEST(SamplingBsdf, DiffuseMatchesPdf) {
+  for (double ct : {1.0, 0.5, 0.05}) {
+    BsdfCase c{MaterialType::kDiffuse, 0.0, 1.5, direction_at(ct, 0.3), "diffuse cos_o " + std::to_string(ct)};
+    check_bsdf_sampling(c, 100 + uint64_t(ct * 100));
+  }
+}
+
+TEST(SamplingBsdf, DiffuseIsRejectedBelowTheSurface) {
+  MaterialState<double> state{Vec3d(0.5), Vec3d(1.0), 0.5, 1.5};
+  const Bsdf<double> bsdf(MaterialType::kDiffuse, state);
+  EXPECT_FALSE(bsdf.sample(Vec3d(0, 0.6, -0.8), 0.5, 0.3, 0.7).valid);
+  EXPECT_EQ(bsdf.pdf(Vec3d(0, 0.6, -0.8), Vec3d(0, 0, 1)), 0.0);
+}
+
+TEST(SamplingBsdf, RoughConductorMatchesPdf) {
+  uint64_t stream = 200;
+  for (double alpha : {0.1, 0.5})
+    for (double ct : {1.0, 0.7, 0.2, 0.05}) {
+      BsdfCase c{MaterialType::kRoughConductor, alpha, 1.5, direction_at(ct, 1.1),
+                 "roughconductor alpha " + std::to_string(alpha) + " cos_o " + std::to_string(ct)};
+      check_bsdf_sampling(c, stream++);
+    }
+}
+
+TEST(SamplingBsdf, RoughDielectricMatchesPdf) {
+  uint64_t stream = 300;
+  // wo from outside (z > 0) and from inside (z < 0; -0.5 is beyond the critical angle of 1.5).
+  for (double alpha : {0.1, 0.5})
+    for (double ct : {1.0, 0.6, 0.1, -0.95, -0.8, -0.5}) {
+      BsdfCase c{MaterialType::kRoughDielectric, alpha, 1.5, direction_at(ct, 2.0),
+                 "roughdielectric alpha " + std::to_string(alpha) + " cos_o " + std::to_string(ct)};
+      check_bsdf_sampling(c, stream++);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Pixel filter.
+
+TEST(SamplingPixelFilter, Pdf1dIntegratesToOne) {
+  for (auto [stddev, radius] : {std::pair{0.5, 1.5}, std::pair{1.0, 2.0}, std::pair{0.3, 2.0}}) {
+    PixelFilter filter(stddev, radius);
+    // pdf_1d is piecewise constant on 256 bins: the midpoint rule on a finer grid is exact.
+    const int m = 256 * 64;
+    double sum = 0;
+    for (int i = 0; i < m; ++i) sum += filter.pdf_1d(-radius + (i + 0.5) * 2 * radius / m);
+    EXPECT_NEAR(sum * 2 * radius / m, 1.0, 1e-9) << "stddev " << stddev << " radius " << radius;
+    EXPECT_EQ(filter.pdf_1d(radius), 0.0);
+    EXPECT_EQ(filter.pdf_1d(-radius - 0.1), 0.0);
+  }
+}
+
+TEST(SamplingPixelFilter, EvalNormalizedIntegratesToOne) {
+  for (auto [stddev, radius] : {std::pair{0.5, 1.5}, std::pair{1.0, 2.0}}) {
+    PixelFilter filter(stddev, radius);
+    auto f = [&](double x, double y) { return filter.eval_normalized(x, y); };
+    EXPECT_NEAR(integrate_2d(f, -radius, radius, -radius, radius, 64), 1.0, 1e-6)
+        << "stddev " << stddev << " radius " << radius;
+    EXPECT_EQ(filter.eval_normalized(radius, 0), 0.0);
+  }
+}
+
+TEST(SamplingPixelFilter, SampleWeightHasMeanOne) {
+  PixelFilter filter(0.5, 1.5);
+  const int n = 1'000'000;
+  double sum = 0, sum2 = 0, sum_x2 = 0;
+  for (int i = 0; i < n; ++i) {
+    SampleRng rng(kSeed, 500, i);
+    PixelFilter::Sample s = filter.sample(rng.get(0), rng.get(1));
+    sum += s.weight, sum2 += s.weight * s.weight;
+    sum_x2 += s.weight * s.dx * s.dx;
+  }
+  const double mean = sum / n, sigma = std::sqrt((sum2 / n - mean * mean) / n);
+  EXPECT_NEAR(mean, 1.0, 1e-3);
+  EXPECT_LT(sigma, 1e-3);
+  // E[weight · dx²] is the second moment of the normalised filter: checks where the samples land.
+  auto moment = [&](int k) {
+    return integrate_2d([&](double x, double) { return std::pow(x, k) * filter.eval_1d(x); }, -1.5, 1.5, 0, 1, 64);
+  };
+  const double x2 = moment(2) / moment(0);
+  EXPECT_NEAR(sum_x2 / n, x2, 2e-3);
+}
+
+TEST(SamplingPixelFilter, SampleWeightStaysNearOne) {
+  for (auto [stddev, radius] : {std::pair{0.5, 1.5}, std::pair{1.0, 2.0}}) {
+    PixelFilter filter(stddev, radius);
+    const int n = 1'000'000;
+    double lo = 1e300, hi = -1e300;
+    int outside = 0;
+    for (int i = 0; i < n; ++i) {
+      SampleRng rng(kSeed, 501, i);
+      const double w = filter.sample(rng.get(0), rng.get(1)).weight;
+      lo = std::min(lo, w), hi = std::max(hi, w);
+      if (w < 0.9 || w > 1.1) ++outside;
+    }
+    EXPECT_EQ(outside, 0) << "stddev " << stddev << " radius " << radius << ": " << outside << " of " << n
+                          << " weights outside [0.9, 1.1]; min " << lo << " max " << hi;
+  }
+}
+
+}  // namespace
+}  // namespace vg

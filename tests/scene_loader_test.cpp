@@ -1,0 +1,93 @@
+#include <gtest/gtest.h>
+
+#include "scene/json_reader.h"
+#include "scene/shapes.h"
+#include "test_util.h"
+
+namespace vg {
+
+TEST(Shapes, GeneratorsHaveTheExpectedTopology) {
+  ShapeData cube = make_cube();
+  EXPECT_EQ(cube.positions.size(), 8u);
+  EXPECT_EQ(cube.triangles.size(), 12u);
+  EXPECT_TRUE(cube.normals.empty());  // flat shading
+  EXPECT_EQ(make_icosphere(2).triangles.size(), 320u);
+  EXPECT_EQ(make_icosphere(2).positions.size(), 162u);  // 10 · 4^s + 2
+  EXPECT_EQ(make_cylinder(16, true).triangles.size(), 64u);
+  EXPECT_EQ(make_disk(8, 2).triangles.size(), 8u + 16u);
+  EXPECT_EQ(make_heightfield(3, 4, std::vector<double>(12, 0.0)).triangles.size(), 12u);
+}
+
+TEST(Shapes, ClosedShapesFaceOutwards) {
+  // Σ over triangles of (centroid · area-normal) = 3 × volume > 0 for outward-facing closed meshes.
+  for (const ShapeData& s : {make_cube(), make_icosphere(2), make_cylinder(24, true)}) {
+    double v = 0;
+    for (const auto& t : s.triangles) {
+      Vec3d a = s.positions[t[0]], b = s.positions[t[1]], c = s.positions[t[2]];
+      v += dot((a + b + c) / 3.0, cross(b - a, c - a)) / 6.0;
+    }
+    EXPECT_GT(v, 0.5);
+  }
+}
+
+TEST(SceneLoader, LoadsTheDefaultScene) {
+  Scene s = load_scene(test::scene_path("shadow.json"));
+  EXPECT_EQ(s.meshes.size(), 3u);
+  EXPECT_GE(s.find_mesh("occluder"), 0);
+  EXPECT_EQ(s.camera.width, 64);
+  ASSERT_EQ(s.emitters.size(), 1u);
+  EXPECT_EQ(s.emitters[0].type, EmitterType::kSmoothArea);
+  EXPECT_EQ(s.emitters[0].falloff, Falloff::kSquare);
+  EXPECT_NEAR(s.emitters[0].total_area, 4 * 0.8 * 0.8, 1e-9);
+  const Mesh& occ = s.meshes[s.find_mesh("occluder")];
+  EXPECT_NEAR(occ.centre.z, 1.6, 1e-9);
+  EXPECT_FALSE(occ.normals.empty());  // the sphere is smooth-shaded
+}
+
+TEST(SceneLoader, AllShippedScenesLoad) {
+  for (const char* name : {"shadow.json", "fig3_sharp.json", "fig3_smooth.json", "fig3_shadow.json",
+                           "fig3_glossy.json", "fig3_dielectric.json"}) {
+    Scene s = load_scene(test::scene_path(name));
+    if (std::string(name) != "shadow.json") EXPECT_GE(s.find_mesh("object"), 0) << name;
+  }
+}
+
+namespace {
+std::string error_of(const std::string& text) {
+  try {
+    load_scene_from_text(text, "bad.json");
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+const std::string kHead = R"({"camera": {"look_at": {"origin": [0, -3, 1], "target": [0, 0, 0]}},
+  "materials": {"m": {"type": "diffuse"}}, "objects": {)";
+const std::string kLight = R"("l": {"shape": {"generator": "rectangle"}, "emitter": {"type": "area"}})";
+}  // namespace
+
+TEST(SceneLoader, ErrorsNameFileAndKey) {
+  EXPECT_NE(error_of("{ nope").find("bad.json: malformed JSON"), std::string::npos);
+  EXPECT_NE(error_of(kHead + R"("o": {"shape": {"generator": "cube"}, "material": "m", "transform": {"rotat": [1, 2, 3]}}, )" + kLight + "}}")
+                .find("bad.json: objects.o.transform.rotat: unknown key"),
+            std::string::npos);
+  EXPECT_NE(error_of(kHead + R"("o": {"shape": {"generator": "cube"}, "material": "nope"}, )" + kLight + "}}")
+                .find("objects.o.material: unknown material 'nope'"),
+            std::string::npos);
+  EXPECT_NE(error_of(kHead + R"("o": {"shape": {"generator": "sphere", "subdivisions": 40}, "material": "m"}, )" + kLight + "}}")
+                .find("objects.o.shape.subdivisions: must be between 0 and 9"),
+            std::string::npos);
+  EXPECT_NE(error_of(kHead + R"("o": {"shape": {"mesh": "missing.obj"}, "material": "m"}, )" + kLight + "}}")
+                .find("mesh file not found"),
+            std::string::npos);
+  EXPECT_NE(error_of(kHead + R"("o": {"shape": {"generator": "cube"}, "material": "m"}}})").find("no emitter"),
+            std::string::npos);
+  EXPECT_NE(error_of(kHead + R"("o": {"shape": {"generator": "cube"}, "material": "m", "transform": {"scale": "big"}}, )" + kLight + "}}")
+                .find("objects.o.transform.scale: expected an array of 3 numbers"),
+            std::string::npos);
+  EXPECT_NE(error_of(kHead + R"("o": {"shape": {"generator": "cube"}, "material": "m"}, "l": {"shape": {"generator": "cube"}, "emitter": {"type": "smooth_area"}}}})")
+                .find("smooth_area needs a rectangle or disk"),
+            std::string::npos);
+}
+
+}  // namespace vg

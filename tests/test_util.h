@@ -1,0 +1,51 @@
+#pragma once
+// Helpers shared by the tests: shipped scenes, small renders, temporary folders, running the CLI.
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "estimators/estimator.h"
+#include "scene/scene_loader.h"
+
+namespace vg::test {
+
+inline std::string scene_path(const std::string& name) {
+  return std::string(VISGRAD_SOURCE_DIR) + "/experiments/scenes/" + name;
+}
+
+/// A shipped scene at a small size.
+inline Scene small_scene(const std::string& name, int size) {
+  Scene s = load_scene(scene_path(name));
+  s.camera.width = s.camera.height = size;
+  return s;
+}
+
+inline Estimate estimate(const Scene& scene, const std::string& estimator, const Parameter* param, int spp,
+                         uint64_t seed = 0, int threads = 0, double fd_eps = 1e-3) {
+  EstimateRequest req;
+  req.scene = &scene;
+  req.param = param;
+  req.spp = spp;
+  req.seed = seed;
+  req.tiles.threads = threads;
+  req.options.fd_eps = fd_eps;
+  return run_estimator(find_estimator(estimator), req);
+}
+
+/// A fresh empty folder under the system temporary folder.
+inline std::filesystem::path fresh_dir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() / ("visgrad-test-" + name + "-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+/// Runs the visgrad binary with the given arguments (shell-quoted by the caller).
+CommandResult run_visgrad(const std::string& args);
+
+}  // namespace vg::test
