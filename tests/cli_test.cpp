@@ -1,9 +1,9 @@
 // The command-line contract (DESIGN.md): outputs on success, and on bad input a one-line error naming what is
 // wrong, a non-zero exit, and no output written.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
 #include "test_util.h"
@@ -24,9 +24,7 @@ const char* kSceneWithMesh = R"({
   }
 })";
 
-void write(const fs::path& p, const std::string& text) {
-  std::ofstream(p) << text;
-}
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
 
 int count_files(const fs::path& dir) {
   if (!fs::exists(dir)) return 0;
@@ -42,7 +40,8 @@ void expect_render_fails(const std::string& scene_text, const std::string& obj_t
   write(dir / "scene.json", scene_text);
   if (!obj_text.empty()) write(dir / "thing.obj", obj_text);
   fs::path out = dir / "out";
-  auto r = test::run_visgrad("render " + (dir / "scene.json").string() + " --quiet --out " + out.string() + " " + extra);
+  auto r = test::run_visgrad("render " + (dir / "scene.json").string() + " --quiet --out " + out.string() +
+                             " " + extra);
   EXPECT_NE(r.exit_code, 0) << message;
   EXPECT_NE(r.err.find(message), std::string::npos) << "stderr was: " << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line expected: " << r.err;
@@ -76,10 +75,11 @@ TEST(Cli, RenderWritesTheContractFiles) {
 
 TEST(Cli, CompareJsonFollowsTheContract) {
   fs::path dir = test::fresh_dir("cli-compare");
-  auto r = test::run_visgrad("compare " + test::scene_path("shadow.json") +
-                             " --param occluder.translate.x --estimators naive,fd --spp 4 --runs 2 --size 12x12"
-                             " --reference-spp 64 --fd-eps 0.03 --json --quiet --cache " +
-                             (dir / "cache").string() + " --out " + (dir / "out").string());
+  auto r =
+      test::run_visgrad("compare " + test::scene_path("shadow.json") +
+                        " --param occluder.translate.x --estimators naive,fd --spp 4 --runs 2 --size 12x12"
+                        " --reference-spp 64 --fd-eps 0.03 --json --quiet --cache " +
+                        (dir / "cache").string() + " --out " + (dir / "out").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["param"], "occluder.translate.x");
@@ -87,7 +87,8 @@ TEST(Cli, CompareJsonFollowsTheContract) {
   EXPECT_EQ(j["reference"]["spp"], 64);
   ASSERT_EQ(j["results"].size(), 2u);
   for (const auto& res : j["results"]) {
-    for (const char* k : {"estimator", "spp", "runs", "time_s", "mae_rel", "rmse", "bias_rel", "std_rel", "nonfinite"})
+    for (const char* k :
+         {"estimator", "spp", "runs", "time_s", "mae_rel", "rmse", "bias_rel", "std_rel", "nonfinite"})
       EXPECT_TRUE(res.contains(k)) << k;
     EXPECT_EQ(res["runs"], 2);
     EXPECT_TRUE(res["std_rel"].is_number());
@@ -119,7 +120,8 @@ TEST(Cli, BadInputIsAOneLineErrorAndWritesNothing) {
                       "triangle 0 has zero area");
   expect_render_fails(good, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n", "", "thing.obj: cannot use mesh");
   expect_render_fails(good, kGoodObj, "--param thing.translate.w", "unknown parameter 'thing.translate.w'");
-  expect_render_fails(good, kGoodObj, "--param thing.translate.x --estimator magic", "unknown estimator 'magic'");
+  expect_render_fails(good, kGoodObj, "--param thing.translate.x --estimator magic",
+                      "unknown estimator 'magic'");
   expect_render_fails(good, kGoodObj, "--estimator fd", "needs --param");
   expect_render_fails(good, kGoodObj, "--size 100000x3", "--size");
 }

@@ -40,7 +40,7 @@ TEST(Metrics, RunStatisticsSeparateBiasFromNoise) {
   EXPECT_EQ(s.runs, 2);
   EXPECT_NEAR(s.mae_rel, 0.2, 1e-12);
   EXPECT_NEAR(s.bias_rel, 0.2, 1e-12);
-  EXPECT_NEAR(s.std_rel, std::sqrt(0.02), 1e-12);  // sample std of {1.1, 1.3}
+  EXPECT_NEAR(s.std_rel, std::sqrt(0.02), 1e-12);        // sample std of {1.1, 1.3}
   EXPECT_LT(run_statistics({runs[0]}, ref).std_rel, 0);  // undefined with one run
 }
 

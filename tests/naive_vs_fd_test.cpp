@@ -44,8 +44,8 @@ TEST(NaiveVsFd, NaiveMissesTheBoundaryTermOfTheShadow) {
   Estimate naive = test::estimate(scene, "naive", &p, 256, 1);
   Estimate fd = test::estimate(scene, "fd", &p, 1024, 1, 0, 0.03);
   const double naive_err = mae_rel(naive.gradient, ref), fd_err = mae_rel(fd.gradient, ref);
-  std::printf("[ measured ] shadow.json occluder.translate.x: naive MAE_rel %.4f, fd(1024 spp) %.4f\n", naive_err,
-              fd_err);
+  std::printf("[ measured ] shadow.json occluder.translate.x: naive MAE_rel %.4f, fd(1024 spp) %.4f\n",
+              naive_err, fd_err);
   EXPECT_GT(naive_err, 0.3);  // the missing boundary term
   EXPECT_LT(fd_err, 0.1);     // an independent fd run agrees with the reference: the reference is not noise
 }

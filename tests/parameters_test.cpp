@@ -1,8 +1,9 @@
 // Each parameter's tangent (the Jet derivative of apply_parameter) against central differences of the exact
 // apply(θ), and the parameter list itself.
+#include "scene/parameters.h"
+
 #include <gtest/gtest.h>
 
-#include "scene/parameters.h"
 #include "test_util.h"
 
 namespace vg {
@@ -19,7 +20,8 @@ double max_abs_diff(const Vec3<Dual>& jet, const Vec3d& plus, const Vec3d& minus
 double tangent_error(const Scene& scene, const Parameter& p) {
   const double h = 1e-5;
   SceneState<Dual> jet = scene_state_at<Dual>(scene, &p, Dual(0.0, 0));
-  SceneState<double> plus = scene_state_at<double>(scene, &p, h), minus = scene_state_at<double>(scene, &p, -h);
+  SceneState<double> plus = scene_state_at<double>(scene, &p, h),
+                     minus = scene_state_at<double>(scene, &p, -h);
   double err = 0;
   for (size_t m = 0; m < jet.positions.size(); ++m) {
     for (size_t i = 0; i < jet.positions[m].size(); ++i)
@@ -28,13 +30,16 @@ double tangent_error(const Scene& scene, const Parameter& p) {
       err = std::max(err, max_abs_diff(jet.normals[m][i], plus.normals[m][i], minus.normals[m][i], h));
   }
   for (size_t i = 0; i < jet.materials.size(); ++i) {
-    err = std::max(err, max_abs_diff(jet.materials[i].albedo, plus.materials[i].albedo, minus.materials[i].albedo, h));
+    err = std::max(
+        err, max_abs_diff(jet.materials[i].albedo, plus.materials[i].albedo, minus.materials[i].albedo, h));
     err = std::max(err, std::abs(jet.materials[i].roughness.v[0] -
                                  (plus.materials[i].roughness - minus.materials[i].roughness) / (2 * h)));
   }
   for (size_t i = 0; i < jet.emitters.size(); ++i) {
-    err = std::max(err, max_abs_diff(jet.emitters[i].radiance, plus.emitters[i].radiance, minus.emitters[i].radiance, h));
-    err = std::max(err, max_abs_diff(jet.emitters[i].position, plus.emitters[i].position, minus.emitters[i].position, h));
+    err = std::max(err, max_abs_diff(jet.emitters[i].radiance, plus.emitters[i].radiance,
+                                     minus.emitters[i].radiance, h));
+    err = std::max(err, max_abs_diff(jet.emitters[i].position, plus.emitters[i].position,
+                                     minus.emitters[i].position, h));
   }
   err = std::max(err, max_abs_diff(jet.camera.origin, plus.camera.origin, minus.camera.origin, h));
   return err;
@@ -51,9 +56,9 @@ const char* kPointLightScene = R"({
 }  // namespace
 
 TEST(Parameters, EveryTangentMatchesCentralDifferencesOfApply) {
-  for (const Scene& scene : {load_scene(test::scene_path("shadow.json")),
-                             load_scene(test::scene_path("fig3_glossy.json")),
-                             load_scene_from_text(kPointLightScene, "point.json")}) {
+  for (const Scene& scene :
+       {load_scene(test::scene_path("shadow.json")), load_scene(test::scene_path("fig3_glossy.json")),
+        load_scene_from_text(kPointLightScene, "point.json")}) {
     for (const Parameter& p : list_parameters(scene)) {
       SCOPED_TRACE(scene.path + " " + p.name);
       // Rotations are in degrees: the tangent is π/180 per degree, still exact to ~1e-9 here.

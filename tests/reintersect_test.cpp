@@ -1,11 +1,12 @@
 // The differentiable re-intersection in Jet against central differences of the same intersection in double
 // at θ₀ ± h (the exact scene of finite differences).
+#include "scene/reintersect.h"
+
 #include <gtest/gtest.h>
 
+#include "render/render_image.h"
 #include "scene/accel.h"
 #include "scene/parameters.h"
-#include "scene/reintersect.h"
-#include "render/render_image.h"
 #include "test_util.h"
 
 namespace vg {
@@ -13,8 +14,8 @@ namespace vg {
 namespace {
 
 struct Checked {
-  double worst = 0;   // largest |jet derivative - central difference|
-  double largest = 0; // largest |derivative| seen (to show the test is not comparing zeros)
+  double worst = 0;    // largest |jet derivative - central difference|
+  double largest = 0;  // largest |derivative| seen (to show the test is not comparing zeros)
 };
 
 void compare(Checked& c, const Dual& jet, double plus, double minus, double h) {
@@ -37,12 +38,14 @@ TEST(Reintersect, DerivativesMatchCentralDifferences) {
     SCOPED_TRACE(name);
     const Parameter p = find_parameter(scene, name);
     SceneState<Dual> jet = scene_state_at<Dual>(scene, &p, Dual(0.0, 0));
-    SceneState<double> plus = scene_state_at<double>(scene, &p, h), minus = scene_state_at<double>(scene, &p, -h);
+    SceneState<double> plus = scene_state_at<double>(scene, &p, h),
+                       minus = scene_state_at<double>(scene, &p, -h);
     Checked c;
     int hits = 0;
     for (int i = 0; i < 50; ++i) {
       // Rays from the camera towards points spread over the object.
-      const Vec3d target = scene.meshes[object].centre + Vec3d(0.3 * std::sin(i * 1.3), 0.0, 0.3 * std::cos(i * 0.7));
+      const Vec3d target =
+          scene.meshes[object].centre + Vec3d(0.3 * std::sin(i * 1.3), 0.0, 0.3 * std::cos(i * 0.7));
       const Vec3d o = scene.camera.origin, d = normalize(target - o);
       RayHit rh = accel.intersect(o, d);
       if (!rh.hit() || rh.mesh != object) continue;

@@ -20,8 +20,8 @@ TEST(Render, BitwiseIdenticalForOneAndTwoThreads) {
   for (const char* name : {"shadow.json", "fig3_glossy.json"}) {
     SCOPED_TRACE(name);
     Scene scene = test::small_scene(name, 24);
-    const Parameter p = find_parameter(scene, scene.find_mesh("object") >= 0 ? "object.translate.x"
-                                                                                : "occluder.translate.x");
+    const Parameter p =
+        find_parameter(scene, scene.find_mesh("object") >= 0 ? "object.translate.x" : "occluder.translate.x");
     Estimate one = test::estimate(scene, "naive", &p, 4, 7, 1);
     Estimate two = test::estimate(scene, "naive", &p, 4, 7, 2);
     EXPECT_TRUE(bitwise_equal(one.primal, two.primal));

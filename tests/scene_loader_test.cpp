@@ -68,26 +68,39 @@ const std::string kLight = R"("l": {"shape": {"generator": "rectangle"}, "emitte
 
 TEST(SceneLoader, ErrorsNameFileAndKey) {
   EXPECT_NE(error_of("{ nope").find("bad.json: malformed JSON"), std::string::npos);
-  EXPECT_NE(error_of(kHead + R"("o": {"shape": {"generator": "cube"}, "material": "m", "transform": {"rotat": [1, 2, 3]}}, )" + kLight + "}}")
-                .find("bad.json: objects.o.transform.rotat: unknown key"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(
+          kHead +
+          R"("o": {"shape": {"generator": "cube"}, "material": "m", "transform": {"rotat": [1, 2, 3]}}, )" +
+          kLight + "}}")
+          .find("bad.json: objects.o.transform.rotat: unknown key"),
+      std::string::npos);
   EXPECT_NE(error_of(kHead + R"("o": {"shape": {"generator": "cube"}, "material": "nope"}, )" + kLight + "}}")
                 .find("objects.o.material: unknown material 'nope'"),
             std::string::npos);
-  EXPECT_NE(error_of(kHead + R"("o": {"shape": {"generator": "sphere", "subdivisions": 40}, "material": "m"}, )" + kLight + "}}")
-                .find("objects.o.shape.subdivisions: must be between 0 and 9"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(kHead + R"("o": {"shape": {"generator": "sphere", "subdivisions": 40}, "material": "m"}, )" +
+               kLight + "}}")
+          .find("objects.o.shape.subdivisions: must be between 0 and 9"),
+      std::string::npos);
   EXPECT_NE(error_of(kHead + R"("o": {"shape": {"mesh": "missing.obj"}, "material": "m"}, )" + kLight + "}}")
                 .find("mesh file not found"),
             std::string::npos);
-  EXPECT_NE(error_of(kHead + R"("o": {"shape": {"generator": "cube"}, "material": "m"}}})").find("no emitter"),
-            std::string::npos);
-  EXPECT_NE(error_of(kHead + R"("o": {"shape": {"generator": "cube"}, "material": "m", "transform": {"scale": "big"}}, )" + kLight + "}}")
-                .find("objects.o.transform.scale: expected an array of 3 numbers"),
-            std::string::npos);
-  EXPECT_NE(error_of(kHead + R"("o": {"shape": {"generator": "cube"}, "material": "m"}, "l": {"shape": {"generator": "cube"}, "emitter": {"type": "smooth_area"}}}})")
-                .find("smooth_area needs a rectangle or disk"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(kHead + R"("o": {"shape": {"generator": "cube"}, "material": "m"}}})").find("no emitter"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(kHead +
+               R"("o": {"shape": {"generator": "cube"}, "material": "m", "transform": {"scale": "big"}}, )" +
+               kLight + "}}")
+          .find("objects.o.transform.scale: expected an array of 3 numbers"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(
+          kHead +
+          R"("o": {"shape": {"generator": "cube"}, "material": "m"}, "l": {"shape": {"generator": "cube"}, "emitter": {"type": "smooth_area"}}}})")
+          .find("smooth_area needs a rectangle or disk"),
+      std::string::npos);
 }
 
 }  // namespace vg

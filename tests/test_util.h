@@ -34,7 +34,8 @@ inline Estimate estimate(const Scene& scene, const std::string& estimator, const
 
 /// A fresh empty folder under the system temporary folder.
 inline std::filesystem::path fresh_dir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / ("visgrad-test-" + name + "-" + std::to_string(::getpid()));
+  auto dir =
+      std::filesystem::temp_directory_path() / ("visgrad-test-" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

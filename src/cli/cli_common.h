@@ -1,7 +1,6 @@
 #pragma once
 // What the subcommands share: the options every render takes, and how a scene is prepared from them.
 #include <CLI/CLI.hpp>
-
 #include <string>
 
 #include "estimators/estimator.h"

@@ -1,8 +1,7 @@
 // visgrad compare SCENE --param P --estimators a,b,...: error of each estimator against an fd reference.
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli/cli_common.h"
@@ -58,9 +57,10 @@ void run_compare(const CompareOptions& o) {
     ref.path = o.reference_file;
     ref_spp = 0;
     if (ref.gradient.width() != scene.camera.width || ref.gradient.height() != scene.camera.height)
-      throw std::runtime_error(o.reference_file + ": reference is " + std::to_string(ref.gradient.width()) + "x" +
-                               std::to_string(ref.gradient.height()) + " but the render is " +
-                               std::to_string(scene.camera.width) + "x" + std::to_string(scene.camera.height));
+      throw std::runtime_error(o.reference_file + ": reference is " + std::to_string(ref.gradient.width()) +
+                               "x" + std::to_string(ref.gradient.height()) + " but the render is " +
+                               std::to_string(scene.camera.width) + "x" +
+                               std::to_string(scene.camera.height));
   } else {
     ReferenceSettings rs;
     rs.spp = o.reference_spp;
@@ -137,8 +137,9 @@ void run_compare(const CompareOptions& o) {
       csv << r.name << ',' << r.spp << ',' << r.stats.runs << ',' << r.time_s << ',' << r.stats.mae_rel << ','
           << r.stats.rmse << ',' << r.stats.bias_rel << ',' << std_rel << ',' << r.nonfinite << "\n";
       char line[512];
-      std::snprintf(line, sizeof line, "| %s | %d | %d | %.3f | %.4f | %.4g | %.4f | %s | %llu |\n", r.name.c_str(),
-                    r.spp, r.stats.runs, r.time_s, r.stats.mae_rel, r.stats.rmse, r.stats.bias_rel,
+      std::snprintf(line, sizeof line, "| %s | %d | %d | %.3f | %.4f | %.4g | %.4f | %s | %llu |\n",
+                    r.name.c_str(), r.spp, r.stats.runs, r.time_s, r.stats.mae_rel, r.stats.rmse,
+                    r.stats.bias_rel,
                     r.stats.std_rel >= 0 ? std::to_string(r.stats.std_rel).substr(0, 6).c_str() : "-",
                     (unsigned long long)r.nonfinite);
       md << line;
@@ -165,8 +166,9 @@ void run_compare(const CompareOptions& o) {
   if (o.json) {
     std::printf("%s\n", j.dump().c_str());
   } else {
-    std::printf("%s  %s  (reference: %s)\n", o.common.scene_path.c_str(), param.name.c_str(),
-                o.reference_file.empty() ? ("fd " + std::to_string(ref_spp) + " spp").c_str() : ref.path.c_str());
+    std::printf(
+        "%s  %s  (reference: %s)\n", o.common.scene_path.c_str(), param.name.c_str(),
+        o.reference_file.empty() ? ("fd " + std::to_string(ref_spp) + " spp").c_str() : ref.path.c_str());
     std::printf("%-10s %6s %5s %10s %9s %10s %9s %9s %9s\n", "estimator", "spp", "runs", "time_s", "MAE_rel",
                 "RMSE", "bias_rel", "std_rel", "nonfinite");
     for (const auto& r : results)

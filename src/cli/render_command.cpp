@@ -1,8 +1,7 @@
 // visgrad render SCENE [--estimator NAME] [--param P] ...: primal image and one gradient image.
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "cli/cli_common.h"
 #include "core/atomic_file.h"

@@ -44,7 +44,8 @@ Image read_exr(const std::string& path);
 /// 8-bit sRGB PNG of a radiance image (clamped, gamma 2.2).
 void write_png_radiance(const Image& image, const std::string& path);
 /// 8-bit PNG of a derivative image in a diverging map (blue < 0, white = 0, red > 0), symmetric about zero.
-/// The scale is `scale` if positive, else the 99.5th percentile of |mean of channels|. Returns the scale used.
+/// The scale is `scale` if positive, else the 99.5th percentile of |mean of channels|. Returns the scale
+/// used.
 double write_png_gradient(const Image& image, const std::string& path, double scale = 0.0);
 /// Several gradient images side by side (same scale, 2-pixel gaps), left to right in the given order.
 double write_png_gradient_row(const std::vector<const Image*>& images, const std::string& path, double scale);

@@ -74,7 +74,8 @@ void write_png_rgb8(const std::vector<unsigned char>& rgb, int w, int h, const s
     png_set_IHDR(png, info, w, h, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                  PNG_FILTER_TYPE_DEFAULT);
     png_write_info(png, info);
-    for (int y = 0; y < h; ++y) png_write_row(png, const_cast<unsigned char*>(rgb.data() + size_t(y) * w * 3));
+    for (int y = 0; y < h; ++y)
+      png_write_row(png, const_cast<unsigned char*>(rgb.data() + size_t(y) * w * 3));
     png_write_end(png, nullptr);
     png_destroy_write_struct(&png, &info);
     if (std::fclose(fp) != 0) throw std::runtime_error("cannot write " + path);
@@ -96,7 +97,8 @@ void diverging(double t, unsigned char* out) {
 
 void write_png_radiance(const Image& image, const std::string& path) {
   std::vector<unsigned char> rgb(image.values().size());
-  for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = to_byte(std::pow(std::max(image.values()[i], 0.0), 1 / 2.2));
+  for (size_t i = 0; i < rgb.size(); ++i)
+    rgb[i] = to_byte(std::pow(std::max(image.values()[i], 0.0), 1 / 2.2));
   write_png_rgb8(rgb, image.width(), image.height(), path);
 }
 
@@ -119,7 +121,8 @@ double write_png_gradient(const Image& image, const std::string& path, double sc
   return write_png_gradient_row({&image}, path, scale);
 }
 
-double write_png_gradient_row(const std::vector<const Image*>& images, const std::string& path, double scale) {
+double write_png_gradient_row(const std::vector<const Image*>& images, const std::string& path,
+                              double scale) {
   if (images.empty()) throw std::runtime_error("no image for " + path);
   if (!(scale > 0)) scale = gradient_display_scale(*images.front());
   const int w = images.front()->width(), h = images.front()->height(), gap = 2;

@@ -31,8 +31,8 @@ void for_each_pixel_parallel(int width, int height, const TileOptions& options,
       auto now = std::chrono::steady_clock::now();
       if (finished == tile_count || now - last_print > std::chrono::milliseconds(250)) {
         last_print = now;
-        std::fprintf(stderr, "\r%s: %3d%% (%d/%d tiles)%s", options.label.c_str(), 100 * finished / tile_count,
-                     finished, tile_count, finished == tile_count ? "\n" : "");
+        std::fprintf(stderr, "\r%s: %3d%% (%d/%d tiles)%s", options.label.c_str(),
+                     100 * finished / tile_count, finished, tile_count, finished == tile_count ? "\n" : "");
         std::fflush(stderr);
       }
     }

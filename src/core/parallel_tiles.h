@@ -7,9 +7,9 @@
 namespace vg {
 
 struct TileOptions {
-  int threads = 0;          ///< 0: all cores
-  bool progress = false;    ///< a progress line on stderr
-  std::string label;        ///< what the progress line says is being rendered
+  int threads = 0;        ///< 0: all cores
+  bool progress = false;  ///< a progress line on stderr
+  std::string label;      ///< what the progress line says is being rendered
   int tile_size = 16;
 };
 

@@ -28,22 +28,30 @@ struct derivative_count<ceres::Jet<double, N>> : std::integral_constant<int, N> 
 /// The primal part of a scalar: what the θ₀ computation sees.
 inline double value(double x) { return x; }
 template <int N>
-inline double value(const ceres::Jet<double, N>& x) { return x.a; }
+inline double value(const ceres::Jet<double, N>& x) {
+  return x.a;
+}
 
 /// Derivative component k (0 for double).
 inline double derivative(double, int) { return 0.0; }
 template <int N>
-inline double derivative(const ceres::Jet<double, N>& x, int k) { return x.v[k]; }
+inline double derivative(const ceres::Jet<double, N>& x, int k) {
+  return x.v[k];
+}
 
 /// detach(x): the same value with its derivatives dropped ("evaluated at θ₀", paper §3).
 template <class T>
-inline T detach(const T& x) { return T(value(x)); }
+inline T detach(const T& x) {
+  return T(value(x));
+}
 
 /// A scalar that is θ itself in derivative slot k (for T = double: just the value).
 template <class T>
 inline T seed_variable(double v, int k) {
-  if constexpr (is_jet_v<T>) return T(v, k);
-  else return T(v);
+  if constexpr (is_jet_v<T>)
+    return T(v, k);
+  else
+    return T(v);
 }
 
 /// True when the value and every derivative are finite.
@@ -83,6 +91,8 @@ inline T clamp_value(const T& x, double lo, double hi) {
   return x;
 }
 template <class T>
-inline T sqr(const T& x) { return x * x; }
+inline T sqr(const T& x) {
+  return x * x;
+}
 
 }  // namespace vg

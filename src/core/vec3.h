@@ -14,8 +14,7 @@ struct Vec3 {
   Vec3(T x_, T y_, T z_) : x(x_), y(y_), z(z_) {}
   explicit Vec3(T s) : x(s), y(s), z(s) {}
   template <class U>
-    requires(!std::is_same_v<T, U>)
-  explicit Vec3(const Vec3<U>& o) : x(T(o.x)), y(T(o.y)), z(T(o.z)) {}
+  requires(!std::is_same_v<T, U>) explicit Vec3(const Vec3<U>& o) : x(T(o.x)), y(T(o.y)), z(T(o.z)) {}
 
   T& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
   const T& operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
@@ -37,38 +36,60 @@ struct Vec3 {
 };
 
 template <class T>
-inline Vec3<T> operator*(const T& s, const Vec3<T>& v) { return v * s; }
+inline Vec3<T> operator*(const T& s, const Vec3<T>& v) {
+  return v * s;
+}
 template <class T>
-inline Vec3<T> operator*(double s, const Vec3<T>& v) requires(!std::is_same_v<T, double>) { return v * T(s); }
+inline Vec3<T> operator*(double s, const Vec3<T>& v) requires(!std::is_same_v<T, double>) {
+  return v * T(s);
+}
 template <class T>
-inline Vec3<T> operator*(const Vec3<T>& v, double s) requires(!std::is_same_v<T, double>) { return v * T(s); }
+inline Vec3<T> operator*(const Vec3<T>& v, double s) requires(!std::is_same_v<T, double>) {
+  return v * T(s);
+}
 
 template <class T>
-inline T dot(const Vec3<T>& a, const Vec3<T>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline T dot(const Vec3<T>& a, const Vec3<T>& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
 template <class T>
 inline Vec3<T> cross(const Vec3<T>& a, const Vec3<T>& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 template <class T>
-inline T length_squared(const Vec3<T>& a) { return dot(a, a); }
+inline T length_squared(const Vec3<T>& a) {
+  return dot(a, a);
+}
 template <class T>
-inline T length(const Vec3<T>& a) { return sqrt(dot(a, a)); }
+inline T length(const Vec3<T>& a) {
+  return sqrt(dot(a, a));
+}
 template <class T>
-inline Vec3<T> normalize(const Vec3<T>& a) { return a / length(a); }
+inline Vec3<T> normalize(const Vec3<T>& a) {
+  return a / length(a);
+}
 
 template <class T>
-inline Vec3<double> value(const Vec3<T>& v) { return {value(v.x), value(v.y), value(v.z)}; }
+inline Vec3<double> value(const Vec3<T>& v) {
+  return {value(v.x), value(v.y), value(v.z)};
+}
 template <class T>
-inline Vec3<T> detach(const Vec3<T>& v) { return Vec3<T>(value(v)); }
+inline Vec3<T> detach(const Vec3<T>& v) {
+  return Vec3<T>(value(v));
+}
 template <class T>
-inline bool all_finite(const Vec3<T>& v) { return all_finite(v.x) && all_finite(v.y) && all_finite(v.z); }
+inline bool all_finite(const Vec3<T>& v) {
+  return all_finite(v.x) && all_finite(v.y) && all_finite(v.z);
+}
 template <class T>
 inline T max_component(const Vec3<T>& v) {
   T m = value(v.x) > value(v.y) ? v.x : v.y;
   return value(m) > value(v.z) ? m : v.z;
 }
 template <class T>
-inline T average(const Vec3<T>& v) { return (v.x + v.y + v.z) * T(1.0 / 3.0); }
+inline T average(const Vec3<T>& v) {
+  return (v.x + v.y + v.z) * T(1.0 / 3.0);
+}
 
 using Vec3d = Vec3<double>;
 using Color = Vec3<double>;

@@ -3,8 +3,8 @@
 
 namespace vg {
 
-/// `naive`: forward-mode AD through the path tracer (T = Jet<1>). Exact in expectation for parameters that move
-/// no discontinuity; misses the boundary term of ALGORITHMS.md §1 for those that do.
+/// `naive`: forward-mode AD through the path tracer (T = Jet<1>). Exact in expectation for parameters that
+/// move no discontinuity; misses the boundary term of ALGORITHMS.md §1 for those that do.
 class NaiveEstimator : public Estimator {
  public:
   std::string name() const override { return "naive"; }

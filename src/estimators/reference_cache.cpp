@@ -1,9 +1,8 @@
 #include "estimators/reference_cache.h"
 
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
 #include "scene/scene_loader.h"
@@ -12,10 +11,11 @@ namespace vg {
 
 std::string reference_key(const Scene& scene, const Parameter& param, const ReferenceSettings& s) {
   char buf[512];
-  std::snprintf(buf, sizeof buf, "fd-reference v1|%016llx|%s|%dx%d|depth %d|filter %.17g %.17g|eps %.17g|spp %d|seed %llu",
-                (unsigned long long)scene.content_hash, param.name.c_str(), scene.camera.width, scene.camera.height,
-                scene.render.max_depth, scene.camera.filter_stddev, scene.camera.filter_radius, s.eps, s.spp,
-                (unsigned long long)s.seed);
+  std::snprintf(buf, sizeof buf,
+                "fd-reference v1|%016llx|%s|%dx%d|depth %d|filter %.17g %.17g|eps %.17g|spp %d|seed %llu",
+                (unsigned long long)scene.content_hash, param.name.c_str(), scene.camera.width,
+                scene.camera.height, scene.render.max_depth, scene.camera.filter_stddev,
+                scene.camera.filter_radius, s.eps, s.spp, (unsigned long long)s.seed);
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", (unsigned long long)fnv1a(buf));
   return hex;
@@ -33,7 +33,8 @@ Reference fd_reference(const Scene& scene, const Parameter& param, const Referen
       ref.time_s = nlohmann::json::parse(read_text_file(meta.string())).at("time_s").get<double>();
       ref.from_cache = true;
       ref.path = exr.string();
-      if (ref.gradient.width() == scene.camera.width && ref.gradient.height() == scene.camera.height) return ref;
+      if (ref.gradient.width() == scene.camera.width && ref.gradient.height() == scene.camera.height)
+        return ref;
     } catch (const std::exception&) {
       // A damaged cache entry is rendered again.
     }
@@ -54,11 +55,16 @@ Reference fd_reference(const Scene& scene, const Parameter& param, const Referen
   if (!s.cache_dir.empty()) {
     fs::create_directories(s.cache_dir);
     write_exr(ref.gradient, exr.string());
-    nlohmann::json m = {{"scene", scene.path},       {"scene_hash", scene.content_hash},
-                        {"param", param.name},       {"size", {scene.camera.width, scene.camera.height}},
-                        {"max_depth", scene.render.max_depth}, {"estimator", "fd"},
-                        {"eps", s.eps},              {"spp", s.spp},
-                        {"seed", s.seed},            {"time_s", e.time_s},
+    nlohmann::json m = {{"scene", scene.path},
+                        {"scene_hash", scene.content_hash},
+                        {"param", param.name},
+                        {"size", {scene.camera.width, scene.camera.height}},
+                        {"max_depth", scene.render.max_depth},
+                        {"estimator", "fd"},
+                        {"eps", s.eps},
+                        {"spp", s.spp},
+                        {"seed", s.seed},
+                        {"time_s", e.time_s},
                         {"nonfinite", e.nonfinite}};
     write_text_file(meta.string(), m.dump(2) + "\n");
     ref.path = exr.string();

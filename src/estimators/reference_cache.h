@@ -18,7 +18,7 @@ struct Reference {
   Image gradient;
   double time_s = 0;  ///< time to render it (the original render's time when read from the cache)
   bool from_cache = false;
-  std::string path;   ///< the cached EXR, when cached
+  std::string path;  ///< the cached EXR, when cached
 };
 
 /// The cache key (hex) of a reference.

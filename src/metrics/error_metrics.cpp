@@ -10,8 +10,8 @@ namespace {
 void check_sizes(const Image& g, const Image& ref) {
   if (g.width() != ref.width() || g.height() != ref.height())
     throw std::invalid_argument("image sizes differ: " + std::to_string(g.width()) + "x" +
-                                std::to_string(g.height()) + " vs reference " + std::to_string(ref.width()) + "x" +
-                                std::to_string(ref.height()));
+                                std::to_string(g.height()) + " vs reference " + std::to_string(ref.width()) +
+                                "x" + std::to_string(ref.height()));
 }
 
 // max |ref| and the mask of values that count (|ref| > 1% of the max).

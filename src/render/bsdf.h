@@ -1,7 +1,7 @@
 #pragma once
-// The three materials the experiments need: diffuse, roughconductor (GGX), roughdielectric (GGX, Walter et al.
-// 2007). All in the local shading frame (normal +z), templated on T. Diffuse and conductor are two-sided (the
-// caller flips the frame towards wo); the dielectric uses the frame of the outward geometric normal.
+// The three materials the experiments need: diffuse, roughconductor (GGX), roughdielectric (GGX, Walter et
+// al. 2007). All in the local shading frame (normal +z), templated on T. Diffuse and conductor are two-sided
+// (the caller flips the frame towards wo); the dielectric uses the frame of the outward geometric normal.
 #include "render/microfacet.h"
 #include "scene/scene_state.h"
 
@@ -37,7 +37,8 @@ class Bsdf {
         T d = ggx.D(h), g = ggx.G2(wo, wi);
         return fresnel_schlick(m_.specular, dot(wo, h)) * (d * g / (T(4.0) * wo.z));
       }
-      case MaterialType::kRoughDielectric: return dielectric_eval(wo, wi);
+      case MaterialType::kRoughDielectric:
+        return dielectric_eval(wo, wi);
     }
     return Vec3<T>();
   }
@@ -53,7 +54,8 @@ class Bsdf {
         Vec3<T> h = normalize(wo + wi);
         return Ggx<T>{m_.roughness}.D_visible(wo, h) / (T(4.0) * dot(wo, h));
       }
-      case MaterialType::kRoughDielectric: return dielectric_pdf(wo, wi);
+      case MaterialType::kRoughDielectric:
+        return dielectric_pdf(wo, wi);
     }
     return T(0.0);
   }
@@ -66,8 +68,10 @@ class Bsdf {
         if (value(wo.z) <= 0) return s;
         double a = 2 * u1 - 1, b = 2 * u2 - 1, r, phi;
         if (a == 0 && b == 0) return s;
-        if (std::abs(a) > std::abs(b)) r = a, phi = (kPi / 4) * (b / a);
-        else r = b, phi = kPi / 2 - (kPi / 4) * (a / b);
+        if (std::abs(a) > std::abs(b))
+          r = a, phi = (kPi / 4) * (b / a);
+        else
+          r = b, phi = kPi / 2 - (kPi / 4) * (a / b);
         double x = r * std::cos(phi), y = r * std::sin(phi);
         s.wi = Vec3<T>(T(x), T(y), T(std::sqrt(std::max(0.0, 1 - x * x - y * y))));
         break;

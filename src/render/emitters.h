@@ -11,6 +11,12 @@
 
 namespace vg {
 
+template <class T>
+inline T power_heuristic(const T& a, const T& b) {
+  T a2 = a * a, b2 = b * b;
+  return a2 / (a2 + b2);
+}
+
 /// C¹ fall-off from 0 (x <= 0) to 1 (x >= 1).
 template <class T>
 T smooth_step(const T& x) {
@@ -24,19 +30,22 @@ template <class T>
 T falloff_profile(const Emitter& e, const T& u, const T& v) {
   const T inv_band = T(1.0 / e.band);
   switch (e.falloff) {
-    case Falloff::kNone: return T(1.0);
+    case Falloff::kNone:
+      return T(1.0);
     case Falloff::kSquare:
       return smooth_step(u * inv_band) * smooth_step((T(1.0) - u) * inv_band) * smooth_step(v * inv_band) *
              smooth_step((T(1.0) - v) * inv_band);
-    case Falloff::kDisk: return smooth_step((T(1.0) - u) * inv_band);
+    case Falloff::kDisk:
+      return smooth_step((T(1.0) - u) * inv_band);
   }
   return T(1.0);
 }
 
-/// Radiance leaving an emissive surface point towards w (unit, pointing away from the surface). One-sided: the
-/// front is the side of the geometric normal.
+/// Radiance leaving an emissive surface point towards w (unit, pointing away from the surface). One-sided:
+/// the front is the side of the geometric normal.
 template <class T>
-Vec3<T> area_radiance(const Emitter& e, const EmitterState<T>& s, const SurfaceHit<T>& hit, const Vec3<T>& w) {
+Vec3<T> area_radiance(const Emitter& e, const EmitterState<T>& s, const SurfaceHit<T>& hit,
+                      const Vec3<T>& w) {
   if (value(dot(hit.ng, w)) <= 0) return Vec3<T>();
   return s.radiance * falloff_profile(e, hit.u, hit.v);
 }
@@ -59,6 +68,23 @@ T environment_pdf(const Emitter& e, const Vec3<T>& w) {
 /// Probability (at θ₀) that next-event estimation picks a given emitter.
 inline double emitter_choice_probability(const Scene& scene) { return 1.0 / double(scene.emitters.size()); }
 
+/// Radiance from every environment emitter along dir, each weighted against BSDF sampling (pdf bsdf_pdf) by
+/// the power heuristic when mis is set; light_samples is how many next-event samples each vertex takes.
+template <class T>
+Vec3<T> environment_radiance_mis(const Scene& scene, const SceneState<T>& state, const Vec3<T>& dir, bool mis,
+                                 const T& bsdf_pdf, int light_samples) {
+  Vec3<T> L;
+  for (size_t i = 0; i < scene.emitters.size(); ++i) {
+    const Emitter& e = scene.emitters[i];
+    if (!e.is_environment()) continue;
+    T w(1.0);
+    if (mis)
+      w = power_heuristic(bsdf_pdf, T(light_samples * emitter_choice_probability(scene)) * environment_pdf(e, dir));
+    L += environment_radiance(e, state.emitters[i], dir) * w;
+  }
+  return L;
+}
+
 /// Probability (at θ₀) of picking triangle tri of an area emitter.
 inline double triangle_choice_probability(const Emitter& e, int tri) {
   return e.triangle_cdf[tri] - (tri > 0 ? e.triangle_cdf[tri - 1] : 0.0);
@@ -75,32 +101,37 @@ T area_emitter_pdf(const Scene& scene, const Emitter& e, const SurfaceHit<T>& hi
 
 template <class T>
 struct EmitterSample {
-  Vec3<T> wi;         ///< unit direction from the shading point towards the emitter
-  T distance{0.0};    ///< infinity for environment emitters
-  Vec3<T> radiance;   ///< arriving radiance (point lights: intensity / distance²)
-  T pdf{0.0};         ///< per solid angle, including the emitter choice; for point lights the choice alone
+  Vec3<T> wi;        ///< unit direction from the shading point towards the emitter
+  T distance{0.0};   ///< infinity for environment emitters
+  Vec3<T> radiance;  ///< arriving radiance (point lights: intensity / distance²)
+  T pdf{0.0};        ///< per solid angle, including the emitter choice; for point lights the choice alone
   bool delta = false;
   bool valid = false;
+  int emitter = -1;   ///< which emitter was chosen
+  int triangle = -1;  ///< area emitters: which triangle
 };
 
-/// Next-event estimation from x, with the random numbers of this bounce.
+/// Next-event estimation from x, reading random dimensions dim_base + kEmitterChoice … kEmitterTriangle.
 template <class T>
 EmitterSample<T> sample_emitter(const Scene& scene, const SceneState<T>& state, const Vec3<T>& x,
-                                const SampleRng& rng, int depth) {
+                                const SampleRng& rng, uint32_t dim_base) {
   EmitterSample<T> s;
   const int n = int(scene.emitters.size());
-  const int index = std::min(n - 1, int(rng.get(dims::bounce(depth, dims::kEmitterChoice)) * n));
+  const int index = std::min(n - 1, int(rng.get(dim_base + dims::kEmitterChoice) * n));
+  s.emitter = index;
   const Emitter& e = scene.emitters[index];
   const EmitterState<T>& es = state.emitters[index];
   const double choice = emitter_choice_probability(scene);
-  const double u1 = rng.get(dims::bounce(depth, dims::kEmitterPoint));
-  const double u2 = rng.get(dims::bounce(depth, dims::kEmitterPoint + 1));
+  const double u1 = rng.get(dim_base + dims::kEmitterPoint);
+  const double u2 = rng.get(dim_base + dims::kEmitterPoint + 1);
   switch (e.type) {
     case EmitterType::kSmoothArea:
     case EmitterType::kArea: {
-      double ut = rng.get(dims::bounce(depth, dims::kEmitterTriangle));
-      int tri = int(std::lower_bound(e.triangle_cdf.begin(), e.triangle_cdf.end(), ut) - e.triangle_cdf.begin());
+      double ut = rng.get(dim_base + dims::kEmitterTriangle);
+      int tri =
+          int(std::lower_bound(e.triangle_cdf.begin(), e.triangle_cdf.end(), ut) - e.triangle_cdf.begin());
       tri = std::min(tri, int(e.triangle_cdf.size()) - 1);
+      s.triangle = tri;
       Vec2d b = sample_uniform_triangle(u1, u2);
       SurfaceHit<T> y = surface_point(scene, state, e.mesh, tri, T(b.x), T(b.y));
       Vec3<T> d = y.p - x;

@@ -37,7 +37,8 @@ struct Ggx {
     Vec3<T> wh = normalize(Vec3<T>(alpha * w.x, alpha * w.y, w.z));
     // Orthonormal basis around wh.
     T len2 = wh.x * wh.x + wh.y * wh.y;
-    Vec3<T> t1 = value(len2) > 1e-14 ? Vec3<T>(-wh.y, wh.x, T(0.0)) / sqrt(len2) : Vec3<T>(T(1.0), T(0.0), T(0.0));
+    Vec3<T> t1 =
+        value(len2) > 1e-14 ? Vec3<T>(-wh.y, wh.x, T(0.0)) / sqrt(len2) : Vec3<T>(T(1.0), T(0.0), T(0.0));
     Vec3<T> t2 = cross(wh, t1);
     double r = std::sqrt(u1), phi = 2 * kPi * u2;
     T p1 = T(r * std::cos(phi)), p2 = T(r * std::sin(phi));
@@ -78,7 +79,9 @@ Vec3<T> fresnel_schlick(const Vec3<T>& f0, const T& cos_i) {
 }
 
 template <class T>
-Vec3<T> reflect(const Vec3<T>& w, const Vec3<T>& m) { return m * (T(2.0) * dot(w, m)) - w; }
+Vec3<T> reflect(const Vec3<T>& w, const Vec3<T>& m) {
+  return m * (T(2.0) * dot(w, m)) - w;
+}
 
 /// Refraction of w (pointing away from the surface) through normal m; eta = n_t / n_i relative to the side of
 /// m. Returns false on total internal reflection; etap is the ratio actually used.

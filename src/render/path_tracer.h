@@ -4,23 +4,13 @@
 // computed in T on the same path so the weights sum to one at every θ, not only at θ₀.
 #include <cmath>
 
-#include "render/bsdf.h"
+#include "render/camera.h"
 #include "render/emitters.h"
 #include "render/pixel_filter.h"
+#include "render/shading.h"
 #include "scene/accel.h"
 
 namespace vg {
-
-template <class T>
-inline T power_heuristic(const T& a, const T& b) {
-  T a2 = a * a, b2 = b * b;
-  return a2 / (a2 + b2);
-}
-
-/// Distance to push a ray origin off a surface so it does not hit the surface it leaves.
-inline double ray_offset(const Vec3d& p) {
-  return 1e-4 * (1.0 + std::max({std::abs(p.x), std::abs(p.y), std::abs(p.z)}));
-}
 
 template <class T>
 class PathTracer {
@@ -32,11 +22,8 @@ class PathTracer {
   Vec3<T> sample_pixel(int px, int py, const SampleRng& rng, uint64_t& rays) const {
     const Camera& cam = scene_.camera;
     PixelFilter::Sample fs = filter_.sample(rng.get(dims::kFilterX), rng.get(dims::kFilterY));
-    const double fx = px + 0.5 + fs.dx, fy = py + 0.5 + fs.dy;
-    const double sx = 2 * fx / cam.width - 1, sy = 1 - 2 * fy / cam.height;
-    const CameraState<T>& c = state_.camera;
-    Vec3d dir = normalize(c.forward + c.right * (sx * c.tan_half_fov_x) + c.up * (sy * c.tan_half_fov_y));
-    return radiance(c.origin, Vec3<T>(dir), rng, rays) * T(fs.weight);
+    const Vec3d dir = camera_direction(state_.camera, cam, px + 0.5 + fs.dx, py + 0.5 + fs.dy);
+    return radiance(state_.camera.origin, Vec3<T>(dir), rng, rays) * T(fs.weight);
   }
 
   /// Radiance arriving at origin from direction -dir (dir unit).
@@ -71,15 +58,14 @@ class PathTracer {
       if (depth + 2 > max_depth || mesh.material < 0) break;
 
       const Bsdf<T> bsdf(scene_.materials[mesh.material].type, state_.materials[mesh.material]);
-      Vec3<T> ng = hit.ng, ns = hit.ns;
-      if (bsdf.two_sided() && value(dot(ng, wo_world)) < 0) ng = -ng, ns = -ns;
-      if (value(dot(ns, ng)) < 0) ns = -ns;
-      const Frame<T> frame(ns);
-      const Vec3<T> wo = frame.to_local(wo_world);
-      const double offset = ray_offset(value(hit.p));
+      const ShadingFrame<T> sf = shading_frame(bsdf, hit, wo_world);
+      const Vec3<T>& ng = sf.ng;
+      const Frame<T>& frame = sf.frame;
+      const Vec3<T>& wo = sf.wo;
+      const double offset = sf.offset;
 
       // Next-event estimation.
-      EmitterSample<T> es = sample_emitter(scene_, state_, hit.p, rng, depth);
+      EmitterSample<T> es = sample_emitter(scene_, state_, hit.p, rng, dims::bounce(depth, 0));
       if (es.valid && geometry_allows(bsdf, ng, wo_world, es.wi)) {
         const double side = value(dot(ng, es.wi)) > 0 ? 1.0 : -1.0;
         Vec3d shadow_origin = value(hit.p) + value(ng) * (offset * side);
@@ -103,8 +89,7 @@ class PathTracer {
       if (!geometry_allows(bsdf, ng, wo_world, wi_world)) break;
       beta *= bs.weight;
       prev_bsdf_pdf = bs.pdf;
-      const double side = value(dot(ng, wi_world)) > 0 ? 1.0 : -1.0;
-      origin = hit.p + Vec3<T>(value(ng) * (offset * side));
+      origin = sf.origin_towards(hit.p, wi_world);
       dir = wi_world;
       tmin = 0;
     }
@@ -112,25 +97,9 @@ class PathTracer {
   }
 
  private:
-  // Reflection must stay on the side of the geometric normal it came from, transmission must cross it:
-  // shading normals would otherwise leak light through surfaces.
-  static bool geometry_allows(const Bsdf<T>& bsdf, const Vec3<T>& ng, const Vec3<T>& wo, const Vec3<T>& wi) {
-    double a = value(dot(ng, wo)), b = value(dot(ng, wi));
-    if (bsdf.two_sided()) return a > 0 && b > 0;
-    return a * b != 0;
-  }
-
   void add_environment(Vec3<T>& L, const Vec3<T>& beta, const Vec3<T>& dir, int depth,
                        const T& prev_bsdf_pdf) const {
-    for (size_t i = 0; i < scene_.emitters.size(); ++i) {
-      const Emitter& e = scene_.emitters[i];
-      if (!e.is_environment()) continue;
-      Vec3<T> Le = environment_radiance(e, state_.emitters[i], dir);
-      T w(1.0);
-      if (depth > 0)
-        w = power_heuristic(prev_bsdf_pdf, T(emitter_choice_probability(scene_)) * environment_pdf(e, dir));
-      L += beta * Le * w;
-    }
+    L += beta * environment_radiance_mis(scene_, state_, dir, depth > 0, prev_bsdf_pdf, 1);
   }
 
   const Scene& scene_;

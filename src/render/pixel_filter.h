@@ -5,6 +5,8 @@
 // close to 1 and exact in expectation.
 #include <vector>
 
+#include <cmath>
+
 #include "core/vec3.h"
 
 namespace vg {
@@ -16,12 +18,24 @@ class PixelFilter {
   double radius() const { return radius_; }
   /// The 1-D filter profile.
   double eval_1d(double x) const;
+  /// eval_1d in T (for the filter ratio of the reparameterized pixel integral).
+  template <class T>
+  T eval_1d(const T& x) const {
+    if (std::abs(value(x)) >= radius_) return T(0.0);
+    return exp(-x * x * T(1.0 / (2 * stddev_ * stddev_))) - T(std::exp(-radius_ * radius_ / (2 * stddev_ * stddev_)));
+  }
+  template <class T>
+  T eval_normalized(const T& dx, const T& dy) const {
+    return eval_1d(dx) * eval_1d(dy) * T(1.0 / (integral_ * integral_));
+  }
   /// The 2-D filter normalised to integrate to 1.
-  double eval_normalized(double dx, double dy) const { return eval_1d(dx) * eval_1d(dy) / (integral_ * integral_); }
+  double eval_normalized(double dx, double dy) const {
+    return eval_1d(dx) * eval_1d(dy) / (integral_ * integral_);
+  }
 
   struct Sample {
-    double dx, dy;   ///< offset from the pixel centre, in pixels
-    double weight;   ///< eval_normalized / pdf
+    double dx, dy;  ///< offset from the pixel centre, in pixels
+    double weight;  ///< eval_normalized / pdf
   };
   Sample sample(double u1, double u2) const;
   /// pdf of one axis (per unit offset).

@@ -1,5 +1,6 @@
 #pragma once
 // Renders a whole image with the path tracer in T: the primal and, for T = Jet<N>, N derivative images.
+#include <atomic>
 #include <vector>
 
 #include "core/image.h"
@@ -21,10 +22,45 @@ struct RenderOutput {
 };
 
 /// The image of scene (camera size, render.max_depth) at `state`, with `spp` samples per pixel and random
-/// numbers from `seed`. Non-finite sample contributions are zeroed here, and only here, and counted.
+/// numbers from `seed` (the plain path tracer, through render_samples).
 template <class T>
 RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const Accel& accel, int spp,
                           uint64_t seed, const TileOptions& tiles);
+
+/// The pixel loop shared by every integrator: sample(x, y, pixel_index, sample_index, rays) returns one
+/// sample's Vec3<T> contribution. Sums in sample order (deterministic for any thread count); a sample whose value
+/// or derivative is not finite is dropped here, and only here, and counted.
+template <class T, class SampleFn>
+RenderOutput render_samples(const Scene& scene, int spp, const TileOptions& tiles, const SampleFn& sample) {
+  constexpr int N = derivative_count<T>::value;
+  const int w = scene.camera.width, h = scene.camera.height;
+  RenderOutput out;
+  out.primal = Image(w, h);
+  out.derivatives.assign(N, Image(w, h));
+  std::atomic<uint64_t> rays{0}, nonfinite{0};
+  for_each_pixel_parallel(w, h, tiles, [&](int x, int y) {
+    const uint64_t pixel = uint64_t(y) * w + x;
+    Vec3<T> sum;
+    uint64_t pixel_rays = 0, pixel_nonfinite = 0;
+    for (int s = 0; s < spp; ++s) {
+      Vec3<T> c = sample(x, y, pixel, s, pixel_rays);
+      if (!all_finite(c)) {
+        ++pixel_nonfinite;
+        continue;
+      }
+      sum += c;
+    }
+    const double inv = 1.0 / spp;
+    out.primal.set(x, y, value(sum) * inv);
+    for (int k = 0; k < N; ++k)
+      out.derivatives[k].set(x, y, Color(derivative(sum.x, k), derivative(sum.y, k), derivative(sum.z, k)) * inv);
+    rays += pixel_rays;
+    nonfinite += pixel_nonfinite;
+  });
+  out.stats.rays = rays;
+  out.stats.nonfinite = nonfinite;
+  return out;
+}
 
 /// Vertex positions of the θ₀ scene, per mesh (what Accel is built from for AD renders).
 std::vector<std::vector<Vec3d>> base_positions(const Scene& scene);

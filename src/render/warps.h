@@ -11,13 +11,17 @@ Vec3<T> sample_cosine_hemisphere(double u1, double u2) {
   // Concentric mapping (Shirley–Chiu), then lift to the hemisphere.
   double a = 2 * u1 - 1, b = 2 * u2 - 1, r, phi;
   if (a == 0 && b == 0) return Vec3<T>(T(0.0), T(0.0), T(1.0));
-  if (std::abs(a) > std::abs(b)) r = a, phi = (kPi / 4) * (b / a);
-  else r = b, phi = kPi / 2 - (kPi / 4) * (a / b);
+  if (std::abs(a) > std::abs(b))
+    r = a, phi = (kPi / 4) * (b / a);
+  else
+    r = b, phi = kPi / 2 - (kPi / 4) * (a / b);
   double x = r * std::cos(phi), y = r * std::sin(phi);
   return Vec3<T>(T(x), T(y), T(std::sqrt(std::max(0.0, 1 - x * x - y * y))));
 }
 template <class T>
-T pdf_cosine_hemisphere(const Vec3<T>& w) { return value(w.z) > 0 ? w.z * T(kInvPi) : T(0.0); }
+T pdf_cosine_hemisphere(const Vec3<T>& w) {
+  return value(w.z) > 0 ? w.z * T(kInvPi) : T(0.0);
+}
 
 /// Uniform sphere; pdf = 1 / 4π.
 inline Vec3d sample_uniform_sphere(double u1, double u2) {
@@ -32,8 +36,8 @@ inline Vec2d sample_uniform_triangle(double u1, double u2) {
   return {1 - s, u2 * s};  // (b1, b2) with b0 = s (1 - u2)
 }
 
-/// von Mises–Fisher distribution around +z with concentration κ: pdf = κ e^{κ (cos θ - 1)} / (2π (1 - e^{-2κ})).
-/// Sampling by inversion in the numerically stable form of Jakob 2012.
+/// von Mises–Fisher distribution around +z with concentration κ: pdf = κ e^{κ (cos θ - 1)} / (2π (1 -
+/// e^{-2κ})). Sampling by inversion in the numerically stable form of Jakob 2012.
 inline Vec3d sample_vmf(double kappa, double u1, double u2) {
   double w = 1 + std::log(u1 + (1 - u1) * std::exp(-2 * kappa)) / kappa;
   w = std::clamp(w, -1.0, 1.0);

@@ -28,12 +28,12 @@ Accel::Accel(const Scene& scene, const std::vector<std::vector<Vec3d>>& position
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
     const Mesh& mesh = scene.meshes[m];
     RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                            3 * sizeof(float), positions[m].size()));
+    float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), positions[m].size()));
     for (size_t i = 0; i < positions[m].size(); ++i)
       for (int c = 0; c < 3; ++c) vb[3 * i + c] = float(positions[m][i][c]);
-    unsigned* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                  3 * sizeof(unsigned), mesh.triangles.size()));
+    unsigned* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.triangles.size()));
     for (size_t t = 0; t < mesh.triangles.size(); ++t)
       for (int c = 0; c < 3; ++c) ib[3 * t + c] = mesh.triangles[t][c];
     rtcCommitGeometry(geom);
@@ -42,7 +42,8 @@ Accel::Accel(const Scene& scene, const std::vector<std::vector<Vec3d>>& position
     rtcReleaseGeometry(geom);
   }
   rtcCommitScene(scene_);
-  if (rtcGetDeviceError(device) != RTC_ERROR_NONE) throw std::runtime_error("Embree failed to build the scene");
+  if (rtcGetDeviceError(device) != RTC_ERROR_NONE)
+    throw std::runtime_error("Embree failed to build the scene");
 }
 
 Accel::~Accel() {

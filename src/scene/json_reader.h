@@ -2,7 +2,6 @@
 // Strict reading of JSON objects: every key must be known, every value of the right type. Errors name the
 // file and the key path ("shadow.json: objects.occluder.transform.rotat: unknown key").
 #include <nlohmann/json.hpp>
-
 #include <set>
 #include <stdexcept>
 #include <string>

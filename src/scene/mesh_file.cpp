@@ -95,7 +95,8 @@ void validate_shape(const ShapeData& s, const std::string& what) {
   for (size_t i = 0; i < s.normals.size(); ++i) {
     double l = length(s.normals[i]);
     if (!std::isfinite(l) || l < 1e-12)
-      throw std::runtime_error(what + ": vertex normal " + std::to_string(i) + " is not a finite non-zero vector");
+      throw std::runtime_error(what + ": vertex normal " + std::to_string(i) +
+                               " is not a finite non-zero vector");
   }
   // Zero-area triangles have no normal and break re-intersection: refuse them (relative to the mesh size).
   Vec3d lo(1e300), hi(-1e300);

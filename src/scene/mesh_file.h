@@ -6,7 +6,8 @@
 
 namespace vg {
 
-/// Reads a mesh file; vertex normals are kept when the file has them. Throws std::runtime_error naming the file.
+/// Reads a mesh file; vertex normals are kept when the file has them. Throws std::runtime_error naming the
+/// file.
 ShapeData read_mesh_file(const std::string& path);
 
 /// Checks that every position (and normal) is finite and every triangle has non-zero area; throws

@@ -32,7 +32,8 @@ std::vector<Parameter> list_parameters(const Scene& scene) {
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
     const std::string& n = scene.meshes[m].name;
     for (int a = 0; a < 3; ++a)
-      out.push_back({n + ".translate." + kAxes[a], ParamKind::kObjectTranslate, int(m), a, true, "scene units"});
+      out.push_back(
+          {n + ".translate." + kAxes[a], ParamKind::kObjectTranslate, int(m), a, true, "scene units"});
     for (int a = 0; a < 3; ++a)
       out.push_back({n + ".rotate." + kAxes[a], ParamKind::kObjectRotate, int(m), a, true, "degrees"});
     out.push_back({n + ".scale", ParamKind::kObjectScale, int(m), 0, true, "relative scale"});
@@ -49,8 +50,8 @@ std::vector<Parameter> list_parameters(const Scene& scene) {
     out.push_back({e.name + ".radiance", ParamKind::kRadiance, int(i), 0, false, "relative radiance"});
     if (e.type == EmitterType::kPoint)
       for (int a = 0; a < 3; ++a)
-        out.push_back(
-            {e.name + ".translate." + kAxes[a], ParamKind::kEmitterTranslate, int(i), a, true, "scene units"});
+        out.push_back({e.name + ".translate." + kAxes[a], ParamKind::kEmitterTranslate, int(i), a, true,
+                       "scene units"});
   }
   for (int a = 0; a < 3; ++a)
     out.push_back({std::string("camera.translate.") + kAxes[a], ParamKind::kCameraTranslate, -1, a, true,
@@ -92,11 +93,21 @@ void apply_parameter(const Scene& scene, const Parameter& p, const T& theta, Sce
       for (auto& v : s.positions[p.target]) v = c + (v - c) * factor;
       break;
     }
-    case ParamKind::kAlbedo: s.materials[p.target].albedo += Vec3<T>(theta); break;
-    case ParamKind::kRoughness: s.materials[p.target].roughness += theta; break;
-    case ParamKind::kRadiance: s.emitters[p.target].radiance *= (T(1.0) + theta); break;
-    case ParamKind::kEmitterTranslate: s.emitters[p.target].position += Vec3<T>(unit_axis(p.axis)) * theta; break;
-    case ParamKind::kCameraTranslate: s.camera.origin += Vec3<T>(unit_axis(p.axis)) * theta; break;
+    case ParamKind::kAlbedo:
+      s.materials[p.target].albedo += Vec3<T>(theta);
+      break;
+    case ParamKind::kRoughness:
+      s.materials[p.target].roughness += theta;
+      break;
+    case ParamKind::kRadiance:
+      s.emitters[p.target].radiance *= (T(1.0) + theta);
+      break;
+    case ParamKind::kEmitterTranslate:
+      s.emitters[p.target].position += Vec3<T>(unit_axis(p.axis)) * theta;
+      break;
+    case ParamKind::kCameraTranslate:
+      s.camera.origin += Vec3<T>(unit_axis(p.axis)) * theta;
+      break;
   }
 }
 

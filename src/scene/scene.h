@@ -11,11 +11,11 @@
 namespace vg {
 
 struct Mesh {
-  std::string name;                              ///< the object's name in the scene file
-  std::string shape;                             ///< generator name, or "mesh" for a file
-  std::vector<Vec3d> positions;                  ///< world space
-  std::vector<Vec3d> normals;                    ///< per-vertex shading normals; empty: flat shading
-  std::vector<Vec2d> uvs;                        ///< per-vertex uv; empty: barycentric uv
+  std::string name;              ///< the object's name in the scene file
+  std::string shape;             ///< generator name, or "mesh" for a file
+  std::vector<Vec3d> positions;  ///< world space
+  std::vector<Vec3d> normals;    ///< per-vertex shading normals; empty: flat shading
+  std::vector<Vec2d> uvs;        ///< per-vertex uv; empty: barycentric uv
   std::vector<std::array<uint32_t, 3>> triangles;
   int material = -1;  ///< index into Scene::materials; -1: black (an emitter that reflects nothing)
   int emitter = -1;   ///< index into Scene::emitters when the object emits
@@ -41,10 +41,11 @@ enum class Falloff { kNone, kSquare, kDisk };
 struct Emitter {
   std::string name;
   EmitterType type = EmitterType::kArea;
-  Color radiance{1.0};   ///< area: radiance; constant: radiance; vmf_directional: irradiance scale; point: intensity
-  int mesh = -1;         ///< area emitters: the emitting mesh
+  Color radiance{
+      1.0};       ///< area: radiance; constant: radiance; vmf_directional: irradiance scale; point: intensity
+  int mesh = -1;  ///< area emitters: the emitting mesh
   Falloff falloff = Falloff::kNone;
-  double band = 0.1;     ///< smooth_area: width of the fall-off band, as a fraction of the uv square / radius
+  double band = 0.1;  ///< smooth_area: width of the fall-off band, as a fraction of the uv square / radius
   Vec3d direction{0, 0, 1};  ///< vmf_directional: unit direction towards the light
   double kappa = 100;        ///< vmf_directional: concentration of the angular profile
   Vec3d position;            ///< point
@@ -53,7 +54,9 @@ struct Emitter {
   double total_area = 0;
 
   bool is_area() const { return type == EmitterType::kSmoothArea || type == EmitterType::kArea; }
-  bool is_environment() const { return type == EmitterType::kVmfDirectional || type == EmitterType::kConstant; }
+  bool is_environment() const {
+    return type == EmitterType::kVmfDirectional || type == EmitterType::kConstant;
+  }
   bool is_delta() const { return type == EmitterType::kPoint; }
 };
 
@@ -71,8 +74,8 @@ struct RenderSettings {
 };
 
 struct Scene {
-  std::string path;          ///< the scene file
-  uint64_t content_hash = 0; ///< hash of the scene file and every mesh file it reads
+  std::string path;           ///< the scene file
+  uint64_t content_hash = 0;  ///< hash of the scene file and every mesh file it reads
   std::vector<Mesh> meshes;
   std::vector<Material> materials;
   std::vector<Emitter> emitters;

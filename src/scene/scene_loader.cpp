@@ -42,8 +42,10 @@ Transform read_transform(JsonObject& obj) {
   t.translate = tr.vec3("translate", Vec3d(0.0));
   t.rotate = tr.vec3("rotate", Vec3d(0.0));
   if (const json* s = tr.get("scale")) {
-    if (s->is_number()) t.scale = Vec3d(tr.number("scale"));
-    else t.scale = tr.vec3("scale");
+    if (s->is_number())
+      t.scale = Vec3d(tr.number("scale"));
+    else
+      t.scale = tr.vec3("scale");
     for (int c = 0; c < 3; ++c)
       if (!(std::abs(t.scale[c]) > 1e-9)) tr.fail("scale", "must be non-zero");
   }
@@ -69,10 +71,14 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
     return s;
   }
   std::string gen = sh.string("generator");
-  if (gen == "rectangle") s = make_rectangle();
-  else if (gen == "disk") s = make_disk(sh.integer("segments", 64, 3, 1 << 16), sh.integer("rings", 4, 1, 1 << 12));
-  else if (gen == "cube") s = make_cube();
-  else if (gen == "sphere") s = make_icosphere(sh.integer("subdivisions", 3, 0, 9));
+  if (gen == "rectangle")
+    s = make_rectangle();
+  else if (gen == "disk")
+    s = make_disk(sh.integer("segments", 64, 3, 1 << 16), sh.integer("rings", 4, 1, 1 << 12));
+  else if (gen == "cube")
+    s = make_cube();
+  else if (gen == "sphere")
+    s = make_icosphere(sh.integer("subdivisions", 3, 0, 9));
   else if (gen == "cylinder")
     s = make_cylinder(sh.integer("segments", 64, 3, 1 << 20), sh.boolean("capped", true));
   else if (gen == "heightfield") {
@@ -91,7 +97,8 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
     }
     s = make_heightfield(nx, ny, heights);
   } else {
-    sh.fail("generator", "unknown generator '" + gen + "' (rectangle, disk, cube, sphere, cylinder, heightfield)");
+    sh.fail("generator",
+            "unknown generator '" + gen + "' (rectangle, disk, cube, sphere, cylinder, heightfield)");
   }
   sh.finish();
   return s;
@@ -163,9 +170,12 @@ Emitter read_object_emitter(JsonObject e, const std::string& name, int mesh, con
     em.type = EmitterType::kSmoothArea;
     em.band = e.number("band", 0.1);
     if (em.band <= 0 || em.band > 0.5) e.fail("band", "must be in (0, 0.5]");
-    if (shape == "rectangle") em.falloff = Falloff::kSquare;
-    else if (shape == "disk") em.falloff = Falloff::kDisk;
-    else e.fail("type", "smooth_area needs a rectangle or disk shape, not '" + shape + "'");
+    if (shape == "rectangle")
+      em.falloff = Falloff::kSquare;
+    else if (shape == "disk")
+      em.falloff = Falloff::kDisk;
+    else
+      e.fail("type", "smooth_area needs a rectangle or disk shape, not '" + shape + "'");
   } else {
     e.fail("type", "unknown object emitter '" + type + "' (smooth_area, area)");
   }
@@ -193,7 +203,8 @@ Emitter read_scene_emitter(JsonObject e, const std::string& name) {
     em.radiance = read_radiance(e, "intensity");
     em.position = e.vec3("position");
   } else {
-    e.fail("type", "unknown emitter type '" + type + "' (constant, vmf_directional, point; area lights are objects)");
+    e.fail("type",
+           "unknown emitter type '" + type + "' (constant, vmf_directional, point; area lights are objects)");
   }
   e.finish();
   return em;
@@ -202,7 +213,8 @@ Emitter read_scene_emitter(JsonObject e, const std::string& name) {
 void check_name(const JsonObject& where, const std::string& name, std::set<std::string>& names) {
   if (name.empty() || name.find('.') != std::string::npos || name == "camera")
     where.fail(name, "names must be non-empty, without '.', and not 'camera'");
-  if (!names.insert(name).second) where.fail(name, "name used twice (objects, materials, emitters share names)");
+  if (!names.insert(name).second)
+    where.fail(name, "name used twice (objects, materials, emitters share names)");
 }
 
 }  // namespace
@@ -232,7 +244,8 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
     if (!(length(cross(scene.camera.target - scene.camera.origin, scene.camera.up)) > 1e-9))
       cam.fail("look_at", "origin, target and up must not be collinear");
     scene.camera.fov_deg = cam.number("fov", 40);
-    if (scene.camera.fov_deg <= 0.01 || scene.camera.fov_deg >= 179) cam.fail("fov", "must be in (0.01, 179) degrees");
+    if (scene.camera.fov_deg <= 0.01 || scene.camera.fov_deg >= 179)
+      cam.fail("fov", "must be in (0.01, 179) degrees");
     if (const json* size = cam.get("size")) {
       if (!size->is_array() || size->size() != 2 || !(*size)[0].is_number_integer() ||
           !(*size)[1].is_number_integer())
@@ -246,7 +259,8 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
       JsonObject f = cam.object("filter");
       scene.camera.filter_stddev = f.number("stddev", 0.5);
       scene.camera.filter_radius = f.number("radius", 3 * scene.camera.filter_stddev);
-      if (scene.camera.filter_stddev <= 0.05 || scene.camera.filter_stddev > 4) f.fail("stddev", "must be in (0.05, 4]");
+      if (scene.camera.filter_stddev <= 0.05 || scene.camera.filter_stddev > 4)
+        f.fail("stddev", "must be in (0.05, 4]");
       if (scene.camera.filter_radius <= scene.camera.filter_stddev || scene.camera.filter_radius > 16)
         f.fail("radius", "must be larger than stddev and at most 16");
       f.finish();
@@ -307,7 +321,8 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
       scene.emitters.push_back(read_scene_emitter(JsonObject(value, path, "emitters." + name), name));
     }
   }
-  if (scene.emitters.empty()) top.fail("objects", "the scene has no emitter (an object with \"emitter\", or \"emitters\")");
+  if (scene.emitters.empty())
+    top.fail("objects", "the scene has no emitter (an object with \"emitter\", or \"emitters\")");
   top.finish();
   scene.content_hash = hash;
   prepare_emitters(scene);

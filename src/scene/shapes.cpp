@@ -40,9 +40,11 @@ ShapeData make_disk(int segments, int rings) {
 
 ShapeData make_cube() {
   ShapeData s;
-  for (int i = 0; i < 8; ++i) s.positions.push_back({i & 1 ? 1.0 : -1.0, i & 2 ? 1.0 : -1.0, i & 4 ? 1.0 : -1.0});
+  for (int i = 0; i < 8; ++i)
+    s.positions.push_back({i & 1 ? 1.0 : -1.0, i & 2 ? 1.0 : -1.0, i & 4 ? 1.0 : -1.0});
   // Faces as quads (counter-clockwise seen from outside), split into two triangles each.
-  const uint32_t quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  const uint32_t quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
   for (const auto& q : quads) {
     s.triangles.push_back({q[0], q[1], q[2]});
     s.triangles.push_back({q[0], q[2], q[3]});
@@ -53,8 +55,8 @@ ShapeData make_cube() {
 ShapeData make_icosphere(int subdivisions) {
   ShapeData s;
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Vec3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                          {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<Vec3d> v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                          {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (auto& p : v) p = normalize(p);
   std::vector<std::array<uint32_t, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
                                             {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
@@ -118,8 +120,10 @@ ShapeData make_cylinder(int segments, bool capped) {
       }
       for (int k = 0; k < segments; ++k) {
         uint32_t a = centre + 1 + k, b = centre + 1 + (k + 1) % segments;
-        if (side) s.triangles.push_back({centre, a, b});
-        else s.triangles.push_back({centre, b, a});
+        if (side)
+          s.triangles.push_back({centre, a, b});
+        else
+          s.triangles.push_back({centre, b, a});
       }
     }
   return s;
