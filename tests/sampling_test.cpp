@@ -1,8 +1,10 @@
 // Goodness-of-fit tests of every sampling routine against its pdf (pbrt / Mitsuba style chi-square tests):
 // directions are binned in (cos θ, φ), the expected count of each bin is the pdf integrated over the bin by
-// Gauss–Legendre quadrature, bins with expected count < 5 are pooled, and the statistic is compared with the
-// chi-square quantile at significance 1e-4. Samples a BSDF rejects count in an extra "invalid" cell whose
-// expected count is the mass missing from the pdf, so a wrong pdf normalisation fails the test.
+// adaptive Gauss–Legendre cubature, bins with expected count < 5 are pooled, and the statistic is compared
+// with the chi-square quantile at significance 1e-4 (Wilson–Hilferty). Samples a BSDF rejects count in an
+// extra "invalid" cell whose expected count is the mass missing from the pdf, so a wrong pdf normalisation
+// fails the test; the pdf's integral is also compared with the fraction of valid samples directly. Fixed
+// seeds: the tests are deterministic.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -33,8 +35,8 @@ constexpr double kGlX[4] = {-0.8611363115940526, -0.3399810435848563, 0.33998104
 constexpr double kGlW[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
 
 /// ∫∫ f(x, y) over [x0, x1] × [y0, y1] with `sub` × `sub` sub-intervals of 4 × 4 Gauss–Legendre nodes.
-double integrate_2d(const std::function<double(double, double)>& f, double x0, double x1, double y0, double y1,
-                    int sub) {
+double integrate_2d(const std::function<double(double, double)>& f, double x0, double x1, double y0,
+                    double y1, int sub) {
   const double hx = (x1 - x0) / sub, hy = (y1 - y0) / sub;
   double sum = 0;
   for (int i = 0; i < sub; ++i)
@@ -49,18 +51,62 @@ double integrate_2d(const std::function<double(double, double)>& f, double x0, d
   return sum * hx * hy * 0.25;
 }
 
+/// One 4 × 4 Gauss–Legendre cell.
+double gl_cell(const std::function<double(double, double)>& f, double x0, double x1, double y0, double y1) {
+  const double hx = 0.5 * (x1 - x0), hy = 0.5 * (y1 - y0), cx = x0 + hx, cy = y0 + hy;
+  double sum = 0;
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b) sum += kGlW[a] * kGlW[b] * f(cx + hx * kGlX[a], cy + hy * kGlX[b]);
+  return sum * hx * hy;
+}
+
+double adaptive_cell(const std::function<double(double, double)>& f, double x0, double x1, double y0,
+                     double y1, double whole, double tol, int depth) {
+  const double mx = 0.5 * (x0 + x1), my = 0.5 * (y0 + y1);
+  const double q[4] = {gl_cell(f, x0, mx, y0, my), gl_cell(f, mx, x1, y0, my), gl_cell(f, x0, mx, my, y1),
+                       gl_cell(f, mx, x1, my, y1)};
+  const double sum = q[0] + q[1] + q[2] + q[3];
+  if (depth == 0 || std::abs(sum - whole) <= tol) return sum;
+  return adaptive_cell(f, x0, mx, y0, my, q[0], tol / 2, depth - 1) +
+         adaptive_cell(f, mx, x1, y0, my, q[1], tol / 2, depth - 1) +
+         adaptive_cell(f, x0, mx, my, y1, q[2], tol / 2, depth - 1) +
+         adaptive_cell(f, mx, x1, my, y1, q[3], tol / 2, depth - 1);
+}
+
+/// Adaptive cubature (quadtree of Gauss–Legendre cells, starting from 4 × 4 cells) to absolute tolerance
+/// ~tol: the BSDF lobes at grazing angles are far narrower in φ than any fixed grid would resolve.
+double integrate_adaptive(const std::function<double(double, double)>& f, double x0, double x1, double y0,
+                          double y1, double tol) {
+  const int init = 4;
+  const double hx = (x1 - x0) / init, hy = (y1 - y0) / init;
+  double sum = 0;
+  for (int i = 0; i < init; ++i)
+    for (int j = 0; j < init; ++j) {
+      const double a = x0 + i * hx, b = y0 + j * hy;
+      sum +=
+          adaptive_cell(f, a, a + hx, b, b + hy, gl_cell(f, a, a + hx, b, b + hy), tol / (init * init), 12);
+    }
+  return sum;
+}
+
 Vec3d direction_from(double z, double phi) {
   const double r = std::sqrt(std::max(0.0, 1 - z * z));
   return {r * std::cos(phi), r * std::sin(phi), z};
 }
 
 /// Bin edges in cos θ from -1 to 1, `n_half` per hemisphere, always including 0 (the horizon, where BSDF
-/// pdfs are discontinuous). power > 1 packs the bins towards the poles, for peaked lobes.
-std::vector<double> cos_edges(int n_half, double power) {
+/// pdfs are discontinuous). power > 1 packs the bins towards the poles, for peaked lobes. `extra` adds edges
+/// where a pdf is known to jump, so that no bin is cut by a discontinuity.
+std::vector<double> cos_edges(int n_half, double power, std::vector<double> extra = {}) {
   std::vector<double> e;
   for (int k = 0; k <= n_half; ++k) e.push_back(-(1 - std::pow(double(k) / n_half, power)));
   for (int k = n_half - 1; k >= 0; --k) e.push_back(1 - std::pow(double(k) / n_half, power));
   e.front() = -1, e[n_half] = 0, e.back() = 1;
+  for (double x : extra)
+    if (x > -1 && x < 1) e.push_back(x);
+  std::sort(e.begin(), e.end());
+  e.erase(std::unique(e.begin(), e.end(), [](double a, double b) { return std::abs(a - b) < 1e-9; }),
+          e.end());
   return e;
 }
 
@@ -70,8 +116,10 @@ double chi2_quantile(int k, double alpha) {
   double lo = 0, hi = 40;
   for (int it = 0; it < 200; ++it) {
     const double mid = 0.5 * (lo + hi);
-    if (0.5 * std::erfc(mid / std::sqrt(2.0)) > alpha) lo = mid;
-    else hi = mid;
+    if (0.5 * std::erfc(mid / std::sqrt(2.0)) > alpha)
+      lo = mid;
+    else
+      hi = mid;
   }
   const double z = 0.5 * (lo + hi), a = 2.0 / (9.0 * k);
   return k * std::pow(1 - a + z * std::sqrt(a), 3);
@@ -96,7 +144,8 @@ Chi2Result chi2_test(const std::vector<double>& observed, const std::vector<doub
   for (size_t i : order) {
     if (expected[i] <= 0) {
       if (observed[i] > 0 && r.error.empty())
-        r.error = "cell " + std::to_string(i) + " has " + std::to_string(observed[i]) + " samples, expected 0";
+        r.error =
+            "cell " + std::to_string(i) + " has " + std::to_string(observed[i]) + " samples, expected 0";
       continue;
     }
     if (expected[i] < 5 || (pooled_cells > 0 && pooled_exp < 5)) {
@@ -121,15 +170,15 @@ using DirectionPdf = std::function<double(const Vec3d&)>;
 
 struct DirectionFit {
   Chi2Result chi2;
-  double pdf_integral = 0;   ///< ∫ pdf over the sphere (quadrature)
-  double valid_fraction = 0; ///< fraction of samples the sampler did not reject
+  double pdf_integral = 0;    ///< ∫ pdf over the sphere (quadrature)
+  double valid_fraction = 0;  ///< fraction of samples the sampler did not reject
   uint64_t samples = 0;
 };
 
 /// Histograms n samples on the (cos θ, φ) grid and tests them against the pdf integrated over each bin. The
 /// expected counts are n × ∫_bin pdf; the rejected samples form one more cell with expected n (1 - ∫ pdf).
 DirectionFit fit_directions(const DirectionSampler& sampler, const DirectionPdf& pdf, uint64_t n,
-                            const std::vector<double>& edges, int n_phi, int sub = 6) {
+                            const std::vector<double>& edges, int n_phi) {
   const int n_cos = int(edges.size()) - 1, cells = n_cos * n_phi;
   std::vector<double> observed(cells + 1, 0.0), expected(cells + 1, 0.0);
   uint64_t valid = 0;
@@ -143,7 +192,8 @@ DirectionFit fit_directions(const DirectionSampler& sampler, const DirectionPdf&
     const double z = std::clamp(w->z, -1.0, 1.0);
     double phi = std::atan2(w->y, w->x);
     if (phi < 0) phi += 2 * kPi;
-    const int ic = std::clamp(int(std::upper_bound(edges.begin(), edges.end(), z) - edges.begin()) - 1, 0, n_cos - 1);
+    const int ic =
+        std::clamp(int(std::upper_bound(edges.begin(), edges.end(), z) - edges.begin()) - 1, 0, n_cos - 1);
     const int ip = std::clamp(int(phi / (2 * kPi) * n_phi), 0, n_phi - 1);
     observed[ic * n_phi + ip] += 1;
   }
@@ -153,8 +203,8 @@ DirectionFit fit_directions(const DirectionSampler& sampler, const DirectionPdf&
   auto f = [&](double z, double phi) { return pdf(direction_from(z, phi)); };
   for (int ic = 0; ic < n_cos; ++ic)
     for (int ip = 0; ip < n_phi; ++ip) {
-      const double mass =
-          integrate_2d(f, edges[ic], edges[ic + 1], 2 * kPi * ip / n_phi, 2 * kPi * (ip + 1) / n_phi, sub);
+      const double mass = integrate_adaptive(f, edges[ic], edges[ic + 1], 2 * kPi * ip / n_phi,
+                                             2 * kPi * (ip + 1) / n_phi, 1e-8);
       fit.pdf_integral += mass;
       expected[ic * n_phi + ip] = mass * double(n);
     }
@@ -168,8 +218,8 @@ void expect_fit(const DirectionFit& fit, const std::string& what) {
   EXPECT_GT(fit.chi2.dof, 10) << what << ": too few cells to test anything";
   EXPECT_LE(fit.chi2.statistic, fit.chi2.threshold)
       << what << ": chi2 = " << fit.chi2.statistic << " with " << fit.chi2.dof << " dof (threshold "
-      << fit.chi2.threshold << ", pdf integral " << fit.pdf_integral << ", valid fraction " << fit.valid_fraction
-      << ")";
+      << fit.chi2.threshold << ", pdf integral " << fit.pdf_integral << ", valid fraction "
+      << fit.valid_fraction << ")";
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -292,23 +342,31 @@ void check_bsdf_sampling(const BsdfCase& c, uint64_t stream) {
     if (!s.valid) return std::nullopt;
     // The pdf a sample reports must be the pdf of its direction.
     const double p = bsdf.pdf(c.wo, s.wi);
-    if (std::abs(s.pdf - p) > 1e-9 * p) ADD_FAILURE() << c.name << ": sample pdf " << s.pdf << " vs pdf() " << p;
+    if (std::abs(s.pdf - p) > 1e-9 * p)
+      ADD_FAILURE() << c.name << ": sample pdf " << s.pdf << " vs pdf() " << p;
     return s.wi;
   };
   auto pdf = [&](const Vec3d& wi) { return bsdf.pdf(c.wo, wi); };
   const double power = c.roughness < 0.2 ? 3 : 1.5;
-  DirectionFit fit = fit_directions(sampler, pdf, n, cos_edges(10, power), 24, 8);
+  // The dielectric's transmission pdf jumps where the generalised half vector etap wi + wo turns horizontal
+  // (D(m) does not vanish as m.z -> 0+): at wi.z = -wo.z / etap. Make that a bin edge.
+  std::vector<double> jumps;
+  if (c.type == MaterialType::kRoughDielectric)
+    jumps.push_back(c.wo.z > 0 ? -c.wo.z / c.ior : -c.wo.z * c.ior);
+  DirectionFit fit = fit_directions(sampler, pdf, n, cos_edges(10, power, jumps), 24);
   expect_fit(fit, c.name);
-  // The pdf must integrate to the probability that sample() returns a valid direction.
+  // The pdf must integrate to the probability that sample() returns a valid direction (the quadrature is
+  // accurate to ~1e-6; the valid fraction has binomial noise sigma).
   const double sigma = std::sqrt(fit.valid_fraction * (1 - fit.valid_fraction) / double(n));
-  EXPECT_NEAR(fit.pdf_integral, fit.valid_fraction, 0.01 * fit.valid_fraction + 4 * sigma)
+  EXPECT_NEAR(fit.pdf_integral, fit.valid_fraction, 5 * sigma + 1e-4)
       << c.name << ": pdf integral vs valid fraction";
   EXPECT_GT(fit.valid_fraction, 0.2) << c.name << ": most samples rejected, the test says little";
 }
 
 TEST(SamplingBsdf, DiffuseMatchesPdf) {
   for (double ct : {1.0, 0.5, 0.05}) {
-    BsdfCase c{MaterialType::kDiffuse, 0.0, 1.5, direction_at(ct, 0.3), "diffuse cos_o " + std::to_string(ct)};
+    BsdfCase c{MaterialType::kDiffuse, 0.0, 1.5, direction_at(ct, 0.3),
+               "diffuse cos_o " + std::to_string(ct)};
     check_bsdf_sampling(c, 100 + uint64_t(ct * 100));
   }
 }
@@ -382,7 +440,8 @@ TEST(SamplingPixelFilter, SampleWeightHasMeanOne) {
   EXPECT_LT(sigma, 1e-3);
   // E[weight · dx²] is the second moment of the normalised filter: checks where the samples land.
   auto moment = [&](int k) {
-    return integrate_2d([&](double x, double) { return std::pow(x, k) * filter.eval_1d(x); }, -1.5, 1.5, 0, 1, 64);
+    return integrate_2d([&](double x, double) { return std::pow(x, k) * filter.eval_1d(x); }, -1.5, 1.5, 0, 1,
+                        64);
   };
   const double x2 = moment(2) / moment(0);
   EXPECT_NEAR(sum_x2 / n, x2, 2e-3);

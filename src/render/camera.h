@@ -15,7 +15,8 @@ Vec3d camera_direction(const CameraState<T>& c, const Camera& cam, double fx, do
 /// Film position of direction dir (inverse of camera_direction), and cos θ to the optical axis. Returns false
 /// for directions behind the camera.
 template <class T>
-bool film_position(const CameraState<T>& c, const Camera& cam, const Vec3<T>& dir, T& fx, T& fy, T& cos_theta) {
+bool film_position(const CameraState<T>& c, const Camera& cam, const Vec3<T>& dir, T& fx, T& fy,
+                   T& cos_theta) {
   const T z = dot(dir, Vec3<T>(c.forward));
   if (!(value(z) > 1e-9)) return false;
   const T sx = dot(dir, Vec3<T>(c.right)) / (z * T(c.tan_half_fov_x));

@@ -79,7 +79,8 @@ Vec3<T> environment_radiance_mis(const Scene& scene, const SceneState<T>& state,
     if (!e.is_environment()) continue;
     T w(1.0);
     if (mis)
-      w = power_heuristic(bsdf_pdf, T(light_samples * emitter_choice_probability(scene)) * environment_pdf(e, dir));
+      w = power_heuristic(bsdf_pdf,
+                          T(light_samples * emitter_choice_probability(scene)) * environment_pdf(e, dir));
     L += environment_radiance(e, state.emitters[i], dir) * w;
   }
   return L;

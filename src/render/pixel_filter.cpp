@@ -6,18 +6,21 @@
 namespace vg {
 
 PixelFilter::PixelFilter(double stddev, double radius, int bins) : stddev_(stddev), radius_(radius) {
-  // Tabulate the integral of the profile per bin (Simpson's rule, fine enough that f/p stays near 1).
-  cdf_.assign(bins + 1, 0.0);
-  bin_pdf_.assign(bins, 0.0);
+  // The sampling density interpolates the profile linearly between bins+1 nodes. The profile itself falls
+  // linearly to zero at ±r, so f/p stays close to 1 up to the border, where a piecewise-constant table would
+  // swing between 0 and 2.
   const double width = 2 * radius_ / bins;
+  node_.assign(bins + 1, 0.0);
+  for (int j = 0; j <= bins; ++j) node_[j] = eval_1d(-radius_ + j * width);
+  cdf_.assign(bins + 1, 0.0);
+  integral_ = 0;
   for (int i = 0; i < bins; ++i) {
-    double a = -radius_ + i * width, b = a + width;
-    double mass = width / 6 * (eval_1d(a) + 4 * eval_1d((a + b) / 2) + eval_1d(b));
-    cdf_[i + 1] = cdf_[i] + mass;
+    const double a = -radius_ + i * width, b = a + width;
+    cdf_[i + 1] = cdf_[i] + width * 0.5 * (node_[i] + node_[i + 1]);
+    integral_ += width / 6 * (eval_1d(a) + 4 * eval_1d((a + b) / 2) + eval_1d(b));  // Simpson: ∫ f
   }
-  integral_ = cdf_.back();
-  for (int i = 0; i < bins; ++i) bin_pdf_[i] = (cdf_[i + 1] - cdf_[i]) / integral_ / width;
-  for (double& c : cdf_) c /= integral_;
+  table_integral_ = cdf_.back();
+  for (double& c : cdf_) c /= table_integral_;
   cdf_.back() = 1.0;
 }
 
@@ -29,20 +32,28 @@ double PixelFilter::eval_1d(double x) const {
 
 double PixelFilter::pdf_1d(double x) const {
   if (std::abs(x) >= radius_) return 0.0;
-  const int bins = int(bin_pdf_.size());
-  int i = std::min(bins - 1, int((x + radius_) / (2 * radius_) * bins));
-  return bin_pdf_[i];
+  const int bins = int(node_.size()) - 1;
+  const double pos = (x + radius_) / (2 * radius_) * bins;
+  const int i = std::min(bins - 1, int(pos));
+  const double t = pos - i;
+  return ((1 - t) * node_[i] + t * node_[i + 1]) / table_integral_;
 }
 
 double PixelFilter::sample_1d(double u, double& pdf) const {
-  const int bins = int(bin_pdf_.size());
+  const int bins = int(node_.size()) - 1;
   int i = int(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin()) - 1;
   i = std::clamp(i, 0, bins - 1);
-  while (i < bins - 1 && bin_pdf_[i] == 0) ++i;
-  double t = (u - cdf_[i]) / std::max(cdf_[i + 1] - cdf_[i], 1e-300);
-  pdf = bin_pdf_[i];
+  while (i < bins - 1 && cdf_[i + 1] - cdf_[i] <= 0) ++i;
+  const double m = std::clamp((u - cdf_[i]) / std::max(cdf_[i + 1] - cdf_[i], 1e-300), 0.0, 1.0);
+  // Invert the mass of a linear density a (1 - t) + b t on [0, 1]: (b - a) t² / 2 + a t = m (a + b) / 2.
+  const double a = node_[i], b = node_[i + 1];
+  double t = m;
+  if (std::abs(b - a) > 1e-12 * (a + b))
+    t = (-a + std::sqrt(std::max(0.0, a * a + (b - a) * m * (a + b)))) / (b - a);
+  t = std::clamp(t, 0.0, 1.0);
+  pdf = ((1 - t) * a + t * b) / table_integral_;
   const double width = 2 * radius_ / bins;
-  return -radius_ + (i + std::clamp(t, 0.0, 1.0)) * width;
+  return -radius_ + (i + t) * width;
 }
 
 PixelFilter::Sample PixelFilter::sample(double u1, double u2) const {

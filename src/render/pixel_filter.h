@@ -1,11 +1,10 @@
 #pragma once
 // The Gaussian pixel filter, made smooth at its radius: f(x) = max(0, g(x) - g(r)) per axis with g a Gaussian
 // of standard deviation σ (the filter value reaches zero at r, so it has no jump). Sampled by importance
-// (filter importance sampling) through a tabulated inverse CDF; each sample carries f(x)/p(x)/∫f, which is
+// (filter importance sampling) through a piecewise-linear table; each sample carries f(x)/p(x)/∫f, which is
 // close to 1 and exact in expectation.
-#include <vector>
-
 #include <cmath>
+#include <vector>
 
 #include "core/vec3.h"
 
@@ -22,7 +21,8 @@ class PixelFilter {
   template <class T>
   T eval_1d(const T& x) const {
     if (std::abs(value(x)) >= radius_) return T(0.0);
-    return exp(-x * x * T(1.0 / (2 * stddev_ * stddev_))) - T(std::exp(-radius_ * radius_ / (2 * stddev_ * stddev_)));
+    return exp(-x * x * T(1.0 / (2 * stddev_ * stddev_))) -
+           T(std::exp(-radius_ * radius_ / (2 * stddev_ * stddev_)));
   }
   template <class T>
   T eval_normalized(const T& dx, const T& dy) const {
@@ -44,7 +44,9 @@ class PixelFilter {
  private:
   double sample_1d(double u, double& pdf) const;
   double stddev_, radius_, integral_ = 0;
-  std::vector<double> cdf_, bin_pdf_;  // piecewise-constant tabulation of eval_1d over [-r, r]
+  double table_integral_ = 0;
+  std::vector<double> node_,
+      cdf_;  // eval_1d at bins + 1 nodes over [-r, r], and the CDF of its linear interpolation
 };
 
 }  // namespace vg

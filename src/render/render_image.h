@@ -28,8 +28,8 @@ RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const 
                           uint64_t seed, const TileOptions& tiles);
 
 /// The pixel loop shared by every integrator: sample(x, y, pixel_index, sample_index, rays) returns one
-/// sample's Vec3<T> contribution. Sums in sample order (deterministic for any thread count); a sample whose value
-/// or derivative is not finite is dropped here, and only here, and counted.
+/// sample's Vec3<T> contribution. Sums in sample order (deterministic for any thread count); a sample whose
+/// value or derivative is not finite is dropped here, and only here, and counted.
 template <class T, class SampleFn>
 RenderOutput render_samples(const Scene& scene, int spp, const TileOptions& tiles, const SampleFn& sample) {
   constexpr int N = derivative_count<T>::value;
@@ -53,7 +53,8 @@ RenderOutput render_samples(const Scene& scene, int spp, const TileOptions& tile
     const double inv = 1.0 / spp;
     out.primal.set(x, y, value(sum) * inv);
     for (int k = 0; k < N; ++k)
-      out.derivatives[k].set(x, y, Color(derivative(sum.x, k), derivative(sum.y, k), derivative(sum.z, k)) * inv);
+      out.derivatives[k].set(x, y,
+                             Color(derivative(sum.x, k), derivative(sum.y, k), derivative(sum.z, k)) * inv);
     rays += pixel_rays;
     nonfinite += pixel_nonfinite;
   });
