@@ -17,6 +17,17 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
   cmd.add_option("--threads", o.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
   cmd.add_option("--fd-eps", o.fd_eps, "finite-difference step h, in the parameter's unit (default 1e-3)")
       ->check(CLI::PositiveNumber);
+  cmd.add_option("--aux-rays", o.reparam.aux_rays, "reparam: auxiliary rays per integral (default 4)")
+      ->check(CLI::Range(1, 8));
+  cmd.add_option("--kappa", o.reparam.kappa,
+                 "reparam: vMF concentration of the convolution kernel (default 1000)")
+      ->check(CLI::Range(1.0, 1e7));
+  cmd.add_option("--roughness-threshold", o.reparam.roughness_threshold,
+                 "reparam: GGX alpha above which BSDF integrals are convolved (default 0.15)")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd.add_flag("--no-cv", o.no_cv, "reparam: no path-pair control variates");
+  cmd.add_flag("--no-convolution", o.no_convolution,
+               "reparam: no spherical convolution of large-support lobes");
   cmd.add_flag("--quiet", o.quiet, "no progress on stderr");
   o.out = default_out;
   cmd.add_option("--out", o.out, "output folder")->capture_default_str();
@@ -37,6 +48,15 @@ Scene prepare_scene(const CommonOptions& o) {
 }
 
 int effective_spp(const CommonOptions& o, const Scene& scene) { return o.spp > 0 ? o.spp : scene.render.spp; }
+
+EstimatorOptions estimator_options(const CommonOptions& o) {
+  EstimatorOptions e;
+  e.fd_eps = o.fd_eps;
+  e.reparam = o.reparam;
+  e.reparam.control_variates = !o.no_cv;
+  e.reparam.convolution = !o.no_convolution;
+  return e;
+}
 
 TileOptions tile_options(const CommonOptions& o) {
   TileOptions t;

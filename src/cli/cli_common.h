@@ -14,6 +14,8 @@ struct CommonOptions {
   uint64_t seed = 0;
   int threads = 0;
   double fd_eps = 1e-3;
+  ReparamOptions reparam;
+  bool no_cv = false, no_convolution = false;
   bool quiet = false;
   std::string out;
 };
@@ -24,6 +26,8 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
 /// Loads the scene and applies --size; throws with a one-line message on any problem.
 Scene prepare_scene(const CommonOptions& o);
 int effective_spp(const CommonOptions& o, const Scene& scene);
+/// The estimator options the command line set.
+EstimatorOptions estimator_options(const CommonOptions& o);
 TileOptions tile_options(const CommonOptions& o);
 
 /// Creates the output folder (after every input was checked, so failures leave nothing behind).

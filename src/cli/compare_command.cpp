@@ -88,7 +88,7 @@ void run_compare(const CompareOptions& o) {
       req.spp = spp;
       req.seed = o.common.seed + k;
       req.tiles = tiles;
-      req.options.fd_eps = o.common.fd_eps;
+      req.options = estimator_options(o.common);
       Estimate e = run_estimator(*est, req);
       r.time_s += e.time_s / o.runs;
       r.nonfinite += e.nonfinite;

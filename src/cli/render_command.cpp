@@ -38,7 +38,7 @@ void run_render(const RenderOptions& o) {
   req.spp = effective_spp(o.common, scene);
   req.seed = o.common.seed;
   req.tiles = tile_options(o.common);
-  req.options.fd_eps = o.common.fd_eps;
+  req.options = estimator_options(o.common);
   Estimate e = run_estimator(est, req);
 
   make_output_dir(o.common.out);

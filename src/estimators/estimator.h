@@ -7,6 +7,7 @@
 
 #include "core/image.h"
 #include "core/parallel_tiles.h"
+#include "estimators/reparam/reparam_options.h"
 #include "scene/parameters.h"
 
 namespace vg {
@@ -14,6 +15,7 @@ namespace vg {
 /// Options shared by every estimator; each reads the ones it understands.
 struct EstimatorOptions {
   double fd_eps = 1e-3;  ///< fd step, in the parameter's unit (scene units, degrees, ...)
+  ReparamOptions reparam;
 };
 
 struct EstimateRequest {

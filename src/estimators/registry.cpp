@@ -5,6 +5,7 @@
 #include "estimators/fd.h"
 #include "estimators/naive.h"
 #include "estimators/primal_only.h"
+#include "estimators/reparam/reparam.h"
 
 namespace vg {
 
@@ -14,6 +15,7 @@ const std::vector<std::unique_ptr<Estimator>>& estimator_registry() {
     r.push_back(std::make_unique<PrimalOnlyEstimator>());
     r.push_back(std::make_unique<NaiveEstimator>());
     r.push_back(std::make_unique<FiniteDifferenceEstimator>());
+    r.push_back(std::make_unique<ReparamEstimator>());
     return r;
   }();
   return registry;

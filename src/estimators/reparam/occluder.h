@@ -1,0 +1,117 @@
+#pragma once
+// Choosing the point whose motion the reparameterization follows (paper App. C, Fig. 13): among the hits of
+// the auxiliary rays of one integral, a point that likely lies on the occluding object.
+#include <optional>
+#include <vector>
+
+#include "core/vec3.h"
+
+namespace vg {
+
+/// What one auxiliary ray found (positions and normals in T so that the chosen point carries derivatives).
+template <class T>
+struct AuxHit {
+  bool hit = false;
+  int object = -1;
+  Vec3<T> p;  ///< hit position
+  Vec3<T> n;  ///< unit geometric normal
+};
+
+/// Normals closer than this to parallel (|n0 · n1| > 1 − ε) are treated as parallel planes (Fig. 13).
+constexpr double kParallelNormals = 1e-3;
+
+/// Which case of Fig. 13 decided (for tests and statistics).
+enum class OccluderCase {
+  kNone,
+  kSingleObject,
+  kFirstMasksSecond,
+  kSecondMasksFirst,
+  kParallel,
+  kPlaneIntersection
+};
+
+template <class T>
+struct OccluderChoice {
+  OccluderCase which = OccluderCase::kNone;
+  Vec3<T> p;
+};
+
+/// Selection for pixel and BSDF integrals, seen from x: ray 0's hit (or the first hit) and a hit on a
+/// different object. One object only: its point. Otherwise tangent planes decide: if x and the second point
+/// lie on opposite sides of the first point's plane, the first surface masks the second (and vice versa);
+/// nearly parallel planes keep the first point; otherwise the objects interpenetrate and P is where the two
+/// planes meet the plane through x and both points (an implicit edge).
+template <class T>
+OccluderChoice<T> choose_occluder(const Vec3<T>& x, const std::vector<AuxHit<T>>& hits) {
+  OccluderChoice<T> out;
+  const AuxHit<T>* first = nullptr;
+  const AuxHit<T>* second = nullptr;
+  for (const auto& h : hits)
+    if (h.hit && !first) first = &h;
+  if (!first) return out;
+  for (const auto& h : hits)
+    if (h.hit && h.object != first->object) {
+      second = &h;
+      break;
+    }
+  out.p = first->p;
+  if (!second) {
+    out.which = OccluderCase::kSingleObject;
+    return out;
+  }
+  const Vec3d xv = value(x), p0 = value(first->p), p1 = value(second->p);
+  const Vec3d n0 = value(first->n), n1 = value(second->n);
+  auto opposite = [](double a, double b) { return (a > 0) != (b > 0); };
+  const bool first_masks = opposite(dot(n0, xv - p0), dot(n0, p1 - p0));
+  const bool second_masks = opposite(dot(n1, xv - p1), dot(n1, p0 - p1));
+  if (first_masks && !second_masks) {
+    out.which = OccluderCase::kFirstMasksSecond;
+    return out;
+  }
+  if (second_masks && !first_masks) {
+    out.which = OccluderCase::kSecondMasksFirst;
+    out.p = second->p;
+    return out;
+  }
+  if (first_masks && second_masks) {  // each behind the other's plane: the nearer surface occludes
+    const bool nearer_first = length_squared(p0 - xv) <= length_squared(p1 - xv);
+    out.which = nearer_first ? OccluderCase::kFirstMasksSecond : OccluderCase::kSecondMasksFirst;
+    if (!nearer_first) out.p = second->p;
+    return out;
+  }
+  if (std::abs(dot(n0, n1)) > 1 - kParallelNormals) {
+    out.which = OccluderCase::kParallel;
+    return out;
+  }
+  // Intersection of three planes: tangent plane 0, tangent plane 1, and the plane through x, p0, p1 (in T).
+  const Vec3<T> m = cross(first->p - x, second->p - x);
+  if (!(value(length(m)) > 0)) {
+    out.which = OccluderCase::kParallel;
+    return out;
+  }
+  const Vec3<T>& a = first->n;
+  const Vec3<T>& b = second->n;
+  const T da = dot(a, first->p), db = dot(b, second->p), dm = dot(m, x);
+  const T det = dot(a, cross(b, m));
+  if (!(std::abs(value(det)) > 1e-12 * value(length(m)))) {
+    out.which = OccluderCase::kParallel;
+    return out;
+  }
+  out.p = (cross(b, m) * da + cross(m, a) * db + cross(a, b) * dm) / det;
+  out.which = OccluderCase::kPlaneIntersection;
+  return out;
+}
+
+/// Emitter integrals: the mean of the occluded shadow-ray hits (what the public implementation did); the
+/// light itself needs no tracking since smooth emitters have no discontinuity of their own (paper §6).
+template <class T>
+std::optional<Vec3<T>> mean_of_occluders(const std::vector<AuxHit<T>>& hits) {
+  Vec3<T> sum;
+  int n = 0;
+  for (const auto& h : hits)
+    if (h.hit) sum += h.p, ++n;
+  if (n == 0) return std::nullopt;
+  return sum / T(double(n));
+}
+
+}  // namespace vg

@@ -1,0 +1,51 @@
+#pragma once
+// The contributions of one path (Eq. 27: r = Σ_l f_l W_l) and their cross-combination over a pair of
+// correlated paths (Eq. 28). W_l, the product of the reparameterization weights of every integral the
+// contribution went through, is 1 at θ₀ and E[∂W_l/∂θ] = 0, so each path's W-derivative, times the other
+// path's (independent) f, is a zero-mean control variate.
+#include <vector>
+
+#include "core/vec3.h"
+
+namespace vg {
+
+template <class T>
+struct Contribution {
+  Vec3<T> f;  ///< throughput × emitted radiance × MIS weight (everything but W)
+  T W{1.0};   ///< product of the reparameterization weights
+};
+
+/// Slot l of a path: slot (depth, 0) is the emission found at vertex `depth`, slot (depth, 1 + k) the k-th
+/// next-event sample taken there. Both paths of a pair use the same layout, so slots correspond.
+template <class T>
+class PathContributions {
+ public:
+  PathContributions(int max_depth, int light_samples)
+      : per_depth_(1 + light_samples), slots_(size_t(max_depth + 1) * (1 + light_samples)) {}
+  Contribution<T>& emission(int depth) { return slots_[size_t(depth) * per_depth_]; }
+  Contribution<T>& light_sample(int depth, int k) { return slots_[size_t(depth) * per_depth_ + 1 + k]; }
+  const std::vector<Contribution<T>>& slots() const { return slots_; }
+
+ private:
+  int per_depth_;
+  std::vector<Contribution<T>> slots_;
+};
+
+/// Eq. 28: ½ Σ_l [f0 W0 − f1 (W0 − W0(θ₀))] + ½ Σ_l [f1 W1 − f0 (W1 − W1(θ₀))]. The primal is the mean of the
+/// two paths; without control variates the derivative is too.
+template <class T>
+Vec3<T> combine_pair(const PathContributions<T>& a, const PathContributions<T>& b, bool control_variates) {
+  Vec3<T> r;
+  for (size_t l = 0; l < a.slots().size(); ++l) {
+    const Contribution<T>& c0 = a.slots()[l];
+    const Contribution<T>& c1 = b.slots()[l];
+    r += c0.f * c0.W + c1.f * c1.W;
+    if (control_variates) {
+      r -= detach(c1.f) * (c0.W - detach(c0.W));
+      r -= detach(c0.f) * (c1.W - detach(c1.W));
+    }
+  }
+  return r * T(0.5);
+}
+
+}  // namespace vg

@@ -1,0 +1,58 @@
+#include "estimators/reparam/reparam.h"
+
+#include <map>
+#include <mutex>
+#include <stdexcept>
+
+#include "estimators/reparam/reparam_tracer.h"
+#include "render/render_image.h"
+
+namespace vg {
+
+namespace {
+
+// C(μ) tables are built once per κ and kept for the process.
+const HemisphereCorrection& correction_for(double kappa) {
+  static std::mutex mutex;
+  static std::map<double, std::unique_ptr<HemisphereCorrection>> tables;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto& t = tables[kappa];
+  if (!t) t = std::make_unique<HemisphereCorrection>(kappa);
+  return *t;
+}
+
+}  // namespace
+
+void ReparamEstimator::check_supported(const Scene& scene, const Parameter* param) const {
+  for (const auto& e : scene.emitters)
+    if (e.is_delta())
+      throw std::runtime_error("reparam: emitter '" + e.name +
+                               "' is a point light; reparameterization needs emitters of finite extent "
+                               "(paper §6): use smooth_area or vmf_directional");
+}
+
+Estimate ReparamEstimator::run(const EstimateRequest& r) const {
+  const ReparamOptions& opt = r.options.reparam;
+  if (opt.aux_rays < 1 || opt.aux_rays > kMaxAuxRays)
+    throw std::runtime_error("--aux-rays must be between 1 and " + std::to_string(kMaxAuxRays));
+  if (!(opt.kappa >= 1)) throw std::runtime_error("--kappa must be at least 1");
+  const Scene& scene = *r.scene;
+  SceneState<Dual> state = scene_state_at<Dual>(scene, r.param, Dual(0.0, 0));
+  Accel accel(scene, base_positions(scene));
+  const PixelFilter filter(scene.camera.filter_stddev, scene.camera.filter_radius);
+  const ReparamTracer<Dual> tracer(scene, state, accel, filter, opt, correction_for(opt.kappa));
+  TileOptions tiles = r.tiles;
+  tiles.label = "reparam " + r.param->name;
+  RenderOutput out =
+      render_samples<Dual>(scene, r.spp, tiles, [&](int x, int y, uint64_t pixel, int s, uint64_t& rays) {
+        return tracer.sample_pixel(x, y, r.seed, pixel, s, rays);
+      });
+  Estimate e;
+  e.primal = std::move(out.primal);
+  e.gradient = std::move(out.derivatives[0]);
+  e.rays = out.stats.rays;
+  e.nonfinite = out.stats.nonfinite;
+  return e;
+}
+
+}  // namespace vg

@@ -1,0 +1,19 @@
+#pragma once
+#include "estimators/estimator.h"
+
+namespace vg {
+
+/// `reparam`: Loubet, Holzschuch, Jakob 2019 — rotation reparameterization of every small-support integral,
+/// vMF convolution of large-support BSDF integrals, path-pair control variates. One sample is a pair of
+/// paths.
+class ReparamEstimator : public Estimator {
+ public:
+  std::string name() const override { return "reparam"; }
+  std::string description() const override {
+    return "Loubet et al. 2019: rotation reparameterization, vMF convolution, path-pair control variates";
+  }
+  void check_supported(const Scene& scene, const Parameter* param) const override;
+  Estimate run(const EstimateRequest& request) const override;
+};
+
+}  // namespace vg

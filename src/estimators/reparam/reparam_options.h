@@ -1,0 +1,14 @@
+#pragma once
+// Settings of the reparameterization estimator (paper §6; defaults of the authors' implementation).
+
+namespace vg {
+
+struct ReparamOptions {
+  int aux_rays = 4;     ///< auxiliary rays per small-support integral (pixel, emitter, BSDF), 1–8
+  double kappa = 1000;  ///< vMF concentration of the convolution kernel (§4.2)
+  double roughness_threshold = 0.15;  ///< GGX α above which a BSDF integral is convolved (diffuse always is)
+  bool control_variates = true;       ///< path-pair control variates (§5.3–5.4)
+  bool convolution = true;            ///< spherical convolution of large-support BSDF integrals (§4.2)
+};
+
+}  // namespace vg

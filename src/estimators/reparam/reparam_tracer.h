@@ -1,0 +1,280 @@
+#pragma once
+// The path tracer of Loubet et al. 2019: every integral with small angular support (pixel filter, emitter
+// solid angle, narrow BSDF lobe) is reparameterized by a rotation that follows the occluder found by
+// auxiliary rays (§4.1, §4.3); large-support BSDF integrals are first convolved with a vMF kernel (§4.2, App.
+// D); each sample is a pair of correlated paths combined with control variates (§5.3–5.4). Sampling decisions
+// are all made at θ₀ (detached); only the rotations and the weights carry derivatives.
+#include <vector>
+
+#include "core/rng.h"
+#include "estimators/reparam/hemisphere_correction.h"
+#include "estimators/reparam/occluder.h"
+#include "estimators/reparam/path_pair.h"
+#include "estimators/reparam/reparam_options.h"
+#include "estimators/reparam/rotation.h"
+#include "render/camera.h"
+#include "render/emitters.h"
+#include "render/pixel_filter.h"
+#include "render/shading.h"
+#include "scene/accel.h"
+
+namespace vg {
+
+namespace reparam_dims {
+// Dimensions of the per-path stream (Stream::kPair): what the two paths of a pair do not share.
+constexpr uint32_t kPixel = 0;  // 2 per auxiliary camera ray
+constexpr uint32_t kFirstBounce = 64, kPerBounce = 64;
+constexpr uint32_t kLightSamples = 0;  // 4 per light sample
+constexpr uint32_t kBsdfSamples = 32;  // 3 per BSDF / vMF sample
+inline uint32_t bounce(int depth, uint32_t offset) { return kFirstBounce + depth * kPerBounce + offset; }
+}  // namespace reparam_dims
+
+constexpr int kMaxAuxRays = 8;
+
+template <class T>
+class ReparamTracer {
+ public:
+  ReparamTracer(const Scene& scene, const SceneState<T>& state, const Accel& accel, const PixelFilter& filter,
+                const ReparamOptions& options, const HemisphereCorrection& correction)
+      : scene_(scene),
+        state_(state),
+        accel_(accel),
+        filter_(filter),
+        opt_(options),
+        correction_(correction) {}
+
+  /// One sample of pixel (px, py): a pair of paths sharing the numbers of `shared`, each with its own stream.
+  Vec3<T> sample_pixel(int px, int py, uint64_t seed, uint64_t pixel, int sample, uint64_t& rays) const {
+    const SampleRng shared(seed, pixel, sample, Stream::kPath);
+    PathContributions<T> path[2] = {{scene_.render.max_depth, opt_.aux_rays},
+                                    {scene_.render.max_depth, opt_.aux_rays}};
+    for (int q = 0; q < 2; ++q) {
+      const SampleRng own(seed, pixel, 2 * uint64_t(sample) + q, Stream::kPair);
+      trace(px, py, shared, own, path[q], rays);
+    }
+    return combine_pair(path[0], path[1], opt_.control_variates);
+  }
+
+ private:
+  // Intersects a detached direction; on a hit, records the hit as a point attached to the surface (fixed
+  // barycentrics, vertices in T), so that it moves with the object as P(θ) must (§4.3), unlike a point
+  // sliding along the ray.
+  RayHit trace_aux(const Vec3<T>& origin, const Vec3d& dir, double tmax, AuxHit<T>& aux,
+                   uint64_t& rays) const {
+    ++rays;
+    RayHit rh = accel_.intersect(value(origin), dir, 0, tmax);
+    if (rh.hit()) {
+      const SurfaceHit<T> on_ray = reintersect(scene_, state_, rh.mesh, rh.triangle, origin, Vec3<T>(dir));
+      const SurfaceHit<T> h =
+          surface_point(scene_, state_, rh.mesh, rh.triangle, detach(on_ray.b1), detach(on_ray.b2));
+      aux = {true, rh.mesh, h.p, h.ng};
+    }
+    return rh;
+  }
+
+  static Rotation<T> follow(const Vec3<T>& x, const OccluderChoice<T>& c) {
+    return c.which == OccluderCase::kNone ? Rotation<T>::identity() : rotation_following(x, c.p);
+  }
+
+  // Density of the pixel integral over solid angle, up to a constant: normalised filter × film/solid-angle
+  // Jacobian (1 / cos³ for a pinhole).
+  T pixel_density(const Vec3<T>& dir, int px, int py) const {
+    T fx, fy, c;
+    if (!film_position(state_.camera, scene_.camera, dir, fx, fy, c)) return T(0.0);
+    return filter_.eval_normalized(fx - T(px + 0.5), fy - T(py + 0.5)) / (c * c * c);
+  }
+
+  void trace(int px, int py, const SampleRng& shared, const SampleRng& own, PathContributions<T>& out,
+             uint64_t& rays) const {
+    const int n = opt_.aux_rays;
+    const Vec3<T> origin = state_.camera.origin;
+    // Pixel integral: n camera rays from the filter's footprint; ray 0 is the path's own (Fig. 5).
+    std::vector<AuxHit<T>> aux(n);
+    RayHit first;
+    Vec3d dir0;
+    double fis_weight = 0;
+    for (int k = 0; k < n; ++k) {
+      PixelFilter::Sample fs =
+          filter_.sample(own.get(reparam_dims::kPixel + 2 * k), own.get(reparam_dims::kPixel + 2 * k + 1));
+      const Vec3d d = camera_direction(state_.camera, scene_.camera, px + 0.5 + fs.dx, py + 0.5 + fs.dy);
+      RayHit rh = trace_aux(origin, d, 1e30, aux[k], rays);
+      if (k == 0) first = rh, dir0 = d, fis_weight = fs.weight;
+    }
+    const Vec3<T> dir = follow(origin, choose_occluder(origin, aux)).apply(Vec3<T>(dir0));
+    // Eq. 15 with the filter as kernel: weight = density(Rω, θ) / density(ω, θ₀).
+    const T density0 = pixel_density(Vec3<T>(dir0), px, py);
+    T W = value(density0) > 0 ? pixel_density(dir, px, py) / detach(density0) : T(1.0);
+    path(origin, dir, first, Vec3<T>(T(fis_weight)), W, shared, own, out, rays);
+  }
+
+  void path(Vec3<T> origin, Vec3<T> dir, RayHit rh, Vec3<T> beta, T W, const SampleRng& shared,
+            const SampleRng& own, PathContributions<T>& out, uint64_t& rays) const {
+    const int max_depth = scene_.render.max_depth, n = opt_.aux_rays;
+    T prev_bsdf_pdf(0.0);
+    for (int depth = 0;; ++depth) {
+      if (!rh.hit()) {
+        Contribution<T>& c = out.emission(depth);
+        c.f += beta * environment_radiance_mis(scene_, state_, dir, depth > 0, prev_bsdf_pdf, n);
+        c.W = W;
+        return;
+      }
+      const SurfaceHit<T> hit = reintersect(scene_, state_, rh.mesh, rh.triangle, origin, dir);
+      const Mesh& mesh = scene_.meshes[rh.mesh];
+      const Vec3<T> wo_world = -dir;
+      if (mesh.emitter >= 0) {
+        const Emitter& e = scene_.emitters[mesh.emitter];
+        Vec3<T> Le = area_radiance(e, state_.emitters[mesh.emitter], hit, wo_world);
+        if (value(max_component(Le)) > 0) {
+          T w(1.0);
+          if (depth > 0) {
+            T light_pdf = area_emitter_pdf(scene_, e, hit, hit.t * hit.t, abs(dot(hit.ng, wo_world)));
+            w = power_heuristic(prev_bsdf_pdf, T(double(n)) * light_pdf);
+          }
+          Contribution<T>& c = out.emission(depth);
+          c.f += beta * Le * w;
+          c.W = W;
+        }
+      }
+      if (depth + 2 > max_depth || mesh.material < 0) return;
+      const Bsdf<T> bsdf(scene_.materials[mesh.material].type, state_.materials[mesh.material]);
+      const ShadingFrame<T> sf = shading_frame(bsdf, hit, wo_world);
+      emitter_integral(hit, sf, bsdf, wo_world, beta, W, own, depth, out, rays);
+      if (!bsdf_integral(hit, sf, bsdf, wo_world, beta, W, prev_bsdf_pdf, origin, dir, rh, shared, own, depth,
+                         rays))
+        return;
+    }
+  }
+
+  // Next-event estimation with n light samples, reparameterized by the mean of the occluders they hit.
+  void emitter_integral(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Bsdf<T>& bsdf,
+                        const Vec3<T>& wo_world, const Vec3<T>& beta, const T& W, const SampleRng& own,
+                        int depth, PathContributions<T>& out, uint64_t& rays) const {
+    const int n = opt_.aux_rays;
+    std::vector<EmitterSample<T>> samples(n);
+    std::vector<AuxHit<T>> occluders(n);
+    std::vector<char> visible(n, 0);
+    for (int k = 0; k < n; ++k) {
+      samples[k] = sample_emitter(scene_, state_, hit.p, own,
+                                  reparam_dims::bounce(depth, reparam_dims::kLightSamples + 4 * k));
+      const EmitterSample<T>& es = samples[k];
+      if (!es.valid || !geometry_allows(bsdf, sf.ng, wo_world, es.wi)) continue;
+      const Vec3<T> o = sf.origin_towards(hit.p, es.wi);
+      const double tmax =
+          std::isfinite(value(es.distance)) ? value(es.distance) * (1 - 1e-4) - sf.offset : 1e30;
+      if (tmax <= 0) continue;
+      RayHit rh = trace_aux(o, value(es.wi), tmax, occluders[k], rays);
+      visible[k] = !rh.hit();
+    }
+    const auto p = mean_of_occluders(occluders);
+    const Rotation<T> R = p ? rotation_following(hit.p, *p) : Rotation<T>::identity();
+    for (int k = 0; k < n; ++k) {
+      if (!visible[k]) continue;
+      const EmitterSample<T>& es = samples[k];
+      const Emitter& e = scene_.emitters[es.emitter];
+      const Vec3<T> wi = R.apply(detach(es.wi));
+      // The integrand at the rotated direction, in T: the emitter is re-intersected along it.
+      Vec3<T> Le;
+      T light_pdf;
+      if (e.is_area()) {
+        SurfaceHit<T> y = reintersect(scene_, state_, e.mesh, es.triangle, hit.p, wi);
+        T cos_light = -dot(y.ng, wi);
+        if (!(value(cos_light) > 0) || !(value(y.t) > 0)) continue;
+        Le = state_.emitters[es.emitter].radiance * falloff_profile(e, y.u, y.v);
+        light_pdf = area_emitter_pdf(scene_, e, y, y.t * y.t, cos_light);
+      } else {
+        Le = environment_radiance(e, state_.emitters[es.emitter], wi);
+        light_pdf = T(emitter_choice_probability(scene_)) * environment_pdf(e, wi);
+      }
+      const Vec3<T> wi_local = sf.frame.to_local(wi);
+      const Vec3<T> f = bsdf.eval(sf.wo, wi_local);
+      const T w_mis = power_heuristic(T(double(n)) * light_pdf, bsdf.pdf(sf.wo, wi_local));
+      Contribution<T>& c = out.light_sample(depth, k);
+      // f / p(Rω, θ) times the weight p(Rω, θ) / p(ω, θ₀) (Eq. 15, 20).
+      c.f = beta * f * Le * (w_mis / (T(double(n)) * light_pdf));
+      c.W = W * light_pdf / detach(light_pdf);
+    }
+  }
+
+  // Samples the next direction; returns false when the path ends.
+  bool bsdf_integral(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Bsdf<T>& bsdf,
+                     const Vec3<T>& wo_world, Vec3<T>& beta, T& W, T& prev_bsdf_pdf, Vec3<T>& origin,
+                     Vec3<T>& dir, RayHit& next, const SampleRng& shared, const SampleRng& own, int depth,
+                     uint64_t& rays) const {
+    const int n = opt_.aux_rays;
+    const Material& mat = scene_.materials[scene_.meshes[hit.mesh].material];
+    const bool convolve =
+        opt_.convolution && (mat.type == MaterialType::kDiffuse || mat.roughness > opt_.roughness_threshold);
+    auto own_dim = [&](int k, int i) {
+      return own.get(reparam_dims::bounce(depth, reparam_dims::kBsdfSamples + 3 * k + i));
+    };
+    std::vector<AuxHit<T>> aux(n);
+    if (!convolve) {
+      // Small support: n samples of the lobe itself; sample 0 continues the path.
+      Vec3d dir0;
+      for (int k = 0; k < n; ++k) {
+        BsdfSample<T> bs = bsdf.sample(sf.wo, own_dim(k, 0), own_dim(k, 1), own_dim(k, 2));
+        if (!bs.valid) {
+          if (k == 0) return false;
+          continue;
+        }
+        const Vec3<T> w = sf.frame.to_world(bs.wi);
+        if (!geometry_allows(bsdf, sf.ng, wo_world, w)) {
+          if (k == 0) return false;
+          continue;
+        }
+        RayHit rh = trace_aux(sf.origin_towards(hit.p, w), value(w), 1e30, aux[k], rays);
+        if (k == 0) next = rh, dir0 = value(w);
+      }
+      const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, aux)).apply(Vec3<T>(dir0));
+      if (!geometry_allows(bsdf, sf.ng, wo_world, wi)) return false;
+      const Vec3<T> wi_local = sf.frame.to_local(wi);
+      const T pdf = bsdf.pdf(sf.wo, wi_local);
+      if (!(value(pdf) > 0)) return false;
+      beta *= bsdf.eval(sf.wo, wi_local) / pdf;
+      W *= pdf / detach(pdf);
+      prev_bsdf_pdf = pdf;
+      origin = sf.origin_towards(hit.p, wi);
+      dir = wi;
+      return true;
+    }
+    // Large support (Eq. 18, App. D): outer direction ω by the BSDF's own sampling (shared by the pair),
+    // inner direction μ ~ vMF(κ) around it (own), μ reparameterized; weight f(Rμ) k(Rμ, ω) / (C p(ω) k(μ,
+    // ω)).
+    BsdfSample<T> outer = bsdf.sample(sf.wo, shared.get(dims::bounce(depth, dims::kBsdfLobe)),
+                                      shared.get(dims::bounce(depth, dims::kBsdfDirection)),
+                                      shared.get(dims::bounce(depth, dims::kBsdfDirection + 1)));
+    if (!outer.valid) return false;
+    const Vec3<T> omega = sf.frame.to_world(outer.wi);
+    const Frame<double> kernel_frame(value(omega));
+    Vec3d mu0;
+    for (int k = 0; k < n; ++k) {
+      const Vec3d mu = kernel_frame.to_world(sample_vmf(opt_.kappa, own_dim(k, 0), own_dim(k, 1)));
+      if (k == 0) mu0 = mu;
+      if (!geometry_allows(bsdf, sf.ng, wo_world, Vec3<T>(mu))) continue;  // no surface behind: no hit to use
+      RayHit rh = trace_aux(sf.origin_towards(hit.p, Vec3<T>(mu)), mu, 1e30, aux[k], rays);
+      if (k == 0) next = rh;
+    }
+    const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, aux)).apply(Vec3<T>(mu0));
+    if (!geometry_allows(bsdf, sf.ng, wo_world, wi)) return false;  // the kernel spilled below the surface
+    const Vec3<T> wi_local = sf.frame.to_local(wi);
+    const T kernel = pdf_vmf(opt_.kappa, dot(wi, omega));
+    const double kernel0 = pdf_vmf(opt_.kappa, dot(mu0, value(omega)));
+    const T C = correction_(wi_local.z);
+    beta *= bsdf.eval(sf.wo, wi_local) / (C * outer.pdf);
+    W *= kernel / T(kernel0);
+    // MIS falls back to the BSDF's own density, as the paper does (§6): consistent on both strategies.
+    prev_bsdf_pdf = bsdf.pdf(sf.wo, wi_local);
+    origin = sf.origin_towards(hit.p, wi);
+    dir = wi;
+    return true;
+  }
+
+  const Scene& scene_;
+  const SceneState<T>& state_;
+  const Accel& accel_;
+  const PixelFilter& filter_;
+  const ReparamOptions& opt_;
+  const HemisphereCorrection& correction_;
+};
+
+}  // namespace vg
