@@ -20,6 +20,9 @@ struct AuxHit {
 /// Normals closer than this to parallel (|n0 · n1| > 1 − ε) are treated as parallel planes (Fig. 13).
 constexpr double kParallelNormals = 1e-3;
 
+/// Relative distance to a tangent plane below which a point counts as lying in it.
+constexpr double kCoplanarTolerance = 1e-3;
+
 /// Which case of Fig. 13 decided (for tests and statistics).
 enum class OccluderCase {
   kNone,
@@ -61,9 +64,14 @@ OccluderChoice<T> choose_occluder(const Vec3<T>& x, const std::vector<AuxHit<T>>
   }
   const Vec3d xv = value(x), p0 = value(first->p), p1 = value(second->p);
   const Vec3d n0 = value(first->n), n1 = value(second->n);
-  auto opposite = [](double a, double b) { return (a > 0) != (b > 0); };
-  const bool first_masks = opposite(dot(n0, xv - p0), dot(n0, p1 - p0));
-  const bool second_masks = opposite(dot(n1, xv - p1), dot(n1, p0 - p1));
+  // q is behind the plane (p, n) as seen from x when x and q lie strictly on opposite sides of it; points
+  // within a relative tolerance of the plane (coplanar neighbours) are not masked.
+  auto behind = [&](const Vec3d& p, const Vec3d& n, const Vec3d& q) {
+    const double side_x = dot(n, xv - p), side_q = dot(n, q - p);
+    return std::abs(side_q) > kCoplanarTolerance * length(q - p) && (side_x > 0) != (side_q > 0);
+  };
+  const bool first_masks = behind(p0, n0, p1);
+  const bool second_masks = behind(p1, n1, p0);
   if (first_masks && !second_masks) {
     out.which = OccluderCase::kFirstMasksSecond;
     return out;
