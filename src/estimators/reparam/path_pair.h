@@ -25,6 +25,13 @@ class PathContributions {
   Contribution<T>& emission(int depth) { return slots_[size_t(depth) * per_depth_]; }
   Contribution<T>& light_sample(int depth, int k) { return slots_[size_t(depth) * per_depth_ + 1 + k]; }
   const std::vector<Contribution<T>>& slots() const { return slots_; }
+  /// When a path ends, every slot it did not reach keeps the weight accumulated so far: the other path's
+  /// control variate multiplies ∂W of every slot, so W must be defined for every realisation of this path.
+  void end_at(int depth, int first_light_sample_not_taken, const T& W) {
+    for (size_t i = size_t(depth) * per_depth_ + 1 + first_light_sample_not_taken; i < slots_.size(); ++i)
+      slots_[i].W = W;
+  }
+  int light_samples() const { return per_depth_ - 1; }
 
  private:
   int per_depth_;

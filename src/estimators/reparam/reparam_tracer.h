@@ -72,6 +72,14 @@ class ReparamTracer {
     return rh;
   }
 
+  // The rays that choose the occluder for sample 0: all but sample 0 itself (when there are others). A
+  // rotation that depends on where the sample it rotates landed breaks E[∂W/∂θ] = 0, which biases both the
+  // estimate and its control variate; the reference implementation likewise kept its own samples apart.
+  static std::vector<AuxHit<T>> others(const std::vector<AuxHit<T>>& aux) {
+    if (aux.size() < 2) return aux;
+    return std::vector<AuxHit<T>>(aux.begin() + 1, aux.end());
+  }
+
   static Rotation<T> follow(const Vec3<T>& x, const OccluderChoice<T>& c) {
     return c.which == OccluderCase::kNone ? Rotation<T>::identity() : rotation_following(x, c.p);
   }
@@ -100,7 +108,7 @@ class ReparamTracer {
       RayHit rh = trace_aux(origin, d, 1e30, aux[k], rays);
       if (k == 0) first = rh, dir0 = d, fis_weight = fs.weight;
     }
-    const Vec3<T> dir = follow(origin, choose_occluder(origin, aux)).apply(Vec3<T>(dir0));
+    const Vec3<T> dir = follow(origin, choose_occluder(origin, others(aux))).apply(Vec3<T>(dir0));
     // Eq. 15 with the filter as kernel: weight = density(Rω, θ) / density(ω, θ₀).
     const T density0 = pixel_density(Vec3<T>(dir0), px, py);
     T W = value(density0) > 0 ? pixel_density(dir, px, py) / detach(density0) : T(1.0);
@@ -112,10 +120,13 @@ class ReparamTracer {
     const int max_depth = scene_.render.max_depth, n = opt_.aux_rays;
     T prev_bsdf_pdf(0.0);
     for (int depth = 0;; ++depth) {
+      // The slot's weight is the path's, whether or not it finds emission: the control variate of the other
+      // path needs ∂W over every path that got here, or E[∂W] = 0 no longer holds for what it multiplies.
+      out.emission(depth).W = W;
       if (!rh.hit()) {
-        Contribution<T>& c = out.emission(depth);
-        c.f += beta * environment_radiance_mis(scene_, state_, dir, depth > 0, prev_bsdf_pdf, n);
-        c.W = W;
+        out.emission(depth).f +=
+            beta * environment_radiance_mis(scene_, state_, dir, depth > 0, prev_bsdf_pdf, n);
+        out.end_at(depth, 0, W);
         return;
       }
       const SurfaceHit<T> hit = reintersect(scene_, state_, rh.mesh, rh.triangle, origin, dir);
@@ -130,18 +141,21 @@ class ReparamTracer {
             T light_pdf = area_emitter_pdf(scene_, e, hit, hit.t * hit.t, abs(dot(hit.ng, wo_world)));
             w = power_heuristic(prev_bsdf_pdf, T(double(n)) * light_pdf);
           }
-          Contribution<T>& c = out.emission(depth);
-          c.f += beta * Le * w;
-          c.W = W;
+          out.emission(depth).f += beta * Le * w;
         }
       }
-      if (depth + 2 > max_depth || mesh.material < 0) return;
+      if (depth + 2 > max_depth || mesh.material < 0) {
+        out.end_at(depth, 0, W);
+        return;
+      }
       const Bsdf<T> bsdf(scene_.materials[mesh.material].type, state_.materials[mesh.material]);
       const ShadingFrame<T> sf = shading_frame(bsdf, hit, wo_world);
       emitter_integral(hit, sf, bsdf, wo_world, beta, W, own, depth, out, rays);
       if (!bsdf_integral(hit, sf, bsdf, wo_world, beta, W, prev_bsdf_pdf, origin, dir, rh, shared, own, depth,
-                         rays))
+                         rays)) {
+        out.end_at(depth, n, W);  // W includes the weight of the integral that ended the path, if it had one
         return;
+      }
     }
   }
 
@@ -165,11 +179,16 @@ class ReparamTracer {
       RayHit rh = trace_aux(o, value(es.wi), tmax, occluders[k], rays);
       visible[k] = !rh.hit();
     }
-    const auto p = mean_of_occluders(occluders);
-    const Rotation<T> R = p ? rotation_following(hit.p, *p) : Rotation<T>::identity();
     for (int k = 0; k < n; ++k) {
-      if (!visible[k]) continue;
       const EmitterSample<T>& es = samples[k];
+      if (!es.valid) continue;
+      // Leave-one-out: sample k is rotated by the occluders the other samples found, so its rotation does not
+      // depend on where it landed and E[∂W_k/∂θ] = 0 holds. Occluded samples contribute nothing but keep
+      // their weight, which the other path's control variate needs.
+      std::vector<AuxHit<T>> others = occluders;
+      others[k] = AuxHit<T>{};
+      const auto p = mean_of_occluders(others);
+      const Rotation<T> R = p ? rotation_following(hit.p, *p) : Rotation<T>::identity();
       const Emitter& e = scene_.emitters[es.emitter];
       const Vec3<T> wi = R.apply(detach(es.wi));
       // The integrand at the rotated direction, in T: the emitter is re-intersected along it.
@@ -185,13 +204,14 @@ class ReparamTracer {
         Le = environment_radiance(e, state_.emitters[es.emitter], wi);
         light_pdf = T(emitter_choice_probability(scene_)) * environment_pdf(e, wi);
       }
+      Contribution<T>& c = out.light_sample(depth, k);
+      // The weight p(Rω, θ) / p(ω, θ₀) (Eq. 15, 20); the rest is f / p(Rω, θ).
+      c.W = W * light_pdf / detach(light_pdf);
+      if (!visible[k]) continue;
       const Vec3<T> wi_local = sf.frame.to_local(wi);
       const Vec3<T> f = bsdf.eval(sf.wo, wi_local);
       const T w_mis = power_heuristic(T(double(n)) * light_pdf, bsdf.pdf(sf.wo, wi_local));
-      Contribution<T>& c = out.light_sample(depth, k);
-      // f / p(Rω, θ) times the weight p(Rω, θ) / p(ω, θ₀) (Eq. 15, 20).
       c.f = beta * f * Le * (w_mis / (T(double(n)) * light_pdf));
-      c.W = W * light_pdf / detach(light_pdf);
     }
   }
 
@@ -225,13 +245,13 @@ class ReparamTracer {
         RayHit rh = trace_aux(sf.origin_towards(hit.p, w), value(w), 1e30, aux[k], rays);
         if (k == 0) next = rh, dir0 = value(w);
       }
-      const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, aux)).apply(Vec3<T>(dir0));
-      if (!geometry_allows(bsdf, sf.ng, wo_world, wi)) return false;
+      const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, others(aux))).apply(Vec3<T>(dir0));
       const Vec3<T> wi_local = sf.frame.to_local(wi);
       const T pdf = bsdf.pdf(sf.wo, wi_local);
       if (!(value(pdf) > 0)) return false;
-      beta *= bsdf.eval(sf.wo, wi_local) / pdf;
       W *= pdf / detach(pdf);
+      if (!geometry_allows(bsdf, sf.ng, wo_world, wi)) return false;
+      beta *= bsdf.eval(sf.wo, wi_local) / pdf;
       prev_bsdf_pdf = pdf;
       origin = sf.origin_towards(hit.p, wi);
       dir = wi;
@@ -254,14 +274,14 @@ class ReparamTracer {
       RayHit rh = trace_aux(sf.origin_towards(hit.p, Vec3<T>(mu)), mu, 1e30, aux[k], rays);
       if (k == 0) next = rh;
     }
-    const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, aux)).apply(Vec3<T>(mu0));
-    if (!geometry_allows(bsdf, sf.ng, wo_world, wi)) return false;  // the kernel spilled below the surface
+    const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, others(aux))).apply(Vec3<T>(mu0));
     const Vec3<T> wi_local = sf.frame.to_local(wi);
     const T kernel = pdf_vmf(opt_.kappa, dot(wi, omega));
     const double kernel0 = pdf_vmf(opt_.kappa, dot(mu0, value(omega)));
+    W *= kernel / T(kernel0);
+    if (!geometry_allows(bsdf, sf.ng, wo_world, wi)) return false;  // the kernel spilled below the surface
     const T C = correction_(wi_local.z);
     beta *= bsdf.eval(sf.wo, wi_local) / (C * outer.pdf);
-    W *= kernel / T(kernel0);
     // MIS falls back to the BSDF's own density, as the paper does (§6): consistent on both strategies.
     prev_bsdf_pdf = bsdf.pdf(sf.wo, wi_local);
     origin = sf.origin_towards(hit.p, wi);
