@@ -22,6 +22,15 @@ PixelFilter::PixelFilter(double stddev, double radius, int bins) : stddev_(stdde
   table_integral_ = cdf_.back();
   for (double& c : cdf_) c /= table_integral_;
   cdf_.back() = 1.0;
+  // Guide table: for u in [j/G, (j+1)/G) the bin search starts at guide_[j] (a few steps instead of a
+  // bisection).
+  const int G = 4 * bins;
+  guide_.assign(G + 1, 0);
+  int i = 0;
+  for (int j = 0; j <= G; ++j) {
+    while (i < bins - 1 && cdf_[i + 1] <= double(j) / G) ++i;
+    guide_[j] = i;
+  }
 }
 
 double PixelFilter::eval_1d(double x) const {
@@ -41,8 +50,8 @@ double PixelFilter::pdf_1d(double x) const {
 
 double PixelFilter::sample_1d(double u, double& pdf) const {
   const int bins = int(node_.size()) - 1;
-  int i = int(std::upper_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin()) - 1;
-  i = std::clamp(i, 0, bins - 1);
+  int i = guide_[std::min(int(guide_.size()) - 1, int(u * (guide_.size() - 1)))];
+  while (i < bins - 1 && cdf_[i + 1] <= u) ++i;
   while (i < bins - 1 && cdf_[i + 1] - cdf_[i] <= 0) ++i;
   const double m = std::clamp((u - cdf_[i]) / std::max(cdf_[i + 1] - cdf_[i], 1e-300), 0.0, 1.0);
   // Invert the mass of a linear density a (1 - t) + b t on [0, 1]: (b - a) t² / 2 + a t = m (a + b) / 2.

@@ -45,8 +45,9 @@ class PixelFilter {
   double sample_1d(double u, double& pdf) const;
   double stddev_, radius_, integral_ = 0;
   double table_integral_ = 0;
-  std::vector<double> node_,
-      cdf_;  // eval_1d at bins + 1 nodes over [-r, r], and the CDF of its linear interpolation
+  // eval_1d at bins + 1 nodes over [-r, r], the CDF of its linear interpolation, and a guide into the CDF.
+  std::vector<double> node_, cdf_;
+  std::vector<int> guide_;
 };
 
 }  // namespace vg

@@ -69,6 +69,8 @@ RayHit Accel::intersect(const Vec3d& o, const Vec3d& d, double tmin, double tmax
     out.mesh = int(rh.hit.geomID);
     out.triangle = int(rh.hit.primID);
     out.t = rh.ray.tfar;
+    out.b1 = rh.hit.u;
+    out.b2 = rh.hit.v;
   }
   return out;
 }

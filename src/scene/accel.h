@@ -15,6 +15,7 @@ namespace vg {
 struct RayHit {
   int mesh = -1, triangle = -1;
   double t = 0;
+  double b1 = 0, b2 = 0;  ///< barycentrics of vertices 1 and 2 (Embree's u, v)
   bool hit() const { return mesh >= 0; }
 };
 

@@ -18,6 +18,17 @@ struct SurfaceHit {
   T area{0.0};         ///< area of the hit triangle
 };
 
+/// Position and unit geometric normal at barycentrics (b1, b2): a point attached to the (moving) surface.
+template <class T>
+void surface_position(const Scene& scene, const SceneState<T>& state, int mesh, int tri, double b1, double b2,
+                      Vec3<T>& p, Vec3<T>& ng) {
+  const auto& idx = scene.meshes[mesh].triangles[tri];
+  const auto& P = state.positions[mesh];
+  const Vec3<T>&p0 = P[idx[0]], &p1 = P[idx[1]], &p2 = P[idx[2]];
+  p = p0 * T(1.0 - b1 - b2) + p1 * T(b1) + p2 * T(b2);
+  ng = normalize(cross(p1 - p0, p2 - p0));
+}
+
 /// Fills everything but t from barycentrics (b1, b2) on the given triangle.
 template <class T>
 SurfaceHit<T> surface_point(const Scene& scene, const SceneState<T>& state, int mesh, int tri, const T& b1,

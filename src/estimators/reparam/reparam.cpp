@@ -40,7 +40,8 @@ Estimate ReparamEstimator::run(const EstimateRequest& r) const {
   SceneState<Dual> state = scene_state_at<Dual>(scene, r.param, Dual(0.0, 0));
   Accel accel(scene, base_positions(scene));
   const PixelFilter filter(scene.camera.filter_stddev, scene.camera.filter_radius);
-  const ReparamTracer<Dual> tracer(scene, state, accel, filter, opt, correction_for(opt.kappa));
+  const SceneState<double> state0 = lift<double>(scene);
+  const ReparamTracer<Dual> tracer(scene, state, state0, accel, filter, opt, correction_for(opt.kappa));
   TileOptions tiles = r.tiles;
   tiles.label = "reparam " + r.param->name;
   RenderOutput out =

@@ -34,10 +34,13 @@ constexpr int kMaxAuxRays = 8;
 template <class T>
 class ReparamTracer {
  public:
-  ReparamTracer(const Scene& scene, const SceneState<T>& state, const Accel& accel, const PixelFilter& filter,
-                const ReparamOptions& options, const HemisphereCorrection& correction)
+  /// state0 is the scene at θ₀ in double: detached sampling decisions need no derivatives and are made there.
+  ReparamTracer(const Scene& scene, const SceneState<T>& state, const SceneState<double>& state0,
+                const Accel& accel, const PixelFilter& filter, const ReparamOptions& options,
+                const HemisphereCorrection& correction)
       : scene_(scene),
         state_(state),
+        state0_(state0),
         accel_(accel),
         filter_(filter),
         opt_(options),
@@ -64,10 +67,9 @@ class ReparamTracer {
     ++rays;
     RayHit rh = accel_.intersect(value(origin), dir, 0, tmax);
     if (rh.hit()) {
-      const SurfaceHit<T> on_ray = reintersect(scene_, state_, rh.mesh, rh.triangle, origin, Vec3<T>(dir));
-      const SurfaceHit<T> h =
-          surface_point(scene_, state_, rh.mesh, rh.triangle, detach(on_ray.b1), detach(on_ray.b2));
-      aux = {true, rh.mesh, h.p, h.ng};
+      aux.hit = true;
+      aux.object = rh.mesh;
+      surface_position(scene_, state_, rh.mesh, rh.triangle, rh.b1, rh.b2, aux.p, aux.n);
     }
     return rh;
   }
@@ -150,37 +152,48 @@ class ReparamTracer {
       }
       const Bsdf<T> bsdf(scene_.materials[mesh.material].type, state_.materials[mesh.material]);
       const ShadingFrame<T> sf = shading_frame(bsdf, hit, wo_world);
-      emitter_integral(hit, sf, bsdf, wo_world, beta, W, own, depth, out, rays);
-      if (!bsdf_integral(hit, sf, bsdf, wo_world, beta, W, prev_bsdf_pdf, origin, dir, rh, shared, own, depth,
-                         rays)) {
+      // The same shading point at θ₀ in double, for the detached sampling.
+      const Bsdf<double> bsdf0(scene_.materials[mesh.material].type, state0_.materials[mesh.material]);
+      SurfaceHit<double> hit0;
+      hit0.p = value(hit.p), hit0.ng = value(hit.ng), hit0.ns = value(hit.ns);
+      const Detached at0{bsdf0, shading_frame(bsdf0, hit0, value(wo_world)), value(wo_world)};
+      emitter_integral(hit, sf, bsdf, at0, beta, W, own, depth, out, rays);
+      if (!bsdf_integral(hit, sf, bsdf, at0, wo_world, beta, W, prev_bsdf_pdf, origin, dir, rh, shared, own,
+                         depth, rays)) {
         out.end_at(depth, n, W);  // W includes the weight of the integral that ended the path, if it had one
         return;
       }
     }
   }
 
+  // The shading point at θ₀ (double): what detached sampling decisions look at.
+  struct Detached {
+    const Bsdf<double>& bsdf;
+    ShadingFrame<double> sf;
+    Vec3d wo_world;
+  };
+
   // Next-event estimation with n light samples, reparameterized by the mean of the occluders they hit.
   void emitter_integral(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Bsdf<T>& bsdf,
-                        const Vec3<T>& wo_world, const Vec3<T>& beta, const T& W, const SampleRng& own,
-                        int depth, PathContributions<T>& out, uint64_t& rays) const {
+                        const Detached& at0, const Vec3<T>& beta, const T& W, const SampleRng& own, int depth,
+                        PathContributions<T>& out, uint64_t& rays) const {
     const int n = opt_.aux_rays;
-    std::vector<EmitterSample<T>> samples(n);
+    std::vector<EmitterSample<double>> samples(n);
     std::vector<AuxHit<T>> occluders(n);
     std::vector<char> visible(n, 0);
     for (int k = 0; k < n; ++k) {
-      samples[k] = sample_emitter(scene_, state_, hit.p, own,
+      samples[k] = sample_emitter(scene_, state0_, value(hit.p), own,
                                   reparam_dims::bounce(depth, reparam_dims::kLightSamples + 4 * k));
-      const EmitterSample<T>& es = samples[k];
-      if (!es.valid || !geometry_allows(bsdf, sf.ng, wo_world, es.wi)) continue;
-      const Vec3<T> o = sf.origin_towards(hit.p, es.wi);
-      const double tmax =
-          std::isfinite(value(es.distance)) ? value(es.distance) * (1 - 1e-4) - sf.offset : 1e30;
+      const EmitterSample<double>& es = samples[k];
+      if (!es.valid || !geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, es.wi)) continue;
+      const Vec3<T> o = sf.origin_towards(hit.p, Vec3<T>(es.wi));
+      const double tmax = std::isfinite(es.distance) ? es.distance * (1 - 1e-4) - sf.offset : 1e30;
       if (tmax <= 0) continue;
-      RayHit rh = trace_aux(o, value(es.wi), tmax, occluders[k], rays);
+      RayHit rh = trace_aux(o, es.wi, tmax, occluders[k], rays);
       visible[k] = !rh.hit();
     }
     for (int k = 0; k < n; ++k) {
-      const EmitterSample<T>& es = samples[k];
+      const EmitterSample<double>& es = samples[k];
       if (!es.valid) continue;
       // Leave-one-out: sample k is rotated by the occluders the other samples found, so its rotation does not
       // depend on where it landed and E[∂W_k/∂θ] = 0 holds. Occluded samples contribute nothing but keep
@@ -190,7 +203,7 @@ class ReparamTracer {
       const auto p = mean_of_occluders(others);
       const Rotation<T> R = p ? rotation_following(hit.p, *p) : Rotation<T>::identity();
       const Emitter& e = scene_.emitters[es.emitter];
-      const Vec3<T> wi = R.apply(detach(es.wi));
+      const Vec3<T> wi = R.apply(Vec3<T>(es.wi));
       // The integrand at the rotated direction, in T: the emitter is re-intersected along it.
       Vec3<T> Le;
       T light_pdf;
@@ -217,9 +230,9 @@ class ReparamTracer {
 
   // Samples the next direction; returns false when the path ends.
   bool bsdf_integral(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Bsdf<T>& bsdf,
-                     const Vec3<T>& wo_world, Vec3<T>& beta, T& W, T& prev_bsdf_pdf, Vec3<T>& origin,
-                     Vec3<T>& dir, RayHit& next, const SampleRng& shared, const SampleRng& own, int depth,
-                     uint64_t& rays) const {
+                     const Detached& at0, const Vec3<T>& wo_world, Vec3<T>& beta, T& W, T& prev_bsdf_pdf,
+                     Vec3<T>& origin, Vec3<T>& dir, RayHit& next, const SampleRng& shared,
+                     const SampleRng& own, int depth, uint64_t& rays) const {
     const int n = opt_.aux_rays;
     const Material& mat = scene_.materials[scene_.meshes[hit.mesh].material];
     const bool convolve =
@@ -232,18 +245,18 @@ class ReparamTracer {
       // Small support: n samples of the lobe itself; sample 0 continues the path.
       Vec3d dir0;
       for (int k = 0; k < n; ++k) {
-        BsdfSample<T> bs = bsdf.sample(sf.wo, own_dim(k, 0), own_dim(k, 1), own_dim(k, 2));
+        BsdfSample<double> bs = at0.bsdf.sample(at0.sf.wo, own_dim(k, 0), own_dim(k, 1), own_dim(k, 2));
         if (!bs.valid) {
           if (k == 0) return false;
           continue;
         }
-        const Vec3<T> w = sf.frame.to_world(bs.wi);
-        if (!geometry_allows(bsdf, sf.ng, wo_world, w)) {
+        const Vec3d w = at0.sf.frame.to_world(bs.wi);
+        if (!geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, w)) {
           if (k == 0) return false;
           continue;
         }
-        RayHit rh = trace_aux(sf.origin_towards(hit.p, w), value(w), 1e30, aux[k], rays);
-        if (k == 0) next = rh, dir0 = value(w);
+        RayHit rh = trace_aux(sf.origin_towards(hit.p, Vec3<T>(w)), w, 1e30, aux[k], rays);
+        if (k == 0) next = rh, dir0 = w;
       }
       const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, others(aux))).apply(Vec3<T>(dir0));
       const Vec3<T> wi_local = sf.frame.to_local(wi);
@@ -291,6 +304,7 @@ class ReparamTracer {
 
   const Scene& scene_;
   const SceneState<T>& state_;
+  const SceneState<double>& state0_;
   const Accel& accel_;
   const PixelFilter& filter_;
   const ReparamOptions& opt_;
