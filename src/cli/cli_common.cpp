@@ -28,6 +28,9 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
   cmd.add_flag("--no-cv", o.no_cv, "reparam: no path-pair control variates");
   cmd.add_flag("--no-convolution", o.no_convolution,
                "reparam: no spherical convolution of large-support lobes");
+  cmd.add_option("--edge-spp", o.edge.primary_spp, "edge: primary edge samples per pixel (default: --spp)")
+      ->check(CLI::Range(1, 1 << 20));
+  cmd.add_flag("--no-primary-edges", o.no_primary_edges, "edge: no primary boundary term");
   cmd.add_flag("--quiet", o.quiet, "no progress on stderr");
   o.out = default_out;
   cmd.add_option("--out", o.out, "output folder")->capture_default_str();
@@ -55,6 +58,8 @@ EstimatorOptions estimator_options(const CommonOptions& o) {
   e.reparam = o.reparam;
   e.reparam.control_variates = !o.no_cv;
   e.reparam.convolution = !o.no_convolution;
+  e.edge = o.edge;
+  e.edge.primary = !o.no_primary_edges;
   return e;
 }
 

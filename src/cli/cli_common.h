@@ -16,6 +16,8 @@ struct CommonOptions {
   double fd_eps = 1e-3;
   ReparamOptions reparam;
   bool no_cv = false, no_convolution = false;
+  EdgeOptions edge;
+  bool no_primary_edges = false;
   bool quiet = false;
   std::string out;
 };

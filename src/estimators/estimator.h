@@ -7,6 +7,7 @@
 
 #include "core/image.h"
 #include "core/parallel_tiles.h"
+#include "estimators/edge/edge_options.h"
 #include "estimators/reparam/reparam_options.h"
 #include "scene/parameters.h"
 
@@ -16,6 +17,7 @@ namespace vg {
 struct EstimatorOptions {
   double fd_eps = 1e-3;  ///< fd step, in the parameter's unit (scene units, degrees, ...)
   ReparamOptions reparam;
+  EdgeOptions edge;
 };
 
 struct EstimateRequest {

@@ -1,6 +1,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "estimators/edge/edge.h"
 #include "estimators/estimator.h"
 #include "estimators/fd.h"
 #include "estimators/naive.h"
@@ -16,6 +17,7 @@ const std::vector<std::unique_ptr<Estimator>>& estimator_registry() {
     r.push_back(std::make_unique<NaiveEstimator>());
     r.push_back(std::make_unique<FiniteDifferenceEstimator>());
     r.push_back(std::make_unique<ReparamEstimator>());
+    r.push_back(std::make_unique<EdgeEstimator>());
     return r;
   }();
   return registry;

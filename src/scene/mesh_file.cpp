@@ -2,7 +2,6 @@
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
-#include <OpenMesh/Core/System/omstream.hh>
 #include <cctype>
 #include <cmath>
 #include <filesystem>
@@ -10,6 +9,8 @@
 #include <mutex>
 #include <sstream>
 #include <stdexcept>
+
+#include "scene/openmesh_messages.h"
 
 namespace vg {
 
@@ -49,19 +50,11 @@ ShapeData read_mesh_file(const std::string& path) {
   OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexNormal;
   // Anything the importer complains about (invalid indices, non-manifold "complex edges") would silently
   // drop faces: collect its messages and refuse the mesh instead.
-  static std::mutex omerr_mutex;
-  std::lock_guard<std::mutex> lock(omerr_mutex);
-  std::ostringstream complaints;
-  omerr().disconnect(std::cerr);
-  omerr().connect(complaints);
+  OpenMeshMessages complaints;
   const bool ok = OpenMesh::IO::read_mesh(mesh, path, opt);
-  omerr().flush();
-  omerr().disconnect(complaints);
-  omerr().connect(std::cerr);
   if (!ok) throw std::runtime_error(path + ": cannot read mesh (OBJ, PLY or OFF expected)");
-  std::string message = complaints.str();
+  const std::string message = complaints.first();
   if (!message.empty()) {
-    message = message.substr(0, message.find('\n'));
     throw std::runtime_error(path + ": cannot use mesh (" + message + ")");
   }
   if (mesh.n_faces() == 0) throw std::runtime_error(path + ": mesh has no faces");

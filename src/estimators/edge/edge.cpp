@@ -1,0 +1,45 @@
+#include "estimators/edge/edge.h"
+
+#include <stdexcept>
+
+#include "estimators/edge/edge_set.h"
+#include "estimators/edge/primary_edges.h"
+#include "render/render_image.h"
+
+namespace vg {
+
+void EdgeEstimator::check_supported(const Scene& scene, const Parameter* param) const {
+  for (const auto& e : scene.emitters)
+    if (e.is_delta())
+      throw std::runtime_error(
+          "edge: emitter '" + e.name +
+          "' is a point light; edge sampling's boundary terms need emitters of finite extent");
+  extract_edges(scene);  // refuses non-manifold meshes by name before anything runs
+}
+
+Estimate EdgeEstimator::run(const EstimateRequest& r) const {
+  const Scene& scene = *r.scene;
+  const EdgeOptions& opt = r.options.edge;
+  SceneState<Dual> state = scene_state_at<Dual>(scene, r.param, Dual(0.0, 0));
+  Accel accel(scene, base_positions(scene));
+  TileOptions tiles = r.tiles;
+  tiles.label = "edge interior " + r.param->name;
+  // Interior term: the naive estimator, on the same samples naive would use.
+  RenderOutput interior = render_image(scene, state, accel, r.spp, r.seed, tiles);
+  Estimate e;
+  e.primal = std::move(interior.primal);
+  e.gradient = std::move(interior.derivatives[0]);
+  e.rays = interior.stats.rays;
+  e.nonfinite = interior.stats.nonfinite;
+  if (opt.primary) {
+    const EdgeSet set = extract_edges(scene);
+    BoundaryStats stats;
+    add_primary_boundary(scene, set, state, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp, r.seed,
+                         tiles, e.gradient, stats);
+    e.rays += stats.rays;
+    e.nonfinite += stats.nonfinite;
+  }
+  return e;
+}
+
+}  // namespace vg

@@ -1,0 +1,11 @@
+#pragma once
+// Settings of the edge-sampling estimator.
+
+namespace vg {
+
+struct EdgeOptions {
+  int primary_spp = 0;  ///< primary edge samples per pixel (0: the same as --spp)
+  bool primary = true;  ///< the primary boundary term (switchable off for experiments)
+};
+
+}  // namespace vg

@@ -1,0 +1,93 @@
+#include "estimators/edge/edge_set.h"
+
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#include <map>
+#include <stdexcept>
+
+#include "scene/openmesh_messages.h"
+
+namespace vg {
+
+namespace {
+using TopologyMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
+constexpr double kCoplanarCos = 1 - 1e-9;
+}  // namespace
+
+EdgeSet extract_edges(const Scene& scene, int m) {
+  const Mesh& mesh = scene.meshes[m];
+  EdgeSet out;
+  // Weld vertices with identical positions; `rep` maps each vertex to its representative.
+  std::map<std::array<double, 3>, uint32_t> first_at;
+  std::vector<uint32_t> rep(mesh.positions.size());
+  for (uint32_t i = 0; i < mesh.positions.size(); ++i) {
+    const Vec3d& p = mesh.positions[i];
+    rep[i] = first_at.emplace(std::array<double, 3>{p.x, p.y, p.z}, i).first->second;
+  }
+  TopologyMesh topo;
+  std::map<uint32_t, TopologyMesh::VertexHandle> handle_of;
+  std::vector<uint32_t> vertex_of;  // OpenMesh vertex index -> representative mesh vertex
+  for (uint32_t i = 0; i < rep.size(); ++i)
+    if (rep[i] == i) {
+      handle_of[i] = topo.add_vertex(TopologyMesh::Point(0, 0, 0));
+      vertex_of.push_back(i);
+    }
+  std::vector<Vec3d> face_normal;
+  OpenMeshMessages quiet;  // a refused face gets the error below, not OpenMesh's own line on stderr
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    std::vector<TopologyMesh::VertexHandle> vh = {handle_of[rep[tri[0]]], handle_of[rep[tri[1]]],
+                                                  handle_of[rep[tri[2]]]};
+    if (vh[0] == vh[1] || vh[1] == vh[2] || vh[0] == vh[2])
+      throw std::runtime_error("object '" + mesh.name + "': triangle " + std::to_string(t) +
+                               " collapses when coincident vertices are welded");
+    if (!topo.add_face(vh).is_valid())
+      throw std::runtime_error(
+          "object '" + mesh.name + "': non-manifold edge or inconsistent orientation at triangle " +
+          std::to_string(t) + " (edge sampling needs a manifold, consistently oriented mesh)");
+    const Vec3d &a = mesh.positions[tri[0]], &b = mesh.positions[tri[1]], &c = mesh.positions[tri[2]];
+    face_normal.push_back(normalize(cross(b - a, c - a)));
+  }
+  for (auto e : topo.edges()) {
+    auto h0 = topo.halfedge_handle(e, 0), h1 = topo.halfedge_handle(e, 1);
+    auto f0 = topo.face_handle(h0), f1 = topo.face_handle(h1);
+    MeshEdge me;
+    me.mesh = m;
+    me.v0 = vertex_of[topo.from_vertex_handle(h0).idx()];
+    me.v1 = vertex_of[topo.to_vertex_handle(h0).idx()];
+    if (!f0.is_valid() || !f1.is_valid()) {
+      me.boundary = true;
+      me.n0 = face_normal[(f0.is_valid() ? f0 : f1).idx()];
+    } else {
+      me.n0 = face_normal[f0.idx()];
+      me.n1 = face_normal[f1.idx()];
+      if (dot(me.n0, me.n1) > kCoplanarCos) {
+        ++out.dropped_coplanar;
+        continue;
+      }
+    }
+    out.edges.push_back(me);
+  }
+  return out;
+}
+
+EdgeSet extract_edges(const Scene& scene) {
+  EdgeSet all;
+  for (size_t m = 0; m < scene.meshes.size(); ++m) {
+    EdgeSet e = extract_edges(scene, int(m));
+    all.edges.insert(all.edges.end(), e.edges.begin(), e.edges.end());
+    all.dropped_coplanar += e.dropped_coplanar;
+  }
+  return all;
+}
+
+bool is_silhouette(const MeshEdge& e, const Vec3d& v0, const Vec3d& p) {
+  if (e.boundary) return true;
+  return (dot(e.n0, p - v0) > 0) != (dot(e.n1, p - v0) > 0);
+}
+
+bool is_discontinuity(const MeshEdge& e, const Vec3d& v0, const Vec3d& p, bool flat_shaded) {
+  if (is_silhouette(e, v0, p)) return true;
+  return flat_shaded && dot(e.n0, p - v0) > 0;  // both faces towards p: a shading edge
+}
+
+}  // namespace vg

@@ -1,0 +1,181 @@
+#include "estimators/edge/primary_edges.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include "core/rng.h"
+#include "render/camera.h"
+#include "render/path_tracer.h"
+
+namespace vg {
+
+namespace {
+
+// Film position of a world point (pixels); false behind the near plane.
+bool project(const CameraState<double>& c, const Camera& cam, const Vec3d& p, Vec2d& out) {
+  double fx, fy, cos_theta;
+  if (!film_position(c, cam, p - c.origin, fx, fy, cos_theta)) return false;
+  out = {fx, fy};
+  return true;
+}
+
+// Liang–Barsky clipping of a → b to [lo, hi]²-style box; returns false if nothing is left.
+bool clip(Vec2d& a, Vec2d& b, double x0, double y0, double x1, double y1) {
+  double t0 = 0, t1 = 1;
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double p[4] = {-dx, dx, -dy, dy}, q[4] = {a.x - x0, x1 - a.x, a.y - y0, y1 - a.y};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0) {
+      if (q[i] < 0) return false;
+      continue;
+    }
+    const double r = q[i] / p[i];
+    if (p[i] < 0)
+      t0 = std::max(t0, r);
+    else
+      t1 = std::min(t1, r);
+    if (t0 > t1) return false;
+  }
+  const Vec2d a0 = a;
+  a = {a0.x + t0 * dx, a0.y + t0 * dy};
+  b = {a0.x + t1 * dx, a0.y + t1 * dy};
+  return true;
+}
+
+constexpr double kNearPlane = 1e-4;
+
+// Parameter α of the point of segment v0 → v1 that lies on the camera ray through direction d (closest points
+// of two lines).
+double segment_parameter_on_ray(const Vec3d& o, const Vec3d& d, const Vec3d& v0, const Vec3d& v1) {
+  const Vec3d e = v1 - v0, w = v0 - o;
+  const double a = dot(e, e), b = dot(e, d), c = dot(d, d), dd = dot(e, w), ee = dot(d, w);
+  const double denom = a * c - b * b;
+  if (std::abs(denom) < 1e-300) return 0.5;
+  return std::clamp((b * ee - c * dd) / denom, 0.0, 1.0);
+}
+
+}  // namespace
+
+PrimaryEdgeSampler::PrimaryEdgeSampler(const Scene& scene, const EdgeSet& set) {
+  const Camera& cam = scene.camera;
+  const CameraState<double> c = camera_basis(cam);
+  const double r = cam.filter_radius;
+  for (size_t i = 0; i < set.edges.size(); ++i) {
+    const MeshEdge& e = set.edges[i];
+    const Mesh& mesh = scene.meshes[e.mesh];
+    Vec3d v0 = mesh.positions[e.v0], v1 = mesh.positions[e.v1];
+    if (!is_discontinuity(e, v0, c.origin, mesh.normals.empty())) continue;
+    // Clip to the near plane in 3-D, then to the filter-extended image in 2-D.
+    const double z0 = dot(v0 - c.origin, c.forward) - kNearPlane,
+                 z1 = dot(v1 - c.origin, c.forward) - kNearPlane;
+    if (z0 <= 0 && z1 <= 0) continue;
+    if (z0 <= 0) v0 = v0 + (v1 - v0) * (z0 / (z0 - z1));
+    if (z1 <= 0) v1 = v1 + (v0 - v1) * (z1 / (z1 - z0));
+    ProjectedEdge pe;
+    pe.edge = int(i);
+    if (!project(c, cam, v0, pe.a) || !project(c, cam, v1, pe.b)) continue;
+    if (!clip(pe.a, pe.b, -r, -r, cam.width + r, cam.height + r)) continue;
+    pe.length = std::hypot(pe.b.x - pe.a.x, pe.b.y - pe.a.y);
+    if (!(pe.length > 1e-9)) continue;
+    total_length += pe.length;
+    edges.push_back(pe);
+    cdf.push_back(total_length);
+  }
+  for (double& v : cdf) v /= total_length;
+}
+
+const ProjectedEdge& PrimaryEdgeSampler::pick(double u) const {
+  size_t i = size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin());
+  return edges[std::min(i, edges.size() - 1)];
+}
+
+void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<Dual>& state,
+                          const Accel& accel, int samples_per_pixel, uint64_t seed, const TileOptions& tiles,
+                          Image& gradient, BoundaryStats& stats) {
+  const PrimaryEdgeSampler sampler(scene, set);
+  if (sampler.empty() || samples_per_pixel <= 0) return;
+  const Camera& cam = scene.camera;
+  const CameraState<double> c0 = camera_basis(cam);
+  const SceneState<double> state0 = lift<double>(scene);
+  const PixelFilter filter(cam.filter_stddev, cam.filter_radius);
+  const PathTracer<double> tracer(scene, state0, accel, filter);
+  const uint64_t total = uint64_t(samples_per_pixel) * cam.width * cam.height;
+  // Fixed chunks of samples, each splatting into its own list; lists are applied in chunk order, a wave of
+  // chunks at a time (bounded memory): the image is identical for any thread count.
+  const uint64_t chunk = 1024, chunks = (total + chunk - 1) / chunk, wave = 64;
+  struct Splat {
+    uint32_t pixel;
+    Color value;
+  };
+  std::vector<std::vector<Splat>> splats(wave);
+  std::atomic<uint64_t> rays{0}, nonfinite{0};
+  const double r = cam.filter_radius;
+  const double weight = sampler.total_length / double(total);  // 1 / (pdf · N)
+  auto run_chunk = [&](uint64_t k, std::vector<Splat>& out) {
+    uint64_t local_rays = 0, local_nonfinite = 0;
+    for (uint64_t s = k * chunk; s < std::min(total, (k + 1) * chunk); ++s) {
+      const SampleRng rng(seed, s, 0, Stream::kEdge);
+      const ProjectedEdge& pe = sampler.pick(rng.get(0));
+      const MeshEdge& e = set.edges[pe.edge];
+      const double t = rng.get(1);
+      const Vec2d x{pe.a.x + t * (pe.b.x - pe.a.x), pe.a.y + t * (pe.b.y - pe.a.y)};
+      // Unit image-space normal of the edge; side A is x − δn, side B is x + δn.
+      const Vec2d n{-(pe.b.y - pe.a.y) / pe.length, (pe.b.x - pe.a.x) / pe.length};
+      const double delta = 1e-4;                            // pixels
+      const SampleRng path_rng(seed, s, 1, Stream::kEdge);  // the same numbers on both sides
+      Color L[2];
+      for (int side = 0; side < 2; ++side) {
+        const double sign = side == 0 ? -1.0 : 1.0;
+        const Vec3d d = camera_direction(c0, cam, x.x + sign * delta * n.x, x.y + sign * delta * n.y);
+        L[side] = tracer.radiance(c0.origin, d, path_rng, local_rays);
+      }
+      // Image-space velocity of the edge point, from the Jet positions of its endpoints.
+      const Mesh& mesh = scene.meshes[e.mesh];
+      const double alpha = segment_parameter_on_ray(c0.origin, camera_direction(c0, cam, x.x, x.y),
+                                                    mesh.positions[e.v0], mesh.positions[e.v1]);
+      const auto& P = state.positions[e.mesh];
+      const Vec3<Dual> X = P[e.v0] + (P[e.v1] - P[e.v0]) * Dual(alpha);
+      Dual fx, fy, cos_theta;
+      if (!film_position(state.camera, cam, X - state.camera.origin, fx, fy, cos_theta)) continue;
+      // dI/dθ = ∫ filter · (L_A − L_B) · v_n dℓ: moving towards +n, the edge turns B-side points into A.
+      const double vn = fx.v[0] * n.x + fy.v[0] * n.y;
+      const Color jump = (L[0] - L[1]) * (vn * weight);
+      if (!all_finite(jump)) {
+        ++local_nonfinite;
+        continue;
+      }
+      for (int py = std::max(0, int(std::floor(x.y - r))); py <= std::min(cam.height - 1, int(x.y + r)); ++py)
+        for (int px = std::max(0, int(std::floor(x.x - r))); px <= std::min(cam.width - 1, int(x.x + r));
+             ++px) {
+          const double f = filter.eval_normalized(x.x - (px + 0.5), x.y - (py + 0.5));
+          if (f > 0) out.push_back({uint32_t(py * cam.width + px), jump * f});
+        }
+    }
+    rays += local_rays;
+    nonfinite += local_nonfinite;
+  };
+  tbb::task_arena arena(tiles.threads > 0 ? tiles.threads : tbb::task_arena::automatic);
+  for (uint64_t first = 0; first < chunks; first += wave) {
+    const uint64_t count = std::min(wave, chunks - first);
+    arena.execute([&] {
+      tbb::parallel_for(uint64_t(0), count, [&](uint64_t i) {
+        splats[i].clear();
+        run_chunk(first + i, splats[i]);
+      });
+    });
+    for (uint64_t i = 0; i < count; ++i)
+      for (const Splat& sp : splats[i]) {
+        const int px = int(sp.pixel % cam.width), py = int(sp.pixel / cam.width);
+        gradient.set(px, py, gradient.get(px, py) + sp.value);
+      }
+  }
+  stats.rays += rays;
+  stats.nonfinite += nonfinite;
+  stats.samples += total;
+}
+
+}  // namespace vg

@@ -1,0 +1,162 @@
+// Edge sampling (issue: edge): edge extraction, the silhouette test, and the primary boundary term against fd
+// on a scene whose only discontinuities are seen directly (a cube under a sky and a smooth sun, no floor).
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+
+#include "estimators/edge/edge_set.h"
+#include "estimators/edge/primary_edges.h"
+#include "estimators/reference_cache.h"
+#include "metrics/error_metrics.h"
+#include "test_util.h"
+
+namespace vg {
+
+namespace {
+
+Scene scene_with(const std::string& objects, const std::string& emitters = R"("sky": {"type": "constant"})") {
+  return load_scene_from_text(
+      R"({"camera": {"look_at": {"origin": [0, -4, 1.5], "target": [0, 0, 0], "up": [0, 0, 1]},
+    "fov": 30, "size": [32, 32]}, "materials": {"red": {"type": "diffuse", "albedo": [0.8, 0.3, 0.2]}},
+    "objects": {)" +
+          objects + R"(}, "emitters": {)" + emitters + "}}",
+      "edges.json");
+}
+
+const char* kCube = R"("object": {"shape": {"generator": "cube"}, "material": "red",
+                                  "transform": {"rotate": [25, 15, 35], "scale": 0.6}})";
+const char* kSkyAndSun = R"("sky": {"type": "constant", "radiance": 0.3},
+    "sun": {"type": "vmf_directional", "direction": [0.3, -0.5, 1], "kappa": 50, "irradiance": 3})";
+
+}  // namespace
+
+TEST(EdgeSet, CubeHasTwelveEdgesAndDropsItsSixDiagonals) {
+  EdgeSet set = extract_edges(scene_with(kCube));
+  EXPECT_EQ(set.edges.size(), 12u);
+  EXPECT_EQ(set.dropped_coplanar, 6u);
+  for (const auto& e : set.edges) {
+    EXPECT_FALSE(e.boundary);
+    EXPECT_NEAR(dot(e.n0, e.n1), 0.0, 1e-9);  // the faces of a cube meet at right angles
+  }
+}
+
+TEST(EdgeSet, OpenRectangleHasFourBoundaryEdges) {
+  EdgeSet set =
+      extract_edges(scene_with(R"("object": {"shape": {"generator": "rectangle"}, "material": "red"})"));
+  EXPECT_EQ(set.edges.size(), 4u);
+  EXPECT_EQ(set.dropped_coplanar, 1u);
+  for (const auto& e : set.edges) EXPECT_TRUE(e.boundary);
+}
+
+TEST(EdgeSet, SplitVerticesAreWelded) {
+  // The cylinder's caps have their own vertices; welded, the rims are creases, not boundaries.
+  EdgeSet set = extract_edges(
+      scene_with(R"("object": {"shape": {"generator": "cylinder", "segments": 16}, "material": "red"})"));
+  size_t boundary = 0;
+  for (const auto& e : set.edges) boundary += e.boundary;
+  EXPECT_EQ(boundary, 0u);
+  EXPECT_EQ(set.edges.size(),
+            16u * 3);  // 16 side edges + 2 rims of 16 (cap spokes and side diagonals are flat)
+}
+
+TEST(EdgeSet, NonManifoldMeshIsRefusedByName) {
+  auto dir = test::fresh_dir("edge-nonmanifold");
+  // Three triangles on one edge.
+  std::ofstream(dir / "fin.obj")
+      << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n";
+  const std::string text = R"({"camera": {"look_at": {"origin": [0, -4, 1], "target": [0, 0, 0]}},
+    "materials": {"m": {"type": "diffuse"}}, "objects": {"fin": {"shape": {"mesh": "fin.obj"}, "material": "m"}},
+    "emitters": {"sky": {"type": "constant"}}})";
+  try {
+    Scene s = load_scene_from_text(text, (dir / "scene.json").string());
+    extract_edges(s);
+    FAIL() << "accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("fin"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(EdgeSet, SilhouetteTest) {
+  MeshEdge e;
+  e.n0 = {0, 0, 1};
+  e.n1 = {1, 0, 0};  // the edge of a box along y, faces up and towards +x
+  const Vec3d v0(0, 0, 0);
+  EXPECT_FALSE(is_silhouette(e, v0, {1, 0, 1}));  // both faces towards p
+  EXPECT_TRUE(is_silhouette(e, v0, {-1, 0, 1}));  // top towards p, side away
+  EXPECT_TRUE(is_silhouette(e, v0, {1, 0, -1}));
+  EXPECT_FALSE(is_silhouette(e, v0, {-1, 0, -1}));          // both away
+  EXPECT_TRUE(is_discontinuity(e, v0, {1, 0, 1}, true));    // flat shading: a visible crease jumps
+  EXPECT_FALSE(is_discontinuity(e, v0, {1, 0, 1}, false));  // smooth shading: it does not
+  MeshEdge b;
+  b.boundary = true;
+  b.n0 = {0, 0, 1};
+  EXPECT_TRUE(is_silhouette(b, v0, {0, 0, -5}));
+}
+
+TEST(EdgeSampling, PrimaryTermMatchesFdWhereNaiveFails) {
+  Scene scene = scene_with(kCube, kSkyAndSun);
+  for (const char* name : {"object.translate.x", "object.scale"}) {
+    const Parameter p = find_parameter(scene, name);
+    ReferenceSettings rs;
+    rs.spp = 16384;
+    rs.eps = 0.03;
+    rs.seed = 1000003;
+    rs.cache_dir = "";
+    const Image ref = fd_reference(scene, p, rs, TileOptions{}).gradient;
+    const double edge = mae_rel(test::estimate(scene, "edge", &p, 64, 1).gradient, ref);
+    const double naive = mae_rel(test::estimate(scene, "naive", &p, 64, 1).gradient, ref);
+    std::printf("[ measured ] cube under sky %s at 64 spp: naive MAE_rel %.4f, edge %.4f\n", name, naive,
+                edge);
+    EXPECT_LT(edge, 0.03);  // measured 0.0125 (translate.x), 0.0108 (scale)
+    EXPECT_GT(naive, 0.1);  // measured 0.127
+  }
+}
+
+// Unbiased: more edge samples bring the error against a high-spp reference down.
+TEST(EdgeSampling, ErrorFallsWithMoreSamples) {
+  Scene scene = scene_with(kCube, kSkyAndSun);
+  const Parameter p = find_parameter(scene, "object.translate.x");
+  ReferenceSettings rs;
+  rs.spp = 16384;
+  rs.eps = 0.03;
+  rs.seed = 1000003;
+  rs.cache_dir = "";
+  const Image ref = fd_reference(scene, p, rs, TileOptions{}).gradient;
+  EstimateRequest req;
+  req.scene = &scene;
+  req.param = &p;
+  req.spp = 64;
+  double err[2];
+  for (int i = 0; i < 2; ++i) {
+    req.options.edge.primary_spp = i == 0 ? 4 : 16;
+    err[i] = mae_rel(run_estimator(find_estimator("edge"), req).gradient, ref);
+  }
+  std::printf("[ measured ] primary edge samples 4 -> 16 per pixel: MAE_rel %.4f -> %.4f\n", err[0], err[1]);
+  EXPECT_LT(err[1], 0.75 * err[0]);
+}
+
+TEST(EdgeSampling, BitwiseIdenticalForOneAndTwoThreads) {
+  Scene scene = scene_with(kCube, kSkyAndSun);
+  const Parameter p = find_parameter(scene, "object.rotate.z");
+  Estimate one = test::estimate(scene, "edge", &p, 2, 5, 1), two = test::estimate(scene, "edge", &p, 2, 5, 2);
+  ASSERT_EQ(one.gradient.values().size(), two.gradient.values().size());
+  EXPECT_EQ(std::memcmp(one.gradient.values().data(), two.gradient.values().data(),
+                        one.gradient.values().size() * sizeof(double)),
+            0);
+}
+
+TEST(EdgeSampling, NoNonFiniteValuesOnShippedScenes) {
+  for (const char* name : {"shadow.json", "fig3_sharp.json", "fig3_smooth.json", "fig3_shadow.json",
+                           "fig3_glossy.json", "fig3_dielectric.json"}) {
+    Scene scene = test::small_scene(name, 12);
+    const Parameter p = find_parameter(
+        scene, std::string(name) == "shadow.json" ? "occluder.translate.x" : "object.rotate.y");
+    Estimate e = test::estimate(scene, "edge", &p, 2, 3);
+    EXPECT_EQ(e.nonfinite, 0u) << name;
+    for (double v : e.gradient.values()) ASSERT_TRUE(std::isfinite(v)) << name;
+  }
+}
+
+}  // namespace vg
