@@ -137,6 +137,55 @@ TEST(EdgeSampling, ErrorFallsWithMoreSamples) {
   EXPECT_LT(err[1], 0.75 * err[0]);
 }
 
+namespace {
+Image shipped_reference(const Scene& scene, const Parameter& p) {
+  ReferenceSettings rs;
+  rs.spp = 16384;
+  rs.eps = 0.03;
+  rs.seed = 1000003;
+  rs.cache_dir = "";
+  return fd_reference(scene, p, rs, TileOptions{}).gradient;
+}
+}  // namespace
+
+// Secondary edges: the shadow-only scene, whose gradient is all secondary boundary term.
+TEST(EdgeSampling, ShadowOnlySceneMatchesFd) {
+  Scene scene = test::small_scene("shadow.json", 32);
+  const Parameter p = find_parameter(scene, "occluder.translate.x");
+  const Image ref = shipped_reference(scene, p);
+  const double edge = mae_rel(test::estimate(scene, "edge", &p, 1024, 1).gradient, ref);
+  const double naive = mae_rel(test::estimate(scene, "naive", &p, 256, 1).gradient, ref);
+  std::printf("[ measured ] shadow.json occluder.translate.x: edge (1024 spp) MAE_rel %.4f, naive %.4f\n",
+              edge, naive);
+  EXPECT_LT(edge, 0.05);  // measured 0.0404
+  EXPECT_GT(naive, 0.3);
+}
+
+TEST(EdgeSampling, SharpObjectAndShadowSceneMatchFd) {
+  for (const char* name : {"fig3_sharp.json", "fig3_shadow.json"}) {
+    Scene scene = test::small_scene(name, 32);
+    const Parameter p = find_parameter(scene, "object.translate.x");
+    const Image ref = shipped_reference(scene, p);
+    const double edge = mae_rel(test::estimate(scene, "edge", &p, 128, 1).gradient, ref);
+    const double naive = mae_rel(test::estimate(scene, "naive", &p, 128, 1).gradient, ref);
+    std::printf("[ measured ] %s object.translate.x at 128 spp: edge MAE_rel %.4f, naive %.4f\n", name, edge,
+                naive);
+    EXPECT_LT(edge, 0.05);         // measured 0.018 (sharp), 0.022 (shadow)
+    EXPECT_LT(edge, 0.5 * naive);  // naive: 0.088, 0.080
+  }
+}
+
+// Unbiased: four times the secondary samples bring the error against the reference down (variance halves).
+TEST(EdgeSampling, SecondaryErrorFallsWithMoreSamples) {
+  Scene scene = test::small_scene("shadow.json", 32);
+  const Parameter p = find_parameter(scene, "occluder.translate.x");
+  const Image ref = shipped_reference(scene, p);
+  const double few = mae_rel(test::estimate(scene, "edge", &p, 64, 2).gradient, ref);
+  const double many = mae_rel(test::estimate(scene, "edge", &p, 256, 2).gradient, ref);
+  std::printf("[ measured ] shadow.json secondary edges 64 -> 256 spp: MAE_rel %.4f -> %.4f\n", few, many);
+  EXPECT_LT(many, 0.7 * few);
+}
+
 TEST(EdgeSampling, BitwiseIdenticalForOneAndTwoThreads) {
   Scene scene = scene_with(kCube, kSkyAndSun);
   const Parameter p = find_parameter(scene, "object.rotate.z");

@@ -31,6 +31,10 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
   cmd.add_option("--edge-spp", o.edge.primary_spp, "edge: primary edge samples per pixel (default: --spp)")
       ->check(CLI::Range(1, 1 << 20));
   cmd.add_flag("--no-primary-edges", o.no_primary_edges, "edge: no primary boundary term");
+  cmd.add_option("--edge-secondary-spp", o.edge.secondary_spp,
+                 "edge: secondary-edge paths per pixel (default: --spp)")
+      ->check(CLI::Range(1, 1 << 20));
+  cmd.add_flag("--no-secondary-edges", o.no_secondary_edges, "edge: no secondary boundary term");
   cmd.add_flag("--quiet", o.quiet, "no progress on stderr");
   o.out = default_out;
   cmd.add_option("--out", o.out, "output folder")->capture_default_str();
@@ -60,6 +64,7 @@ EstimatorOptions estimator_options(const CommonOptions& o) {
   e.reparam.convolution = !o.no_convolution;
   e.edge = o.edge;
   e.edge.primary = !o.no_primary_edges;
+  e.edge.secondary = !o.no_secondary_edges;
   return e;
 }
 

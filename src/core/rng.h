@@ -17,7 +17,7 @@ inline uint64_t mix64(uint64_t x) {
 
 /// Random streams: the path tracer draws everything from kPathStream. Later estimators draw the numbers that
 /// path pairs must not share (paper §5.3) from their own streams.
-enum class Stream : uint32_t { kPath = 0, kPair = 1, kEdge = 2 };
+enum class Stream : uint32_t { kPath = 0, kPair = 1, kEdge = 2, kSecondaryEdge = 3 };
 
 /// The random numbers of one sample of one pixel. Dimensions are addressed explicitly so that a given
 /// decision (e.g. "BSDF direction at bounce 2") always reads the same numbers, whatever happened before.

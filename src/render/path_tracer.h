@@ -26,17 +26,20 @@ class PathTracer {
     return radiance(state_.camera.origin, Vec3<T>(dir), rng, rays) * T(fs.weight);
   }
 
-  /// Radiance arriving at origin from direction -dir (dir unit).
-  Vec3<T> radiance(Vec3<T> origin, Vec3<T> dir, const SampleRng& rng, uint64_t& rays) const {
+  /// Radiance arriving at origin from direction -dir (dir unit). first_depth is the number of path segments
+  /// already used before this ray (0 for camera rays): it counts against max_depth, and the emission found by
+  /// this first ray is taken whole (no MIS), as for a camera ray.
+  Vec3<T> radiance(Vec3<T> origin, Vec3<T> dir, const SampleRng& rng, uint64_t& rays, int first_depth = 0) const {
     const int max_depth = scene_.render.max_depth;
     Vec3<T> L, beta(T(1.0));
     T prev_bsdf_pdf(0.0);
     double tmin = 0;
-    for (int depth = 0;; ++depth) {
+    for (int depth = first_depth;; ++depth) {
+      const bool mis = depth > first_depth;
       ++rays;
       RayHit rh = accel_.intersect(value(origin), value(dir), tmin);
       if (!rh.hit()) {
-        add_environment(L, beta, dir, depth, prev_bsdf_pdf);
+        L += beta * environment_radiance_mis(scene_, state_, dir, mis, prev_bsdf_pdf, 1);
         break;
       }
       SurfaceHit<T> hit = reintersect(scene_, state_, rh.mesh, rh.triangle, origin, dir);
@@ -47,7 +50,7 @@ class PathTracer {
         Vec3<T> Le = area_radiance(e, state_.emitters[mesh.emitter], hit, wo_world);
         if (value(max_component(Le)) > 0) {
           T w(1.0);
-          if (depth > 0) {
+          if (mis) {
             T light_pdf = area_emitter_pdf(scene_, e, hit, hit.t * hit.t, abs(dot(hit.ng, wo_world)));
             w = power_heuristic(prev_bsdf_pdf, light_pdf);
           }
@@ -97,11 +100,6 @@ class PathTracer {
   }
 
  private:
-  void add_environment(Vec3<T>& L, const Vec3<T>& beta, const Vec3<T>& dir, int depth,
-                       const T& prev_bsdf_pdf) const {
-    L += beta * environment_radiance_mis(scene_, state_, dir, depth > 0, prev_bsdf_pdf, 1);
-  }
-
   const Scene& scene_;
   const SceneState<T>& state_;
   const Accel& accel_;

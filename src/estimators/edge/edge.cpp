@@ -4,6 +4,7 @@
 
 #include "estimators/edge/edge_set.h"
 #include "estimators/edge/primary_edges.h"
+#include "estimators/edge/secondary_edges.h"
 #include "render/render_image.h"
 
 namespace vg {
@@ -31,14 +32,16 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
   e.gradient = std::move(interior.derivatives[0]);
   e.rays = interior.stats.rays;
   e.nonfinite = interior.stats.nonfinite;
-  if (opt.primary) {
-    const EdgeSet set = extract_edges(scene);
-    BoundaryStats stats;
+  const EdgeSet set = extract_edges(scene);
+  BoundaryStats stats;
+  if (opt.primary)
     add_primary_boundary(scene, set, state, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp, r.seed,
                          tiles, e.gradient, stats);
-    e.rays += stats.rays;
-    e.nonfinite += stats.nonfinite;
-  }
+  if (opt.secondary)
+    add_secondary_boundary(scene, set, state, accel, opt.secondary_spp > 0 ? opt.secondary_spp : r.spp,
+                           r.seed, tiles, e.gradient, stats);
+  e.rays += stats.rays;
+  e.nonfinite += stats.nonfinite;
   return e;
 }
 

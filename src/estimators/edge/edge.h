@@ -10,7 +10,7 @@ class EdgeEstimator : public Estimator {
  public:
   std::string name() const override { return "edge"; }
   std::string description() const override {
-    return "Li et al. 2018 edge sampling: AD interior + primary edges (secondary edges not implemented yet)";
+    return "Li et al. 2018 edge sampling: AD interior + primary and secondary edges (linear edge scan)";
   }
   void check_supported(const Scene& scene, const Parameter* param) const override;
   Estimate run(const EstimateRequest& request) const override;

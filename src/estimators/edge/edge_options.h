@@ -4,8 +4,10 @@
 namespace vg {
 
 struct EdgeOptions {
-  int primary_spp = 0;  ///< primary edge samples per pixel (0: the same as --spp)
-  bool primary = true;  ///< the primary boundary term (switchable off for experiments)
+  int primary_spp = 0;    ///< primary edge samples per pixel (0: the same as --spp)
+  bool primary = true;    ///< the primary boundary term (switchable off for experiments)
+  int secondary_spp = 0;  ///< secondary-edge paths per pixel (0: the same as --spp)
+  bool secondary = true;  ///< the secondary boundary term
 };
 
 }  // namespace vg

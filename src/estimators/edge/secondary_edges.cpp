@@ -1,0 +1,150 @@
+#include "estimators/edge/secondary_edges.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+
+#include "core/rng.h"
+#include "render/camera.h"
+#include "render/path_tracer.h"
+#include "render/render_image.h"
+
+namespace vg {
+
+namespace {
+
+double arc_between(const Vec3d& a, const Vec3d& b) { return std::acos(std::clamp(dot(a, b), -1.0, 1.0)); }
+
+// The point of segment v0 → v1 seen from x in direction w (closest points of the two lines).
+Vec3d point_on_edge_towards(const Vec3d& x, const Vec3d& w, const Vec3d& v0, const Vec3d& v1) {
+  const Vec3d e = v1 - v0, r = v0 - x;
+  const double a = dot(e, e), b = dot(e, w), c = dot(w, w), d = dot(e, r), f = dot(w, r);
+  const double denom = a * c - b * b;
+  const double t = std::abs(denom) > 1e-300 ? std::clamp((b * f - c * d) / denom, 0.0, 1.0) : 0.5;
+  return v0 + e * t;
+}
+
+// Dimensions of the secondary pass's own stream, per vertex.
+constexpr uint32_t kEdgeDimsPerVertex = 16;
+constexpr uint32_t kEdgePick = 0, kEdgeArc = 1;
+
+}  // namespace
+
+void EdgeArcs::build(const Scene& scene, const EdgeSet& set, const Vec3d& x, const Vec3d* above) {
+  edge.clear();
+  cdf.clear();
+  total = 0;
+  for (size_t i = 0; i < set.edges.size(); ++i) {
+    const MeshEdge& e = set.edges[i];
+    const Mesh& mesh = scene.meshes[e.mesh];
+    const Vec3d& v0 = mesh.positions[e.v0];
+    const Vec3d& v1 = mesh.positions[e.v1];
+    if (!is_discontinuity(e, v0, x, mesh.normals.empty())) continue;
+    const Vec3d d0 = v0 - x, d1 = v1 - x;
+    const double l0 = length(d0), l1 = length(d1);
+    if (!(l0 > 1e-9 && l1 > 1e-9)) continue;
+    if (above && std::max(dot(*above, d0) / l0, dot(*above, d1) / l1) <= 1e-9) continue;
+    const double arc = arc_between(d0 / l0, d1 / l1);
+    if (!(arc > 1e-12) || !(length(cross(d0, d1)) > 1e-12 * l0 * l1)) continue;  // x on the edge's line
+    total += arc;
+    edge.push_back(int(i));
+    cdf.push_back(total);
+  }
+  for (double& c : cdf) c /= total;
+}
+
+size_t EdgeArcs::pick(double u) const {
+  return std::min(edge.size() - 1, size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()));
+}
+
+void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<Dual>& state,
+                            const Accel& accel, int samples_per_pixel, uint64_t seed,
+                            const TileOptions& tiles, Image& gradient, BoundaryStats& stats) {
+  if (set.edges.empty() || samples_per_pixel <= 0) return;
+  const SceneState<double> state0 = lift<double>(scene);
+  const Camera& cam = scene.camera;
+  const PixelFilter filter(cam.filter_stddev, cam.filter_radius);
+  const PathTracer<double> tracer(scene, state0, accel, filter);
+  const int max_depth = scene.render.max_depth;
+  TileOptions t = tiles;
+  t.label = "edge secondary";
+  RenderOutput out = render_samples<double>(
+      scene, samples_per_pixel, t, [&](int px, int py, uint64_t pixel, int s, uint64_t& rays) {
+        thread_local EdgeArcs arcs;
+        const SampleRng rng(seed, pixel, s, Stream::kSecondaryEdge);
+        PixelFilter::Sample fs = filter.sample(rng.get(dims::kFilterX), rng.get(dims::kFilterY));
+        Vec3d origin = state0.camera.origin,
+              dir = camera_direction(state0.camera, cam, px + 0.5 + fs.dx, py + 0.5 + fs.dy);
+        Vec3<Dual> origin_dual = state.camera.origin;
+        Color beta(fs.weight), sum(0.0);
+        for (int depth = 0; depth + 2 <= max_depth; ++depth) {
+          ++rays;
+          const RayHit rh = accel.intersect(origin, dir);
+          if (!rh.hit()) break;
+          const Mesh& mesh = scene.meshes[rh.mesh];
+          if (mesh.material < 0) break;
+          const SurfaceHit<double> hit = reintersect(scene, state0, rh.mesh, rh.triangle, origin, dir);
+          // x(θ): the vertex slides along the (detached) ray with its moving surface, as in naive AD.
+          const Vec3<Dual> x =
+              reintersect(scene, state, rh.mesh, rh.triangle, origin_dual, Vec3<Dual>(dir)).p;
+          const Bsdf<double> bsdf(scene.materials[mesh.material].type, state0.materials[mesh.material]);
+          const ShadingFrame<double> sf = shading_frame(bsdf, hit, -dir);
+          const uint32_t base = dims::kFirstBounce + depth * kEdgeDimsPerVertex;
+          const Vec3d reflecting_side = sf.ng;
+          arcs.build(scene, set, hit.p, bsdf.two_sided() ? &reflecting_side : nullptr);
+          if (!arcs.edge.empty()) {
+            const size_t k = arcs.pick(rng.get(base + kEdgePick));
+            const MeshEdge& e = set.edges[arcs.edge[k]];
+            const auto& P0 = scene.meshes[e.mesh].positions;
+            const Vec3d w0 = normalize(P0[e.v0] - hit.p), w1 = normalize(P0[e.v1] - hit.p);
+            const double arc = arc_between(w0, w1), u = rng.get(base + kEdgeArc);
+            // Uniform in arc length along the great circle from w0 to w1.
+            const Vec3d w = normalize(w0 * (std::sin((1 - u) * arc) / std::sin(arc)) +
+                                      w1 * (std::sin(u * arc) / std::sin(arc)));
+            // Normal of the plane through x and the edge, and its motion: the circle moves along m by
+            // −(∂m/∂θ)·ω.
+            const auto& P = state.positions[e.mesh];
+            const Vec3<Dual> m = normalize(cross(P[e.v0] - x, P[e.v1] - x));
+            const Vec3d mv = value(m);
+            const double vn = -(m.x.v[0] * w.x + m.y.v[0] * w.y + m.z.v[0] * w.z);
+            if (vn != 0) {
+              // The point on the edge in direction w, and points just either side of the edge's plane: side
+              // rays aim at them, so the origin's offset from the surface cannot carry both to the same side.
+              const Vec3d y = point_on_edge_towards(hit.p, w, P0[e.v0], P0[e.v1]);
+              const double eps = 1e-5 * length(y - hit.p);
+              const SampleRng side_rng(seed, pixel, uint64_t(s) * 64 + depth, Stream::kSecondaryEdge);
+              Color f[2];
+              for (int side = 0; side < 2; ++side) {
+                const Vec3d target = y + mv * (side == 0 ? -eps : eps);
+                const Vec3d ws = normalize(target - hit.p);
+                f[side] = Color(0.0);
+                if (!geometry_allows(bsdf, sf.ng, -dir, ws)) continue;
+                const Color rho = bsdf.eval(sf.wo, sf.frame.to_local(ws));
+                if (!(max_component(rho) > 0)) continue;
+                const Vec3d o = sf.origin_towards(hit.p, ws);
+                f[side] = rho * tracer.radiance(o, normalize(target - o), side_rng, rays, depth + 1);
+              }
+              // (f⁻ − f⁺) v_n / pdf, pdf = 1 / total arc length.
+              sum += beta * (f[0] - f[1]) * (vn * arcs.total);
+            }
+          }
+          // Continue the path by BSDF sampling (detached).
+          BsdfSample<double> bs = bsdf.sample(sf.wo, rng.get(base + 2), rng.get(base + 3), rng.get(base + 4));
+          if (!bs.valid) break;
+          const Vec3d wi = sf.frame.to_world(bs.wi);
+          if (!geometry_allows(bsdf, sf.ng, -dir, wi)) break;
+          beta *= bs.weight;
+          origin = sf.origin_towards(hit.p, wi);
+          origin_dual = x + Vec3<Dual>(origin - hit.p);
+          dir = wi;
+        }
+        return Vec3<double>(sum);
+      });
+  // The pass returns its boundary estimate as its "primal" image.
+  for (size_t i = 0; i < gradient.values().size(); ++i) gradient.values()[i] += out.primal.values()[i];
+  stats.rays += out.stats.rays;
+  stats.nonfinite += out.stats.nonfinite;
+  stats.samples += uint64_t(samples_per_pixel) * cam.width * cam.height;
+}
+
+}  // namespace vg
