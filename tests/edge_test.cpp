@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "estimators/edge/edge_set.h"
+#include "estimators/edge/edge_tree.h"
 #include "estimators/edge/primary_edges.h"
 #include "estimators/reference_cache.h"
 #include "metrics/error_metrics.h"
@@ -205,6 +206,61 @@ TEST(EdgeSampling, NoNonFiniteValuesOnShippedScenes) {
     Estimate e = test::estimate(scene, "edge", &p, 2, 3);
     EXPECT_EQ(e.nonfinite, 0u) << name;
     for (double v : e.gradient.values()) ASSERT_TRUE(std::isfinite(v)) << name;
+  }
+}
+
+}  // namespace vg
+
+namespace vg {
+
+// The hierarchy's pdf is exact: sampled frequencies match pdf(), and its mass lies on discontinuity edges
+// only.
+TEST(EdgeTree, SampledFrequenciesMatchThePdf) {
+  Scene scene = test::small_scene("shadow.json", 8);
+  const EdgeSet set = extract_edges(scene);
+  const EdgeTree tree(scene, set);
+  const Vec3d up(0, 0, 1);
+  for (const Vec3d x : {Vec3d(1.3, -0.5, 0), Vec3d(0.3, 0.2, 0)}) {
+    std::vector<double> pdf(set.edges.size());
+    double mass = 0;
+    for (size_t e = 0; e < set.edges.size(); ++e) {
+      pdf[e] = tree.pdf(x, &up, int(e));
+      mass += pdf[e];
+      if (pdf[e] > 0) {
+        const MeshEdge& me = set.edges[e];
+        EXPECT_TRUE(is_discontinuity(me, scene.meshes[me.mesh].positions[me.v0], x,
+                                     scene.meshes[me.mesh].normals.empty()));
+      }
+    }
+    EXPECT_GT(mass, 0.01);
+    EXPECT_LE(mass, 1 + 1e-12);
+    const int n = 400000;
+    std::vector<int> count(set.edges.size(), 0);
+    int failed = 0;
+    for (int i = 0; i < n; ++i) {
+      const EdgeTree::Pick p = tree.sample(x, &up, (i + 0.5) / n);
+      if (p.edge < 0) {
+        ++failed;
+        continue;
+      }
+      ++count[p.edge];
+      ASSERT_NEAR(p.pdf, pdf[p.edge], 1e-12 * (1 + pdf[p.edge]));
+    }
+    // χ² over edges with an expected count of at least 5 (the rest pooled).
+    double chi2 = 0, pooled_expected = 0, pooled_observed = 0;
+    int dof = 0;
+    for (size_t e = 0; e < set.edges.size(); ++e) {
+      const double expected = pdf[e] * n;
+      if (expected >= 5) {
+        chi2 += (count[e] - expected) * (count[e] - expected) / expected;
+        ++dof;
+      } else {
+        pooled_expected += expected, pooled_observed += count[e];
+      }
+    }
+    EXPECT_NEAR(double(failed) / n, 1 - mass, 5e-3);
+    EXPECT_LT(chi2, dof + 5 * std::sqrt(2.0 * dof));  // stratified u: far below this in practice
+    EXPECT_NEAR(pooled_observed, pooled_expected, 5 * std::sqrt(pooled_expected + 1));
   }
 }
 

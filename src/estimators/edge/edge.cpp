@@ -39,7 +39,7 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
                          tiles, e.gradient, stats);
   if (opt.secondary)
     add_secondary_boundary(scene, set, state, accel, opt.secondary_spp > 0 ? opt.secondary_spp : r.spp,
-                           r.seed, tiles, e.gradient, stats);
+                           r.seed, tiles, opt.hierarchy, e.gradient, stats);
   e.rays += stats.rays;
   e.nonfinite += stats.nonfinite;
   return e;

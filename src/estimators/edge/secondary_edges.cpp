@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <memory>
 
 #include "core/rng.h"
+#include "estimators/edge/edge_tree.h"
 #include "render/camera.h"
 #include "render/path_tracer.h"
 #include "render/render_image.h"
@@ -59,8 +61,11 @@ size_t EdgeArcs::pick(double u) const {
 
 void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<Dual>& state,
                             const Accel& accel, int samples_per_pixel, uint64_t seed,
-                            const TileOptions& tiles, Image& gradient, BoundaryStats& stats) {
+                            const TileOptions& tiles, bool use_hierarchy, Image& gradient,
+                            BoundaryStats& stats) {
   if (set.edges.empty() || samples_per_pixel <= 0) return;
+  std::unique_ptr<EdgeTree> tree;
+  if (use_hierarchy) tree = std::make_unique<EdgeTree>(scene, set);
   const SceneState<double> state0 = lift<double>(scene);
   const Camera& cam = scene.camera;
   const PixelFilter filter(cam.filter_stddev, cam.filter_radius);
@@ -91,11 +96,28 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const SceneS
           const ShadingFrame<double> sf = shading_frame(bsdf, hit, -dir);
           const uint32_t base = dims::kFirstBounce + depth * kEdgeDimsPerVertex;
           const Vec3d reflecting_side = sf.ng;
-          arcs.build(scene, set, hit.p, bsdf.two_sided() ? &reflecting_side : nullptr);
-          if (!arcs.edge.empty()) {
-            const size_t k = arcs.pick(rng.get(base + kEdgePick));
-            const MeshEdge& e = set.edges[arcs.edge[k]];
-            const auto& P0 = scene.meshes[e.mesh].positions;
+          const Vec3d* above = bsdf.two_sided() ? &reflecting_side : nullptr;
+          // One edge and its probability: from the hierarchy, or (the reference) by arc length over a scan.
+          int edge_index = -1;
+          double edge_pdf = 0;
+          if (tree) {
+            const EdgeTree::Pick pick = tree->sample(hit.p, above, rng.get(base + kEdgePick));
+            edge_index = pick.edge, edge_pdf = pick.pdf;
+          } else {
+            arcs.build(scene, set, hit.p, above);
+            if (!arcs.edge.empty()) {
+              const size_t k = arcs.pick(rng.get(base + kEdgePick));
+              edge_index = arcs.edge[k];
+              edge_pdf = (k == 0 ? arcs.cdf[0] : arcs.cdf[k] - arcs.cdf[k - 1]);
+            }
+          }
+          const MeshEdge* picked = edge_index >= 0 ? &set.edges[edge_index] : nullptr;
+          const Vec3d* P0 = picked ? scene.meshes[picked->mesh].positions.data() : nullptr;
+          // Only an edge that is a discontinuity seen from x contributes (the hierarchy's culling is
+          // conservative).
+          if (picked && edge_pdf > 0 &&
+              is_discontinuity(*picked, P0[picked->v0], hit.p, scene.meshes[picked->mesh].normals.empty())) {
+            const MeshEdge& e = *picked;
             const Vec3d w0 = normalize(P0[e.v0] - hit.p), w1 = normalize(P0[e.v1] - hit.p);
             const double arc = arc_between(w0, w1), u = rng.get(base + kEdgeArc);
             // Uniform in arc length along the great circle from w0 to w1.
@@ -107,7 +129,7 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const SceneS
             const Vec3<Dual> m = normalize(cross(P[e.v0] - x, P[e.v1] - x));
             const Vec3d mv = value(m);
             const double vn = -(m.x.v[0] * w.x + m.y.v[0] * w.y + m.z.v[0] * w.z);
-            if (vn != 0) {
+            if (vn != 0 && arc > 1e-12) {
               // The point on the edge in direction w, and points just either side of the edge's plane: side
               // rays aim at them, so the origin's offset from the surface cannot carry both to the same side.
               const Vec3d y = point_on_edge_towards(hit.p, w, P0[e.v0], P0[e.v1]);
@@ -124,8 +146,8 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const SceneS
                 const Vec3d o = sf.origin_towards(hit.p, ws);
                 f[side] = rho * tracer.radiance(o, normalize(target - o), side_rng, rays, depth + 1);
               }
-              // (f⁻ − f⁺) v_n / pdf, pdf = 1 / total arc length.
-              sum += beta * (f[0] - f[1]) * (vn * arcs.total);
+              // (f⁻ − f⁺) v_n / pdf, pdf per unit arc = P(edge) / arc.
+              sum += beta * (f[0] - f[1]) * (vn * arc / edge_pdf);
             }
           }
           // Continue the path by BSDF sampling (detached).

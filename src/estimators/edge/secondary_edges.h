@@ -3,8 +3,8 @@
 // that can be a discontinuity of what x sees (silhouettes from x, creases of flat-shaded meshes), sampled
 // uniformly in arc length over the edges' projections on the sphere of directions at x; the integrand
 // f(ω) = L(ω) ρ(ω) cos is evaluated just either side of the edge's great circle, times the circle's normal
-// velocity from the Jet endpoints and shading point. Edges are chosen by a linear scan with an exact pdf
-// (a hierarchy is the next step).
+// velocity from the Jet endpoints and shading point. Edges are chosen by the edge hierarchy (edge_tree.h)
+// or, for reference, by a linear scan; both with an exact pdf.
 #include "core/image.h"
 #include "core/parallel_tiles.h"
 #include "estimators/edge/edge_set.h"
@@ -15,10 +15,13 @@
 namespace vg {
 
 /// Adds the secondary boundary term (samples_per_pixel paths per pixel, one edge sample per vertex) to the
-/// gradient. Per-pixel sums in a fixed order: deterministic for any thread count.
+/// gradient; edges come from the hierarchy (edge_tree.h), or from a linear scan by arc length when
+/// use_hierarchy is off (the exact reference). Per-pixel sums in a fixed order: deterministic for any thread
+/// count.
 void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<Dual>& state,
                             const Accel& accel, int samples_per_pixel, uint64_t seed,
-                            const TileOptions& tiles, Image& gradient, BoundaryStats& stats);
+                            const TileOptions& tiles, bool use_hierarchy, Image& gradient,
+                            BoundaryStats& stats);
 
 /// The arc-length distribution over the edges seen from x (exposed for tests): candidates and their CDF.
 struct EdgeArcs {

@@ -1,0 +1,59 @@
+#pragma once
+// The edge hierarchy for secondary edge sampling: a bounding-volume hierarchy over all candidate edges, built
+// over a Hilbert order of their midpoints (CGAL spatial sorting) with CGAL bounding boxes. Each node bounds
+// its edges' positions, the cone of their face normals and their total length, so that a shading point can
+// skip nodes that cannot hold a discontinuity it sees (every face towards it, or every face away, or all
+// below its surface) and weigh the others by length / distance². Sampling descends stochastically; the
+// probability of the edge reached is known exactly, so the estimator stays unbiased, and the cost grows with
+// log(#edges).
+#include <CGAL/Bbox_3.h>
+
+#include <vector>
+
+#include "estimators/edge/edge_set.h"
+
+namespace vg {
+
+class EdgeTree {
+ public:
+  EdgeTree(const Scene& scene, const EdgeSet& set);
+
+  struct Pick {
+    int edge = -1;   ///< index into EdgeSet::edges, or −1: every remaining node was culled
+    double pdf = 0;  ///< probability of having picked it
+  };
+  /// Descends from the root with random numbers drawn from u (one per level, re-used by rescaling).
+  /// `above`: with it, nodes entirely below the plane through x with that normal are culled.
+  Pick sample(const Vec3d& x, const Vec3d* above, double u) const;
+  /// The probability that sample(x, above, ·) returns edge e.
+  double pdf(const Vec3d& x, const Vec3d* above, int e) const;
+
+  size_t node_count() const { return nodes_.size(); }
+  int depth() const { return depth_; }
+
+ private:
+  struct Node {
+    CGAL::Bbox_3 box;
+    Vec3d axis;             ///< normal cone: unit axis …
+    double half_angle = 0;  ///< … and half-angle (radians); ≥ π: any direction
+    double length = 0;      ///< Σ edge lengths
+    bool has_boundary = false, has_flat = false;
+    int left = -1, right = -1, parent = -1;
+    int first = 0, count = 0;  ///< leaves: a bucket of edges order_[first, first + count)
+  };
+  static constexpr int kBucket = 8;  ///< edges per leaf, chosen among exactly by arc length
+  int build(std::vector<int>& order, int begin, int end, int parent, int level);
+  double importance(const Node& n, const Vec3d& x, const Vec3d* above) const;
+
+  const Scene& scene_;
+  const EdgeSet& set_;
+  // Within a leaf: arc lengths of the bucket's edges that are discontinuities seen from x (0 for the others).
+  double bucket_arcs(const Node& leaf, const Vec3d& x, const Vec3d* above, double* arcs) const;
+
+  std::vector<Node> nodes_;
+  std::vector<int> order_;    ///< edges in Hilbert order; leaves hold ranges of it
+  std::vector<int> leaf_of_;  ///< edge → leaf node
+  int depth_ = 0;
+};
+
+}  // namespace vg
