@@ -100,12 +100,7 @@ TEST(EdgeSampling, PrimaryTermMatchesFdWhereNaiveFails) {
   Scene scene = scene_with(kCube, kSkyAndSun);
   for (const char* name : {"object.translate.x", "object.scale"}) {
     const Parameter p = find_parameter(scene, name);
-    ReferenceSettings rs;
-    rs.spp = 16384;
-    rs.eps = 0.03;
-    rs.seed = 1000003;
-    rs.cache_dir = "";
-    const Image ref = fd_reference(scene, p, rs, TileOptions{}).gradient;
+    const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
     const double edge = mae_rel(test::estimate(scene, "edge", &p, 64, 1).gradient, ref);
     const double naive = mae_rel(test::estimate(scene, "naive", &p, 64, 1).gradient, ref);
     std::printf("[ measured ] cube under sky %s at 64 spp: naive MAE_rel %.4f, edge %.4f\n", name, naive,
@@ -119,12 +114,7 @@ TEST(EdgeSampling, PrimaryTermMatchesFdWhereNaiveFails) {
 TEST(EdgeSampling, ErrorFallsWithMoreSamples) {
   Scene scene = scene_with(kCube, kSkyAndSun);
   const Parameter p = find_parameter(scene, "object.translate.x");
-  ReferenceSettings rs;
-  rs.spp = 16384;
-  rs.eps = 0.03;
-  rs.seed = 1000003;
-  rs.cache_dir = "";
-  const Image ref = fd_reference(scene, p, rs, TileOptions{}).gradient;
+  const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
   EstimateRequest req;
   req.scene = &scene;
   req.param = &p;
@@ -138,22 +128,11 @@ TEST(EdgeSampling, ErrorFallsWithMoreSamples) {
   EXPECT_LT(err[1], 0.75 * err[0]);
 }
 
-namespace {
-Image shipped_reference(const Scene& scene, const Parameter& p) {
-  ReferenceSettings rs;
-  rs.spp = 16384;
-  rs.eps = 0.03;
-  rs.seed = 1000003;
-  rs.cache_dir = "";
-  return fd_reference(scene, p, rs, TileOptions{}).gradient;
-}
-}  // namespace
-
 // Secondary edges: the shadow-only scene, whose gradient is all secondary boundary term.
 TEST(EdgeSampling, ShadowOnlySceneMatchesFd) {
   Scene scene = test::small_scene("shadow.json", 32);
   const Parameter p = find_parameter(scene, "occluder.translate.x");
-  const Image ref = shipped_reference(scene, p);
+  const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
   const double edge = mae_rel(test::estimate(scene, "edge", &p, 1024, 1).gradient, ref);
   const double naive = mae_rel(test::estimate(scene, "naive", &p, 256, 1).gradient, ref);
   std::printf("[ measured ] shadow.json occluder.translate.x: edge (1024 spp) MAE_rel %.4f, naive %.4f\n",
@@ -166,7 +145,7 @@ TEST(EdgeSampling, SharpObjectAndShadowSceneMatchFd) {
   for (const char* name : {"fig3_sharp.json", "fig3_shadow.json"}) {
     Scene scene = test::small_scene(name, 32);
     const Parameter p = find_parameter(scene, "object.translate.x");
-    const Image ref = shipped_reference(scene, p);
+    const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
     const double edge = mae_rel(test::estimate(scene, "edge", &p, 128, 1).gradient, ref);
     const double naive = mae_rel(test::estimate(scene, "naive", &p, 128, 1).gradient, ref);
     std::printf("[ measured ] %s object.translate.x at 128 spp: edge MAE_rel %.4f, naive %.4f\n", name, edge,
@@ -180,7 +159,7 @@ TEST(EdgeSampling, SharpObjectAndShadowSceneMatchFd) {
 TEST(EdgeSampling, SecondaryErrorFallsWithMoreSamples) {
   Scene scene = test::small_scene("shadow.json", 32);
   const Parameter p = find_parameter(scene, "occluder.translate.x");
-  const Image ref = shipped_reference(scene, p);
+  const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
   const double few = mae_rel(test::estimate(scene, "edge", &p, 64, 2).gradient, ref);
   const double many = mae_rel(test::estimate(scene, "edge", &p, 256, 2).gradient, ref);
   std::printf("[ measured ] shadow.json secondary edges 64 -> 256 spp: MAE_rel %.4f -> %.4f\n", few, many);
@@ -197,17 +176,7 @@ TEST(EdgeSampling, BitwiseIdenticalForOneAndTwoThreads) {
             0);
 }
 
-TEST(EdgeSampling, NoNonFiniteValuesOnShippedScenes) {
-  for (const char* name : {"shadow.json", "fig3_sharp.json", "fig3_smooth.json", "fig3_shadow.json",
-                           "fig3_glossy.json", "fig3_dielectric.json"}) {
-    Scene scene = test::small_scene(name, 12);
-    const Parameter p = find_parameter(
-        scene, std::string(name) == "shadow.json" ? "occluder.translate.x" : "object.rotate.y");
-    Estimate e = test::estimate(scene, "edge", &p, 2, 3);
-    EXPECT_EQ(e.nonfinite, 0u) << name;
-    for (double v : e.gradient.values()) ASSERT_TRUE(std::isfinite(v)) << name;
-  }
-}
+TEST(EdgeSampling, NoNonFiniteValuesOnShippedScenes) { test::expect_finite_on_shipped_scenes("edge"); }
 
 }  // namespace vg
 

@@ -9,27 +9,15 @@
 
 namespace vg {
 
-namespace {
-
 // 32×32 fd references, rendered here (no cache): 16384 spp at eps 0.03 for the shadow, whose fd noise grows
 // like 1/h; the continuous parameters are linear in θ, so any eps is exact and 4096 spp suffice.
-Image reference(const Scene& scene, const Parameter& p, int spp, double eps) {
-  ReferenceSettings rs;
-  rs.spp = spp;
-  rs.eps = eps;
-  rs.seed = 1000003;
-  rs.cache_dir = "";
-  return fd_reference(scene, p, rs, TileOptions{}).gradient;
-}
-
-}  // namespace
 
 TEST(NaiveVsFd, AgreeForContinuousParameters) {
   Scene scene = test::small_scene("shadow.json", 32);
   for (const char* name : {"floor_white.albedo", "light.radiance"}) {
     SCOPED_TRACE(name);
     const Parameter p = find_parameter(scene, name);
-    Image ref = reference(scene, p, 4096, 0.01);
+    Image ref = test::fd_reference_image(scene, p, 4096, 0.01);
     Estimate naive = test::estimate(scene, "naive", &p, 256, 1);
     const double err = mae_rel(naive.gradient, ref);
     std::printf("[ measured ] shadow.json %s: naive MAE_rel %.4f (256 spp vs fd 4096 spp)\n", name, err);
@@ -40,7 +28,7 @@ TEST(NaiveVsFd, AgreeForContinuousParameters) {
 TEST(NaiveVsFd, NaiveMissesTheBoundaryTermOfTheShadow) {
   Scene scene = test::small_scene("shadow.json", 32);
   const Parameter p = find_parameter(scene, "occluder.translate.x");
-  Image ref = reference(scene, p, 16384, 0.03);
+  Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
   Estimate naive = test::estimate(scene, "naive", &p, 256, 1);
   Estimate fd = test::estimate(scene, "fd", &p, 1024, 1, 0, 0.03);
   const double naive_err = mae_rel(naive.gradient, ref), fd_err = mae_rel(fd.gradient, ref);

@@ -13,15 +13,6 @@ namespace vg {
 
 namespace {
 
-Image reference(const Scene& scene, const Parameter& p) {
-  ReferenceSettings rs;
-  rs.spp = 16384;
-  rs.eps = 0.03;
-  rs.seed = 1000003;
-  rs.cache_dir = "";
-  return fd_reference(scene, p, rs, TileOptions{}).gradient;
-}
-
 struct Errors {
   double naive, reparam;
 };
@@ -29,7 +20,7 @@ struct Errors {
 Errors errors(const char* scene_name, const char* param_name, int spp) {
   Scene scene = test::small_scene(scene_name, 32);
   const Parameter p = find_parameter(scene, param_name);
-  const Image ref = reference(scene, p);
+  const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
   Errors e{mae_rel(test::estimate(scene, "naive", &p, spp, 1).gradient, ref),
            mae_rel(test::estimate(scene, "reparam", &p, spp, 1).gradient, ref)};
   std::printf("[ measured ] %s %s at %d spp: naive MAE_rel %.4f, reparam %.4f\n", scene_name, param_name, spp,
@@ -61,11 +52,7 @@ TEST(ReparamIntegration, ShadowOnly) {
 TEST(ReparamIntegration, AgreesWithNaiveOnContinuousParameters) {
   Scene scene = test::small_scene("fig3_shadow.json", 32);
   const Parameter p = find_parameter(scene, "light.radiance");
-  ReferenceSettings rs;
-  rs.spp = 4096;
-  rs.eps = 0.1;
-  rs.cache_dir = "";
-  const Image ref = fd_reference(scene, p, rs, TileOptions{}).gradient;
+  const Image ref = test::fd_reference_image(scene, p, 4096, 0.1);
   EXPECT_LT(mae_rel(test::estimate(scene, "reparam", &p, 64, 1).gradient, ref), 0.05);
 }
 
@@ -73,7 +60,7 @@ TEST(ReparamIntegration, AgreesWithNaiveOnContinuousParameters) {
 TEST(ReparamIntegration, ControlVariatesReduceVariance) {
   Scene scene = test::small_scene("fig3_shadow.json", 32);
   const Parameter p = find_parameter(scene, "object.translate.x");
-  const Image ref = reference(scene, p);
+  const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
   double stdev[2];
   for (int cv = 0; cv < 2; ++cv) {
     std::vector<Image> runs;
@@ -112,15 +99,7 @@ TEST(ReparamIntegration, RefusesPointLightsByName) {
 }
 
 TEST(ReparamIntegration, NoNonFiniteValuesOnShippedScenes) {
-  for (const char* name : {"shadow.json", "fig3_sharp.json", "fig3_smooth.json", "fig3_shadow.json",
-                           "fig3_glossy.json", "fig3_dielectric.json"}) {
-    Scene scene = test::small_scene(name, 12);
-    const Parameter p = find_parameter(
-        scene, std::string(name) == "shadow.json" ? "occluder.translate.x" : "object.rotate.y");
-    Estimate e = test::estimate(scene, "reparam", &p, 2, 3);
-    EXPECT_EQ(e.nonfinite, 0u) << name;
-    for (double v : e.gradient.values()) ASSERT_TRUE(std::isfinite(v)) << name;
-  }
+  test::expect_finite_on_shipped_scenes("reparam");
 }
 
 // The reparameterization leaves the primal unchanged in expectation (Eq. 15: R is the identity at θ₀).

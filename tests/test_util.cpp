@@ -1,11 +1,36 @@
 #include "test_util.h"
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
+
 #include "core/atomic_file.h"
+#include "estimators/reference_cache.h"
 
 namespace vg::test {
+
+Image fd_reference_image(const Scene& scene, const Parameter& p, int spp, double eps) {
+  ReferenceSettings rs;
+  rs.spp = spp;
+  rs.eps = eps;
+  rs.seed = 1000003;
+  rs.cache_dir = "";
+  return fd_reference(scene, p, rs, TileOptions{}).gradient;
+}
+
+void expect_finite_on_shipped_scenes(const std::string& estimator) {
+  for (const char* name : {"shadow.json", "fig3_sharp.json", "fig3_smooth.json", "fig3_shadow.json",
+                           "fig3_glossy.json", "fig3_dielectric.json"}) {
+    Scene scene = small_scene(name, 12);
+    const Parameter p = find_parameter(
+        scene, std::string(name) == "shadow.json" ? "occluder.translate.x" : "object.rotate.y");
+    Estimate e = estimate(scene, estimator, &p, 2, 3);
+    EXPECT_EQ(e.nonfinite, 0u) << estimator << " on " << name;
+    for (double v : e.gradient.values()) ASSERT_TRUE(std::isfinite(v)) << estimator << " on " << name;
+  }
+}
 
 CommandResult run_visgrad(const std::string& args) {
   auto dir = std::filesystem::temp_directory_path();

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <string>
 
+#include "core/image.h"
 #include "estimators/estimator.h"
 #include "scene/scene_loader.h"
 
@@ -31,6 +32,12 @@ inline Estimate estimate(const Scene& scene, const std::string& estimator, const
   req.options.fd_eps = fd_eps;
   return run_estimator(find_estimator(estimator), req);
 }
+
+/// An fd reference gradient rendered here (no cache), with the seed the compare command uses.
+Image fd_reference_image(const Scene& scene, const Parameter& p, int spp, double eps);
+
+/// Runs `estimator` on every shipped scene at a small size and expects no non-finite sample or pixel.
+void expect_finite_on_shipped_scenes(const std::string& estimator);
 
 /// A fresh empty folder under the system temporary folder.
 inline std::filesystem::path fresh_dir(const std::string& name) {

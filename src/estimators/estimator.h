@@ -9,6 +9,7 @@
 #include "core/parallel_tiles.h"
 #include "estimators/edge/edge_options.h"
 #include "estimators/reparam/reparam_options.h"
+#include "render/render_image.h"
 #include "scene/parameters.h"
 
 namespace vg {
@@ -48,6 +49,9 @@ class Estimator {
   virtual void check_supported(const Scene& scene, const Parameter* param) const {}
   virtual Estimate run(const EstimateRequest& request) const = 0;
 };
+
+/// An Estimate from a render: its primal, its first derivative image (if any), and its counters.
+Estimate estimate_from(RenderOutput&& out);
 
 /// Every estimator, in a fixed order (the explicit registry).
 const std::vector<std::unique_ptr<Estimator>>& estimator_registry();

@@ -12,12 +12,7 @@ Estimate NaiveEstimator::run(const EstimateRequest& r) const {
   TileOptions tiles = r.tiles;
   tiles.label = "naive " + r.param->name;
   RenderOutput out = render_image(scene, state, accel, r.spp, r.seed, tiles);
-  Estimate e;
-  e.primal = std::move(out.primal);
-  e.gradient = std::move(out.derivatives[0]);
-  e.rays = out.stats.rays;
-  e.nonfinite = out.stats.nonfinite;
-  return e;
+  return estimate_from(std::move(out));
 }
 
 }  // namespace vg

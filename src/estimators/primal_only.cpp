@@ -11,11 +11,7 @@ Estimate PrimalOnlyEstimator::run(const EstimateRequest& r) const {
   TileOptions tiles = r.tiles;
   tiles.label = "render primal";
   RenderOutput out = render_image(scene, state, accel, r.spp, r.seed, tiles);
-  Estimate e;
-  e.primal = std::move(out.primal);
-  e.rays = out.stats.rays;
-  e.nonfinite = out.stats.nonfinite;
-  return e;
+  return estimate_from(std::move(out));
 }
 
 }  // namespace vg

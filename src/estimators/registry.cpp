@@ -32,6 +32,15 @@ const Estimator& find_estimator(const std::string& name) {
   throw std::runtime_error("unknown estimator '" + name + "' (known: " + known + ")");
 }
 
+Estimate estimate_from(RenderOutput&& out) {
+  Estimate e;
+  e.primal = std::move(out.primal);
+  if (!out.derivatives.empty()) e.gradient = std::move(out.derivatives[0]);
+  e.rays = out.stats.rays;
+  e.nonfinite = out.stats.nonfinite;
+  return e;
+}
+
 Estimate run_estimator(const Estimator& estimator, const EstimateRequest& request) {
   if (estimator.differentiates() && !request.param)
     throw std::runtime_error("estimator '" + estimator.name() + "' needs --param");

@@ -100,6 +100,20 @@ T area_emitter_pdf(const Scene& scene, const Emitter& e, const SurfaceHit<T>& hi
   return T(choice) / hit.area * dist2 / cos_light;
 }
 
+/// Radiance emitted by the surface at `hit` towards wo (unit, away from it), weighted against next-event
+/// estimation (light_samples samples per vertex) by the power heuristic when mis is set; zero off emitters.
+template <class T>
+Vec3<T> area_emission_mis(const Scene& scene, const SceneState<T>& state, const SurfaceHit<T>& hit,
+                          const Vec3<T>& wo, bool mis, const T& bsdf_pdf, int light_samples) {
+  const int index = scene.meshes[hit.mesh].emitter;
+  if (index < 0) return Vec3<T>();
+  const Emitter& e = scene.emitters[index];
+  const Vec3<T> Le = area_radiance(e, state.emitters[index], hit, wo);
+  if (!mis || !(value(max_component(Le)) > 0)) return Le;
+  const T light_pdf = area_emitter_pdf(scene, e, hit, hit.t * hit.t, abs(dot(hit.ng, wo)));
+  return Le * power_heuristic(bsdf_pdf, T(double(light_samples)) * light_pdf);
+}
+
 template <class T>
 struct EmitterSample {
   Vec3<T> wi;        ///< unit direction from the shading point towards the emitter

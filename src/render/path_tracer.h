@@ -29,7 +29,8 @@ class PathTracer {
   /// Radiance arriving at origin from direction -dir (dir unit). first_depth is the number of path segments
   /// already used before this ray (0 for camera rays): it counts against max_depth, and the emission found by
   /// this first ray is taken whole (no MIS), as for a camera ray.
-  Vec3<T> radiance(Vec3<T> origin, Vec3<T> dir, const SampleRng& rng, uint64_t& rays, int first_depth = 0) const {
+  Vec3<T> radiance(Vec3<T> origin, Vec3<T> dir, const SampleRng& rng, uint64_t& rays,
+                   int first_depth = 0) const {
     const int max_depth = scene_.render.max_depth;
     Vec3<T> L, beta(T(1.0));
     T prev_bsdf_pdf(0.0);
@@ -45,18 +46,7 @@ class PathTracer {
       SurfaceHit<T> hit = reintersect(scene_, state_, rh.mesh, rh.triangle, origin, dir);
       const Mesh& mesh = scene_.meshes[rh.mesh];
       const Vec3<T> wo_world = -dir;
-      if (mesh.emitter >= 0) {
-        const Emitter& e = scene_.emitters[mesh.emitter];
-        Vec3<T> Le = area_radiance(e, state_.emitters[mesh.emitter], hit, wo_world);
-        if (value(max_component(Le)) > 0) {
-          T w(1.0);
-          if (mis) {
-            T light_pdf = area_emitter_pdf(scene_, e, hit, hit.t * hit.t, abs(dot(hit.ng, wo_world)));
-            w = power_heuristic(prev_bsdf_pdf, light_pdf);
-          }
-          L += beta * Le * w;
-        }
-      }
+      L += beta * area_emission_mis(scene_, state_, hit, wo_world, mis, prev_bsdf_pdf, 1);
       // Path length in segments so far is depth + 1; one more vertex would make depth + 2.
       if (depth + 2 > max_depth || mesh.material < 0) break;
 

@@ -27,11 +27,7 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
   tiles.label = "edge interior " + r.param->name;
   // Interior term: the naive estimator, on the same samples naive would use.
   RenderOutput interior = render_image(scene, state, accel, r.spp, r.seed, tiles);
-  Estimate e;
-  e.primal = std::move(interior.primal);
-  e.gradient = std::move(interior.derivatives[0]);
-  e.rays = interior.stats.rays;
-  e.nonfinite = interior.stats.nonfinite;
+  Estimate e = estimate_from(std::move(interior));
   const EdgeSet set = extract_edges(scene);
   BoundaryStats stats;
   if (opt.primary)

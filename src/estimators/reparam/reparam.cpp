@@ -48,12 +48,7 @@ Estimate ReparamEstimator::run(const EstimateRequest& r) const {
       render_samples<Dual>(scene, r.spp, tiles, [&](int x, int y, uint64_t pixel, int s, uint64_t& rays) {
         return tracer.sample_pixel(x, y, r.seed, pixel, s, rays);
       });
-  Estimate e;
-  e.primal = std::move(out.primal);
-  e.gradient = std::move(out.derivatives[0]);
-  e.rays = out.stats.rays;
-  e.nonfinite = out.stats.nonfinite;
-  return e;
+  return estimate_from(std::move(out));
 }
 
 }  // namespace vg

@@ -134,18 +134,8 @@ class ReparamTracer {
       const SurfaceHit<T> hit = reintersect(scene_, state_, rh.mesh, rh.triangle, origin, dir);
       const Mesh& mesh = scene_.meshes[rh.mesh];
       const Vec3<T> wo_world = -dir;
-      if (mesh.emitter >= 0) {
-        const Emitter& e = scene_.emitters[mesh.emitter];
-        Vec3<T> Le = area_radiance(e, state_.emitters[mesh.emitter], hit, wo_world);
-        if (value(max_component(Le)) > 0) {
-          T w(1.0);
-          if (depth > 0) {
-            T light_pdf = area_emitter_pdf(scene_, e, hit, hit.t * hit.t, abs(dot(hit.ng, wo_world)));
-            w = power_heuristic(prev_bsdf_pdf, T(double(n)) * light_pdf);
-          }
-          out.emission(depth).f += beta * Le * w;
-        }
-      }
+      out.emission(depth).f +=
+          beta * area_emission_mis(scene_, state_, hit, wo_world, depth > 0, prev_bsdf_pdf, n);
       if (depth + 2 > max_depth || mesh.material < 0) {
         out.end_at(depth, 0, W);
         return;
