@@ -1,4 +1,4 @@
-// Google Benchmark targets. For now: primal and naive rendering of the default scene at a small size.
+// Google Benchmark targets: every estimator on the default scene at 64×64, 4 spp, 1 and 2 threads.
 #include <benchmark/benchmark.h>
 
 #include "estimators/estimator.h"
@@ -38,5 +38,11 @@ BENCHMARK_CAPTURE(render_shadow, naive, "naive")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(render_shadow, fd, "fd")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(render_shadow, reparam, "reparam")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(render_shadow, edge, "edge")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();
