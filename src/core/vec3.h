@@ -86,10 +86,6 @@ inline T max_component(const Vec3<T>& v) {
   T m = value(v.x) > value(v.y) ? v.x : v.y;
   return value(m) > value(v.z) ? m : v.z;
 }
-template <class T>
-inline T average(const Vec3<T>& v) {
-  return (v.x + v.y + v.z) * T(1.0 / 3.0);
-}
 
 using Vec3d = Vec3<double>;
 using Color = Vec3<double>;

@@ -71,7 +71,5 @@ SceneState<T> lift(const Scene& scene) {
   return s;
 }
 
-/// Vertex positions as floats, for building the Embree scene of a (possibly moved) state.
-inline std::vector<std::vector<Vec3d>> primal_positions(const SceneState<double>& s) { return s.positions; }
 
 }  // namespace vg
