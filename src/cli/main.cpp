@@ -7,7 +7,8 @@
 int main(int argc, char** argv) {
   CLI::App app{
       "visgrad: a testbed for gradients of path-traced images with respect to scene parameters that move\n"
-      "visibility (naive AD, finite differences; reparameterization and edge sampling to come)."};
+      "visibility: naive AD, finite differences, reparameterization (Loubet et al. 2019) and edge sampling\n"
+      "(Li et al. 2018) on one scene model, sampler and path tracer. 'visgrad estimators' lists them."};
   app.require_subcommand(1);
   vg::cli::add_render_command(app);
   vg::cli::add_compare_command(app);
