@@ -50,6 +50,9 @@ class Estimator {
   virtual Estimate run(const EstimateRequest& request) const = 0;
 };
 
+/// Throws "<estimator>: emitter 'X' is a point light; <why>" for the first point light of the scene.
+void refuse_point_lights(const Scene& scene, const std::string& estimator, const std::string& why);
+
 /// An Estimate from a render: its primal, its first derivative image (if any), and its counters.
 Estimate estimate_from(RenderOutput&& out);
 

@@ -1,6 +1,5 @@
 #include "estimators/edge/edge.h"
 
-#include <stdexcept>
 
 #include "estimators/edge/edge_set.h"
 #include "estimators/edge/primary_edges.h"
@@ -10,12 +9,7 @@
 namespace vg {
 
 void EdgeEstimator::check_supported(const Scene& scene, const Parameter* param) const {
-  for (const auto& e : scene.emitters)
-    if (e.is_delta())
-      throw std::runtime_error(
-          "edge: emitter '" + e.name +
-          "' is a point light; edge sampling's boundary terms need emitters of finite extent");
-  extract_edges(scene);  // refuses non-manifold meshes by name before anything runs
+  refuse_point_lights(scene, "edge", "edge sampling's boundary terms need emitters of finite extent");
 }
 
 Estimate EdgeEstimator::run(const EstimateRequest& r) const {
@@ -28,14 +22,16 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
   // Interior term: the naive estimator, on the same samples naive would use.
   RenderOutput interior = render_image(scene, state, accel, r.spp, r.seed, tiles);
   Estimate e = estimate_from(std::move(interior));
-  const EdgeSet set = extract_edges(scene);
+  const EdgeSet set = extract_edges(scene);  // refuses non-manifold meshes by name
+  const SceneState<double> state0 = lift<double>(scene);
   BoundaryStats stats;
   if (opt.primary)
-    add_primary_boundary(scene, set, state, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp, r.seed,
-                         tiles, e.gradient, stats);
+    add_primary_boundary(scene, set, state, state0, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp,
+                         r.seed, tiles, e.gradient, stats);
   if (opt.secondary)
-    add_secondary_boundary(scene, set, state, accel, opt.secondary_spp > 0 ? opt.secondary_spp : r.spp,
-                           r.seed, tiles, opt.hierarchy, e.gradient, stats);
+    add_secondary_boundary(scene, set, state, state0, accel,
+                           opt.secondary_spp > 0 ? opt.secondary_spp : r.spp, r.seed, tiles, opt.hierarchy,
+                           e.gradient, stats);
   e.rays += stats.rays;
   e.nonfinite += stats.nonfinite;
   return e;

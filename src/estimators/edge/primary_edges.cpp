@@ -94,13 +94,12 @@ const ProjectedEdge& PrimaryEdgeSampler::pick(double u) const {
 }
 
 void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<Dual>& state,
-                          const Accel& accel, int samples_per_pixel, uint64_t seed, const TileOptions& tiles,
-                          Image& gradient, BoundaryStats& stats) {
+                          const SceneState<double>& state0, const Accel& accel, int samples_per_pixel,
+                          uint64_t seed, const TileOptions& tiles, Image& gradient, BoundaryStats& stats) {
   const PrimaryEdgeSampler sampler(scene, set);
   if (sampler.empty() || samples_per_pixel <= 0) return;
   const Camera& cam = scene.camera;
   const CameraState<double> c0 = camera_basis(cam);
-  const SceneState<double> state0 = lift<double>(scene);
   const PixelFilter filter(cam.filter_stddev, cam.filter_radius);
   const PathTracer<double> tracer(scene, state0, accel, filter);
   const uint64_t total = uint64_t(samples_per_pixel) * cam.width * cam.height;
@@ -175,7 +174,6 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
   }
   stats.rays += rays;
   stats.nonfinite += nonfinite;
-  stats.samples += total;
 }
 
 }  // namespace vg

@@ -34,13 +34,14 @@ struct PrimaryEdgeSampler {
 };
 
 struct BoundaryStats {
-  uint64_t rays = 0, samples = 0, nonfinite = 0;
+  uint64_t rays = 0, nonfinite = 0;
 };
 
-/// Adds the primary boundary term for the Jet state's single derivative to `gradient` (and nothing to the
-/// primal), with samples_per_pixel × W × H samples. Deterministic for any thread count.
+/// state0 is the scene at θ₀ in double (the side radiances). Adds the primary boundary term for the Jet
+/// state's single derivative to `gradient` (and nothing to the primal), with samples_per_pixel × W × H
+/// samples. Deterministic for any thread count.
 void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<Dual>& state,
-                          const Accel& accel, int samples_per_pixel, uint64_t seed, const TileOptions& tiles,
-                          Image& gradient, BoundaryStats& stats);
+                          const SceneState<double>& state0, const Accel& accel, int samples_per_pixel,
+                          uint64_t seed, const TileOptions& tiles, Image& gradient, BoundaryStats& stats);
 
 }  // namespace vg

@@ -60,13 +60,12 @@ size_t EdgeArcs::pick(double u) const {
 }
 
 void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<Dual>& state,
-                            const Accel& accel, int samples_per_pixel, uint64_t seed,
-                            const TileOptions& tiles, bool use_hierarchy, Image& gradient,
+                            const SceneState<double>& state0, const Accel& accel, int samples_per_pixel,
+                            uint64_t seed, const TileOptions& tiles, bool use_hierarchy, Image& gradient,
                             BoundaryStats& stats) {
   if (set.edges.empty() || samples_per_pixel <= 0) return;
   std::unique_ptr<EdgeTree> tree;
   if (use_hierarchy) tree = std::make_unique<EdgeTree>(scene, set);
-  const SceneState<double> state0 = lift<double>(scene);
   const Camera& cam = scene.camera;
   const PixelFilter filter(cam.filter_stddev, cam.filter_radius);
   const PathTracer<double> tracer(scene, state0, accel, filter);
@@ -166,7 +165,6 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const SceneS
   for (size_t i = 0; i < gradient.values().size(); ++i) gradient.values()[i] += out.primal.values()[i];
   stats.rays += out.stats.rays;
   stats.nonfinite += out.stats.nonfinite;
-  stats.samples += uint64_t(samples_per_pixel) * cam.width * cam.height;
 }
 
 }  // namespace vg

@@ -19,8 +19,8 @@ namespace vg {
 /// use_hierarchy is off (the exact reference). Per-pixel sums in a fixed order: deterministic for any thread
 /// count.
 void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<Dual>& state,
-                            const Accel& accel, int samples_per_pixel, uint64_t seed,
-                            const TileOptions& tiles, bool use_hierarchy, Image& gradient,
+                            const SceneState<double>& state0, const Accel& accel, int samples_per_pixel,
+                            uint64_t seed, const TileOptions& tiles, bool use_hierarchy, Image& gradient,
                             BoundaryStats& stats);
 
 /// The arc-length distribution over the edges seen from x (exposed for tests): candidates and their CDF.

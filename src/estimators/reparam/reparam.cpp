@@ -24,11 +24,9 @@ const HemisphereCorrection& correction_for(double kappa) {
 }  // namespace
 
 void ReparamEstimator::check_supported(const Scene& scene, const Parameter* param) const {
-  for (const auto& e : scene.emitters)
-    if (e.is_delta())
-      throw std::runtime_error("reparam: emitter '" + e.name +
-                               "' is a point light; reparameterization needs emitters of finite extent "
-                               "(paper §6): use smooth_area or vmf_directional");
+  refuse_point_lights(scene, "reparam",
+                      "reparameterization needs emitters of finite extent (paper §6): use smooth_area or "
+                      "vmf_directional");
 }
 
 Estimate ReparamEstimator::run(const EstimateRequest& r) const {
