@@ -13,6 +13,11 @@ TEST(Shapes, GeneratorsHaveTheExpectedTopology) {
   EXPECT_TRUE(cube.normals.empty());  // flat shading
   EXPECT_EQ(make_icosphere(2).triangles.size(), 320u);
   EXPECT_EQ(make_icosphere(2).positions.size(), 162u);  // 10 · 4^s + 2
+  // Geodesic sphere of frequency f: 20 f² triangles and 10 f² + 2 vertices, i.e. every vertex on the
+  // icosahedron's edges shared by its two faces (30 f² edges by Euler's formula).
+  EXPECT_EQ(make_geodesic_sphere(7).triangles.size(), 980u);
+  EXPECT_EQ(make_geodesic_sphere(7).positions.size(), 492u);
+  for (const Vec3d& p : make_geodesic_sphere(5).positions) EXPECT_NEAR(length(p), 1.0, 1e-12);
   EXPECT_EQ(make_cylinder(16, true).triangles.size(), 64u);
   EXPECT_EQ(make_disk(8, 2).triangles.size(), 8u + 16u);
   EXPECT_EQ(make_heightfield(3, 4, std::vector<double>(12, 0.0)).triangles.size(), 12u);
@@ -20,7 +25,7 @@ TEST(Shapes, GeneratorsHaveTheExpectedTopology) {
 
 TEST(Shapes, ClosedShapesFaceOutwards) {
   // Σ over triangles of (centroid · area-normal) = 3 × volume > 0 for outward-facing closed meshes.
-  for (const ShapeData& s : {make_cube(), make_icosphere(2), make_cylinder(24, true)}) {
+  for (const ShapeData& s : {make_cube(), make_icosphere(2), make_geodesic_sphere(3), make_cylinder(24, true)}) {
     double v = 0;
     for (const auto& t : s.triangles) {
       Vec3d a = s.positions[t[0]], b = s.positions[t[1]], c = s.positions[t[2]];
@@ -48,7 +53,9 @@ TEST(SceneLoader, AllShippedScenesLoad) {
   for (const char* name : {"shadow.json", "fig3_sharp.json", "fig3_smooth.json", "fig3_shadow.json",
                            "fig3_glossy.json", "fig3_dielectric.json"}) {
     Scene s = load_scene(test::scene_path(name));
-    if (std::string(name) != "shadow.json") EXPECT_GE(s.find_mesh("object"), 0) << name;
+    if (std::string(name) != "shadow.json") {
+      EXPECT_GE(s.find_mesh("object"), 0) << name;
+    }
   }
 }
 

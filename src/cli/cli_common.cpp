@@ -35,8 +35,9 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
                  "edge: secondary-edge paths per pixel (default: --spp)")
       ->check(CLI::Range(1, 1 << 20));
   cmd.add_flag("--no-secondary-edges", o.no_secondary_edges, "edge: no secondary boundary term");
-  cmd.add_flag("--edge-hierarchy", o.edge_hierarchy,
-               "edge: pick secondary edges from the edge hierarchy instead of a linear scan (experimental)");
+  cmd.add_flag("--edge-linear-scan", o.edge_linear_scan,
+               "edge: pick secondary edges by a linear scan over all edges (exact arc-length pdf, cost grows "
+               "with the edge count) instead of the edge hierarchy");
   cmd.add_flag("--quiet", o.quiet, "no progress on stderr");
   o.out = default_out;
   cmd.add_option("--out", o.out, "output folder")->capture_default_str();
@@ -67,7 +68,7 @@ EstimatorOptions estimator_options(const CommonOptions& o) {
   e.edge = o.edge;
   e.edge.primary = !o.no_primary_edges;
   e.edge.secondary = !o.no_secondary_edges;
-  e.edge.hierarchy = o.edge_hierarchy;
+  e.edge.hierarchy = !o.edge_linear_scan;
   return e;
 }
 

@@ -17,7 +17,7 @@ struct CommonOptions {
   ReparamOptions reparam;
   bool no_cv = false, no_convolution = false;
   EdgeOptions edge;
-  bool no_primary_edges = false, no_secondary_edges = false, edge_hierarchy = false;
+  bool no_primary_edges = false, no_secondary_edges = false, edge_linear_scan = false;
   bool quiet = false;
   std::string out;
 };

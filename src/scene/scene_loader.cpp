@@ -77,8 +77,12 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
     s = make_disk(sh.integer("segments", 64, 3, 1 << 16), sh.integer("rings", 4, 1, 1 << 12));
   else if (gen == "cube")
     s = make_cube();
-  else if (gen == "sphere")
-    s = make_icosphere(sh.integer("subdivisions", 3, 0, 9));
+  else if (gen == "sphere") {
+    if (sh.has("frequency") && sh.has("subdivisions"))
+      sh.fail("frequency", "give either subdivisions or frequency, not both");
+    s = sh.has("frequency") ? make_geodesic_sphere(sh.integer("frequency", 1, 1, 600))
+                            : make_icosphere(sh.integer("subdivisions", 3, 0, 9));
+  }
   else if (gen == "cylinder")
     s = make_cylinder(sh.integer("segments", 64, 3, 1 << 20), sh.boolean("capped", true));
   else if (gen == "heightfield") {

@@ -52,8 +52,14 @@ ShapeData make_cube() {
   return s;
 }
 
-ShapeData make_icosphere(int subdivisions) {
-  ShapeData s;
+namespace {
+
+struct Icosahedron {
+  std::vector<Vec3d> v;
+  std::vector<std::array<uint32_t, 3>> f;
+};
+
+Icosahedron unit_icosahedron() {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
   std::vector<Vec3d> v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
                           {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
@@ -62,6 +68,14 @@ ShapeData make_icosphere(int subdivisions) {
                                             {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
                                             {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
                                             {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  return {v, f};
+}
+
+}  // namespace
+
+ShapeData make_icosphere(int subdivisions) {
+  ShapeData s;
+  auto [v, f] = unit_icosahedron();
   for (int level = 0; level < subdivisions; ++level) {
     std::map<std::pair<uint32_t, uint32_t>, uint32_t> midpoint;
     auto mid = [&](uint32_t a, uint32_t b) {
@@ -85,6 +99,51 @@ ShapeData make_icosphere(int subdivisions) {
   s.positions = v;
   s.normals = v;
   s.triangles = f;
+  return s;
+}
+
+ShapeData make_geodesic_sphere(int frequency) {
+  const auto [corner, faces] = unit_icosahedron();
+  const int n = frequency;
+  ShapeData s;
+  s.positions = corner;
+  // Vertices on an icosahedron edge are shared by its two faces: key them by (lower corner, upper corner,
+  // steps from the lower one) and compute them from that key, so both faces get the same bits.
+  std::map<std::array<uint32_t, 3>, uint32_t> on_edge;
+  auto edge_vertex = [&](uint32_t a, uint32_t b, int k) {  // k steps from a towards b, 0 < k < n
+    if (a > b) std::swap(a, b), k = n - k;
+    const std::array<uint32_t, 3> key{a, b, uint32_t(k)};
+    auto it = on_edge.find(key);
+    if (it != on_edge.end()) return it->second;
+    s.positions.push_back(normalize(corner[a] * double(n - k) + corner[b] * double(k)));
+    return on_edge[key] = uint32_t(s.positions.size() - 1);
+  };
+  for (const auto& tri : faces) {
+    // Grid point (i, j): barycentric weights (n − i − j, i, j) over the corners (A, B, C).
+    std::vector<uint32_t> id((n + 1) * (n + 1));
+    auto at = [&](int i, int j) -> uint32_t& { return id[i * (n + 1) + j]; };
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j) {
+        const int w = n - i - j;
+        if (w == n) at(i, j) = tri[0];
+        else if (i == n) at(i, j) = tri[1];
+        else if (j == n) at(i, j) = tri[2];
+        else if (j == 0) at(i, j) = edge_vertex(tri[0], tri[1], i);
+        else if (i == 0) at(i, j) = edge_vertex(tri[0], tri[2], j);
+        else if (w == 0) at(i, j) = edge_vertex(tri[1], tri[2], j);
+        else {
+          s.positions.push_back(normalize(corner[tri[0]] * double(w) + corner[tri[1]] * double(i) +
+                                          corner[tri[2]] * double(j)));
+          at(i, j) = uint32_t(s.positions.size() - 1);
+        }
+      }
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; i + j < n; ++j) {
+        s.triangles.push_back({at(i, j), at(i + 1, j), at(i, j + 1)});
+        if (i + j + 1 < n) s.triangles.push_back({at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)});
+      }
+  }
+  s.normals = s.positions;
   return s;
 }
 

@@ -22,6 +22,10 @@ ShapeData make_disk(int segments, int rings);
 ShapeData make_cube();
 /// Unit icosphere: the icosahedron subdivided `subdivisions` times (20·4^s triangles), smooth normals.
 ShapeData make_icosphere(int subdivisions);
+/// Unit geodesic sphere of any resolution: every icosahedron face split into a frequency² grid of triangles
+/// (20·f² triangles, 30·f² edges), vertices projected onto the sphere, smooth normals. Lets experiments
+/// pick an edge count (e.g. f = 23, 66, 183 for about 16K, 130K, 1M edges).
+ShapeData make_geodesic_sphere(int frequency);
 /// Radius 1, z in [-1, 1], smooth sides; flat caps when capped (their own vertices).
 ShapeData make_cylinder(int segments, bool capped);
 /// A (nx × ny)-vertex grid over [-1, 1]² with z = heights[j * nx + i], smooth normals, uv over [0, 1]².

@@ -17,35 +17,6 @@ using Kernel = CGAL::Simple_cartesian<double>;
 
 double angle_between(const Vec3d& a, const Vec3d& b) { return std::acos(std::clamp(dot(a, b), -1.0, 1.0)); }
 
-// The smallest cone holding two cones (axis, half-angle).
-void merge_cones(Vec3d& axis, double& half, const Vec3d& axis2, double half2) {
-  if (half >= kPi || half2 >= kPi) {
-    half = kPi;
-    return;
-  }
-  const double d = angle_between(axis, axis2);
-  if (d + half2 <= half) return;
-  if (d + half <= half2) {
-    axis = axis2, half = half2;
-    return;
-  }
-  const double merged = (half + d + half2) / 2;
-  if (merged >= kPi) {
-    half = kPi;
-    return;
-  }
-  // Rotate axis towards axis2 by (merged − half).
-  const Vec3d ortho = axis2 - axis * dot(axis, axis2);
-  const double len = length(ortho);
-  if (len < 1e-12) {
-    half = kPi;  // opposite axes
-    return;
-  }
-  const double t = merged - half;
-  axis = normalize(axis * std::cos(t) + (ortho / len) * std::sin(t));
-  half = merged;
-}
-
 }  // namespace
 
 EdgeTree::EdgeTree(const Scene& scene, const EdgeSet& set) : scene_(scene), set_(set) {
@@ -65,63 +36,92 @@ EdgeTree::EdgeTree(const Scene& scene, const EdgeSet& set) : scene_(scene), set_
       CGAL::Spatial_sort_traits_adapter_3<Kernel, CGAL::Pointer_property_map<Kernel::Point_3>::type>;
   CGAL::hilbert_sort(order_index.begin(), order_index.end(), Traits(CGAL::make_property_map(mid)));
   order_.assign(order_index.begin(), order_index.end());
+  // Each mesh's edges contiguous (Hilbert order within it), so that no node mixes, say, a floor's few long
+  // edges with an object's many short ones: its box would then be near every shading point.
+  std::stable_sort(order_.begin(), order_.end(),
+                   [&](int a, int b) { return set.edges[a].mesh < set.edges[b].mesh; });
   nodes_.reserve(2 * n / kBucket + 2);
-  build(order_, 0, int(n), -1, 0);
+  build(0, int(n), -1, 0);
 }
 
-int EdgeTree::build(std::vector<int>& order, int begin, int end, int parent, int level) {
+void EdgeTree::bound(Node& node, int begin, int end) const {
+  // Box, length and flags first; the cone and plane offsets need the box centre.
+  bool first = true;
+  Vec3d sum(0.0);
+  for (int i = begin; i < end; ++i) {
+    const MeshEdge& e = set_.edges[order_[i]];
+    const Mesh& mesh = scene_.meshes[e.mesh];
+    const Vec3d &a = mesh.positions[e.v0], &b = mesh.positions[e.v1];
+    const CGAL::Bbox_3 box(std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z), std::max(a.x, b.x),
+                           std::max(a.y, b.y), std::max(a.z, b.z));
+    node.box = first ? box : node.box + box;
+    first = false;
+    node.length += length(b - a);
+    ++node.edges;
+    node.has_boundary = node.has_boundary || e.boundary;
+    node.has_flat = node.has_flat || mesh.normals.empty();
+    if (!e.boundary) sum += e.n0 + e.n1;
+  }
+  if (node.has_boundary || !(length(sum) > 1e-9 * node.edges)) {
+    node.half_angle = kPi;  // boundary edges are always silhouettes; no cone culls them
+    return;
+  }
+  // The cone around the mean face normal holding every face normal, and the range of the faces' plane
+  // offsets n · (v − o) about the box centre o: together they bound n · (x − v) for any x (see importance()).
+  node.axis = normalize(sum);
+  const Vec3d o = box_centre(node);
+  node.offset_lo = 1e300, node.offset_hi = -1e300;
+  for (int i = begin; i < end; ++i) {
+    const MeshEdge& e = set_.edges[order_[i]];
+    const Vec3d v = scene_.meshes[e.mesh].positions[e.v0] - o;
+    for (const Vec3d& n : {e.n0, e.n1}) {
+      node.half_angle = std::max(node.half_angle, angle_between(node.axis, n));
+      node.offset_lo = std::min(node.offset_lo, dot(n, v));
+      node.offset_hi = std::max(node.offset_hi, dot(n, v));
+    }
+  }
+}
+
+int EdgeTree::build(int begin, int end, int parent, int level) {
   depth_ = std::max(depth_, level);
   const int id = int(nodes_.size());
   nodes_.push_back(Node{});
   nodes_[id].parent = parent;
-  if (end - begin <= kBucket) {
-    Node& leaf = nodes_[id];
-    leaf.first = begin, leaf.count = end - begin;
-    bool first_edge = true;
-    for (int i = begin; i < end; ++i) {
-      const int ei = order[i];
-      const MeshEdge& e = set_.edges[ei];
-      const Mesh& mesh = scene_.meshes[e.mesh];
-      const Vec3d &a = mesh.positions[e.v0], &b = mesh.positions[e.v1];
-      const CGAL::Bbox_3 box(std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z), std::max(a.x, b.x),
-                             std::max(a.y, b.y), std::max(a.z, b.z));
-      Vec3d axis;
-      double half;
-      if (e.boundary) {
-        axis = e.n0, half = 0;
-      } else {
-        const Vec3d s = e.n0 + e.n1;
-        axis = length(s) > 1e-12 ? normalize(s) : e.n0;
-        half = length(s) > 1e-12 ? angle_between(e.n0, e.n1) / 2 : kPi;
-      }
-      if (first_edge)
-        leaf.box = box, leaf.axis = axis, leaf.half_angle = half;
-      else
-        leaf.box = leaf.box + box, merge_cones(leaf.axis, leaf.half_angle, axis, half);
-      first_edge = false;
-      leaf.length += length(b - a);
-      leaf.has_boundary = leaf.has_boundary || e.boundary;
-      leaf.has_flat = leaf.has_flat || mesh.normals.empty();
-      leaf_of_[ei] = id;
-    }
+  bound(nodes_[id], begin, end);
+  const auto mesh_of = [&](int i) { return set_.edges[order_[i]].mesh; };
+  const bool one_mesh = mesh_of(begin) == mesh_of(end - 1);
+  nodes_[id].several_meshes = !one_mesh;
+  if (end - begin <= kBucket && one_mesh) {
+    nodes_[id].first = begin, nodes_[id].count = end - begin;
+    for (int i = begin; i < end; ++i) leaf_of_[order_[i]] = id;
     return id;
   }
-  const int middle = (begin + end) / 2;
-  const int left = build(order, begin, middle, id, level + 1);
-  const int right = build(order, middle, end, id, level + 1);
-  Node& node = nodes_[id];
-  const Node &l = nodes_[left], &r = nodes_[right];
-  node.left = left, node.right = right;
-  node.box = l.box + r.box;
-  node.length = l.length + r.length;
-  node.has_boundary = l.has_boundary || r.has_boundary;
-  node.has_flat = l.has_flat || r.has_flat;
-  node.axis = l.axis, node.half_angle = l.half_angle;
-  merge_cones(node.axis, node.half_angle, r.axis, r.half_angle);
+  // Split in the middle, or at the mesh boundary closest to it.
+  int middle = (begin + end) / 2;
+  if (!one_mesh) {
+    int lo = middle, hi = middle;
+    while (lo > begin + 1 && mesh_of(lo - 1) == mesh_of(lo)) --lo;
+    while (hi < end - 1 && mesh_of(hi - 1) == mesh_of(hi)) ++hi;
+    const bool lo_is_boundary = mesh_of(lo - 1) != mesh_of(lo);
+    const bool hi_is_boundary = mesh_of(hi - 1) != mesh_of(hi);
+    middle = lo_is_boundary && (!hi_is_boundary || middle - lo <= hi - middle) ? lo : hi;
+  }
+  const int left = build(begin, middle, id, level + 1);
+  const int right = build(middle, end, id, level + 1);
+  nodes_[id].left = left, nodes_[id].right = right;
   return id;
 }
 
 double EdgeTree::importance(const Node& n, const Vec3d& x, const Vec3d* above) const {
+  // A leaf's importance is exact: the arc length its discontinuity edges subtend at x. No descent can end
+  // in a leaf that holds nothing to sample.
+  if (n.count > 0) {
+    double arcs[kBucket];
+    return bucket_arcs(n, x, above, arcs);
+  }
+  // Above the meshes' own subtrees, a node's importance is that of its children: one bound over a floor's
+  // long edges and an object's short ones would be near every point and say little.
+  if (n.several_meshes) return importance(nodes_[n.left], x, above) + importance(nodes_[n.right], x, above);
   const Vec3d lo(n.box.xmin(), n.box.ymin(), n.box.zmin()), hi(n.box.xmax(), n.box.ymax(), n.box.zmax());
   if (above) {  // culled when every corner is on or below the surface's plane
     double top = -1e300;
@@ -131,21 +131,25 @@ double EdgeTree::importance(const Node& n, const Vec3d& x, const Vec3d* above) c
     }
     if (top <= 1e-9 * (1 + length(hi - lo))) return 0;
   }
-  const Vec3d centre = (lo + hi) * 0.5;
-  const double radius = 0.5 * length(hi - lo);
-  const double dist = length(centre - x);
-  // Normal-cone test (faces seen from x): n · (x − v) has one sign over the whole node when the cone of
-  // directions from the box to x, widened by the normal cone, stays within one hemisphere of the cone's axis.
-  if (!n.has_boundary && n.half_angle < kPi && dist > radius) {
-    const double spread = n.half_angle + std::asin(std::min(1.0, radius / dist));
-    const double a = angle_between(n.axis, (x - centre) / dist);
-    const bool all_front = a + spread<kPi / 2, all_back = a - spread> kPi / 2;
+  // Every face f below has n_f · (x − v_f) = n_f · (x − o) − n_f · (v_f − o); the first term lies within
+  // d·cos(α ± half) (α: angle between the cone axis and x − o), the second within the stored offsets. When
+  // all are positive (every face towards x) or all negative, no edge below is a silhouette.
+  double straddle = 1;
+  if (n.half_angle < kPi) {
+    const Vec3d to_x = x - box_centre(n);
+    const double d = length(to_x);
+    const double alpha = d > 0 ? angle_between(n.axis, to_x / d) : kPi / 2;
+    const double least = d * std::cos(std::min(alpha + n.half_angle, kPi)) - n.offset_hi;
+    const double most = d * std::cos(std::max(alpha - n.half_angle, 0.0)) - n.offset_lo;
+    const double tolerance = 1e-9 * (1 + d + length(hi - lo));
+    const bool all_front = least > tolerance, all_back = most < -tolerance;
     if (all_back || (all_front && !n.has_flat)) return 0;
+    if (!n.has_flat) straddle = std::clamp(4 * std::min(most, -least) / (most - least), 0.02, 1.0);
   }
-  // Length over squared distance to the box, clamped for points inside or near it.
+  // A bound on the arc length the node's edges subtend: length over the distance to the box, at most π per
+  // edge.
   Vec3d nearest(std::clamp(x.x, lo.x, hi.x), std::clamp(x.y, lo.y, hi.y), std::clamp(x.z, lo.z, hi.z));
-  const double d2 = std::max(length_squared(nearest - x), 1e-4 * (1e-6 + length_squared(hi - lo)));
-  return n.length / d2;
+  return straddle * std::min(std::min(n.length, 1.6 * length(hi - lo)) / length(nearest - x), kPi * n.edges);
 }
 
 double EdgeTree::bucket_arcs(const Node& leaf, const Vec3d& x, const Vec3d* above, double* arcs) const {

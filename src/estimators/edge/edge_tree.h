@@ -36,13 +36,19 @@ class EdgeTree {
     CGAL::Bbox_3 box;
     Vec3d axis;             ///< normal cone: unit axis …
     double half_angle = 0;  ///< … and half-angle (radians); ≥ π: any direction
+    double offset_lo = 0, offset_hi = 0;  ///< range of n · (v − box centre) over the faces' planes
     double length = 0;      ///< Σ edge lengths
-    bool has_boundary = false, has_flat = false;
+    int edges = 0;          ///< how many edges lie below
+    bool has_boundary = false, has_flat = false, several_meshes = false;
     int left = -1, right = -1, parent = -1;
     int first = 0, count = 0;  ///< leaves: a bucket of edges order_[first, first + count)
   };
   static constexpr int kBucket = 8;  ///< edges per leaf, chosen among exactly by arc length
-  int build(std::vector<int>& order, int begin, int end, int parent, int level);
+  int build(int begin, int end, int parent, int level);
+  void bound(Node& node, int begin, int end) const;  ///< box, cone, offsets, length of order_[begin, end)
+  static Vec3d box_centre(const Node& n) {
+    return Vec3d(n.box.xmin() + n.box.xmax(), n.box.ymin() + n.box.ymax(), n.box.zmin() + n.box.zmax()) * 0.5;
+  }
   double importance(const Node& n, const Vec3d& x, const Vec3d* above) const;
 
   const Scene& scene_;
