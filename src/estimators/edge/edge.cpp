@@ -1,7 +1,9 @@
 #include "estimators/edge/edge.h"
 
+#include <memory>
 
 #include "estimators/edge/edge_set.h"
+#include "estimators/edge/edge_tree.h"
 #include "estimators/edge/primary_edges.h"
 #include "estimators/edge/secondary_edges.h"
 #include "render/render_image.h"
@@ -28,10 +30,12 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
   if (opt.primary)
     add_primary_boundary(scene, set, state, state0, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp,
                          r.seed, tiles, e.gradient, stats);
-  if (opt.secondary)
-    add_secondary_boundary(scene, set, state, state0, accel,
-                           opt.secondary_spp > 0 ? opt.secondary_spp : r.spp, r.seed, tiles, opt.hierarchy,
-                           e.gradient, stats);
+  if (opt.secondary) {
+    // Built once per run (the scene at θ₀), shared by every path vertex of the pass.
+    const std::unique_ptr<EdgeTree> tree = opt.hierarchy ? std::make_unique<EdgeTree>(scene, set) : nullptr;
+    add_secondary_boundary(scene, set, tree.get(), state, state0, accel,
+                           opt.secondary_spp > 0 ? opt.secondary_spp : r.spp, r.seed, tiles, e.gradient, stats);
+  }
   e.rays += stats.rays;
   e.nonfinite += stats.nonfinite;
   return e;

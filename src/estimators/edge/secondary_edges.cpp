@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <memory>
 
 #include "core/rng.h"
 #include "estimators/edge/edge_tree.h"
@@ -59,13 +58,11 @@ size_t EdgeArcs::pick(double u) const {
   return std::min(edge.size() - 1, size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()));
 }
 
-void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<Dual>& state,
-                            const SceneState<double>& state0, const Accel& accel, int samples_per_pixel,
-                            uint64_t seed, const TileOptions& tiles, bool use_hierarchy, Image& gradient,
+void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTree* tree,
+                            const SceneState<Dual>& state, const SceneState<double>& state0, const Accel& accel,
+                            int samples_per_pixel, uint64_t seed, const TileOptions& tiles, Image& gradient,
                             BoundaryStats& stats) {
   if (set.edges.empty() || samples_per_pixel <= 0) return;
-  std::unique_ptr<EdgeTree> tree;
-  if (use_hierarchy) tree = std::make_unique<EdgeTree>(scene, set);
   const Camera& cam = scene.camera;
   const PixelFilter filter(cam.filter_stddev, cam.filter_radius);
   const PathTracer<double> tracer(scene, state0, accel, filter);

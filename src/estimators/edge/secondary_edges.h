@@ -14,13 +14,15 @@
 
 namespace vg {
 
+class EdgeTree;
+
 /// Adds the secondary boundary term (samples_per_pixel paths per pixel, one edge sample per vertex) to the
-/// gradient; edges come from the hierarchy (edge_tree.h), or from a linear scan by arc length when
-/// use_hierarchy is off (the exact reference). Per-pixel sums in a fixed order: deterministic for any thread
-/// count.
-void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<Dual>& state,
-                            const SceneState<double>& state0, const Accel& accel, int samples_per_pixel,
-                            uint64_t seed, const TileOptions& tiles, bool use_hierarchy, Image& gradient,
+/// gradient; edges come from the hierarchy `tree` (edge_tree.h, built over `set`), or from a linear scan by
+/// arc length when it is null (the exact reference). Per-pixel sums in a fixed order: deterministic for any
+/// thread count.
+void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTree* tree,
+                            const SceneState<Dual>& state, const SceneState<double>& state0, const Accel& accel,
+                            int samples_per_pixel, uint64_t seed, const TileOptions& tiles, Image& gradient,
                             BoundaryStats& stats);
 
 /// The arc-length distribution over the edges seen from x (exposed for tests): candidates and their CDF.
