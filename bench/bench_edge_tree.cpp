@@ -95,7 +95,13 @@ void secondary_pass(benchmark::State& state, bool use_tree) {
 
 }  // namespace
 
-BENCHMARK(edge_tree_build)->Arg(23)->Arg(66)->Arg(183)->Arg(409)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(edge_tree_build)
+    ->Arg(23)
+    ->Arg(66)
+    ->Arg(183)
+    ->Arg(409)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 BENCHMARK(edge_tree_sample)->Arg(23)->Arg(66)->Arg(183)->Arg(409);
 BENCHMARK_CAPTURE(secondary_pass, hierarchy, true)
     ->Arg(23)
@@ -104,4 +110,8 @@ BENCHMARK_CAPTURE(secondary_pass, hierarchy, true)
     ->Arg(409)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(secondary_pass, linear_scan, false)->Arg(23)->Arg(66)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(secondary_pass, linear_scan, false)
+    ->Arg(23)
+    ->Arg(66)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();

@@ -184,55 +184,56 @@ TEST(EdgeSampling, NoNonFiniteValuesOnShippedScenes) { test::expect_finite_on_sh
 
 namespace vg {
 
-// The hierarchy's pdf is exact: sampled frequencies match pdf(), and its mass lies on discontinuity edges
-// only.
+// The hierarchy's pdf is exact, with and without the cosine weighting of diffuse surfaces: sampled
+// frequencies match pdf(), its mass lies on discontinuity edges only, and Σ pdf + P(no edge) = 1.
 TEST(EdgeTree, SampledFrequenciesMatchThePdf) {
   Scene scene = test::small_scene("shadow.json", 8);
   const EdgeSet set = extract_edges(scene);
   const EdgeTree tree(scene, set);
   const Vec3d up(0, 0, 1);
-  for (const Vec3d x : {Vec3d(1.3, -0.5, 0), Vec3d(0.3, 0.2, 0)}) {
-    std::vector<double> pdf(set.edges.size());
-    double mass = 0;
-    for (size_t e = 0; e < set.edges.size(); ++e) {
-      pdf[e] = tree.pdf(x, &up, int(e));
-      mass += pdf[e];
-      if (pdf[e] > 0) {
-        const MeshEdge& me = set.edges[e];
-        EXPECT_TRUE(is_discontinuity(me, scene.meshes[me.mesh].positions[me.v0], x,
-                                     scene.meshes[me.mesh].normals.empty()));
+  for (const bool cosine : {false, true})
+    for (const Vec3d x : {Vec3d(1.3, -0.5, 0), Vec3d(0.3, 0.2, 0)}) {
+      std::vector<double> pdf(set.edges.size());
+      double mass = 0;
+      for (size_t e = 0; e < set.edges.size(); ++e) {
+        pdf[e] = tree.pdf(x, &up, int(e), cosine);
+        mass += pdf[e];
+        if (pdf[e] > 0) {
+          const MeshEdge& me = set.edges[e];
+          EXPECT_TRUE(is_discontinuity(me, scene.meshes[me.mesh].positions[me.v0], x,
+                                       scene.meshes[me.mesh].normals.empty()));
+        }
       }
-    }
-    EXPECT_GT(mass, 0.01);
-    EXPECT_LE(mass, 1 + 1e-12);
-    const int n = 400000;
-    std::vector<int> count(set.edges.size(), 0);
-    int failed = 0;
-    for (int i = 0; i < n; ++i) {
-      const EdgeTree::Pick p = tree.sample(x, &up, (i + 0.5) / n);
-      if (p.edge < 0) {
-        ++failed;
-        continue;
+      EXPECT_GT(mass, 0.01);
+      EXPECT_LE(mass, 1 + 1e-12);
+      const int n = 400000;
+      std::vector<int> count(set.edges.size(), 0);
+      int failed = 0;
+      for (int i = 0; i < n; ++i) {
+        const EdgeTree::Pick p = tree.sample(x, &up, (i + 0.5) / n, cosine);
+        if (p.edge < 0) {
+          ++failed;
+          continue;
+        }
+        ++count[p.edge];
+        ASSERT_NEAR(p.pdf, pdf[p.edge], 1e-12 * (1 + pdf[p.edge]));
       }
-      ++count[p.edge];
-      ASSERT_NEAR(p.pdf, pdf[p.edge], 1e-12 * (1 + pdf[p.edge]));
-    }
-    // χ² over edges with an expected count of at least 5 (the rest pooled).
-    double chi2 = 0, pooled_expected = 0, pooled_observed = 0;
-    int dof = 0;
-    for (size_t e = 0; e < set.edges.size(); ++e) {
-      const double expected = pdf[e] * n;
-      if (expected >= 5) {
-        chi2 += (count[e] - expected) * (count[e] - expected) / expected;
-        ++dof;
-      } else {
-        pooled_expected += expected, pooled_observed += count[e];
+      // χ² over edges with an expected count of at least 5 (the rest pooled).
+      double chi2 = 0, pooled_expected = 0, pooled_observed = 0;
+      int dof = 0;
+      for (size_t e = 0; e < set.edges.size(); ++e) {
+        const double expected = pdf[e] * n;
+        if (expected >= 5) {
+          chi2 += (count[e] - expected) * (count[e] - expected) / expected;
+          ++dof;
+        } else {
+          pooled_expected += expected, pooled_observed += count[e];
+        }
       }
+      EXPECT_NEAR(double(failed) / n, 1 - mass, 5e-3);
+      EXPECT_LT(chi2, dof + 5 * std::sqrt(2.0 * dof));  // stratified u: far below this in practice
+      EXPECT_NEAR(pooled_observed, pooled_expected, 5 * std::sqrt(pooled_expected + 1));
     }
-    EXPECT_NEAR(double(failed) / n, 1 - mass, 5e-3);
-    EXPECT_LT(chi2, dof + 5 * std::sqrt(2.0 * dof));  // stratified u: far below this in practice
-    EXPECT_NEAR(pooled_observed, pooled_expected, 5 * std::sqrt(pooled_expected + 1));
-  }
 }
 
 // Efficiency of the hierarchy on a finely tessellated occluder (shadow.json with a 15,870-edge geodesic
@@ -262,7 +263,7 @@ TEST(EdgeTree, DescentsReachDiscontinuitiesOnAFineSphere) {
     }
     std::printf("[ measured ] x = (%.1f, %.1f): descent mass on discontinuities %.3f, variance factor %.2f\n",
                 x.x, x.y, mass, variance_factor);
-    EXPECT_GT(mass, 0.5);            // measured 0.71, 0.64
+    EXPECT_GT(mass, 0.5);             // measured 0.71, 0.64
     EXPECT_LT(variance_factor, 5.0);  // measured 1.96, 3.20
   }
 }

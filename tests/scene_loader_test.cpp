@@ -25,7 +25,8 @@ TEST(Shapes, GeneratorsHaveTheExpectedTopology) {
 
 TEST(Shapes, ClosedShapesFaceOutwards) {
   // Σ over triangles of (centroid · area-normal) = 3 × volume > 0 for outward-facing closed meshes.
-  for (const ShapeData& s : {make_cube(), make_icosphere(2), make_geodesic_sphere(3), make_cylinder(24, true)}) {
+  for (const ShapeData& s :
+       {make_cube(), make_icosphere(2), make_geodesic_sphere(3), make_cylinder(24, true)}) {
     double v = 0;
     for (const auto& t : s.triangles) {
       Vec3d a = s.positions[t[0]], b = s.positions[t[1]], c = s.positions[t[2]];

@@ -82,8 +82,7 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
       sh.fail("frequency", "give either subdivisions or frequency, not both");
     s = sh.has("frequency") ? make_geodesic_sphere(sh.integer("frequency", 1, 1, 600))
                             : make_icosphere(sh.integer("subdivisions", 3, 0, 9));
-  }
-  else if (gen == "cylinder")
+  } else if (gen == "cylinder")
     s = make_cylinder(sh.integer("segments", 64, 3, 1 << 20), sh.boolean("capped", true));
   else if (gen == "heightfield") {
     const json& res = sh.require("resolution");

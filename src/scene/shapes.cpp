@@ -125,12 +125,18 @@ ShapeData make_geodesic_sphere(int frequency) {
     for (int i = 0; i <= n; ++i)
       for (int j = 0; i + j <= n; ++j) {
         const int w = n - i - j;
-        if (w == n) at(i, j) = tri[0];
-        else if (i == n) at(i, j) = tri[1];
-        else if (j == n) at(i, j) = tri[2];
-        else if (j == 0) at(i, j) = edge_vertex(tri[0], tri[1], i);
-        else if (i == 0) at(i, j) = edge_vertex(tri[0], tri[2], j);
-        else if (w == 0) at(i, j) = edge_vertex(tri[1], tri[2], j);
+        if (w == n)
+          at(i, j) = tri[0];
+        else if (i == n)
+          at(i, j) = tri[1];
+        else if (j == n)
+          at(i, j) = tri[2];
+        else if (j == 0)
+          at(i, j) = edge_vertex(tri[0], tri[1], i);
+        else if (i == 0)
+          at(i, j) = edge_vertex(tri[0], tri[2], j);
+        else if (w == 0)
+          at(i, j) = edge_vertex(tri[1], tri[2], j);
         else {
           s.positions.push_back(normalize(corner[tri[0]] * double(w) + corner[tri[1]] * double(i) +
                                           corner[tri[2]] * double(j)));

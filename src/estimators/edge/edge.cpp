@@ -34,7 +34,8 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
     // Built once per run (the scene at θ₀), shared by every path vertex of the pass.
     const std::unique_ptr<EdgeTree> tree = opt.hierarchy ? std::make_unique<EdgeTree>(scene, set) : nullptr;
     add_secondary_boundary(scene, set, tree.get(), state, state0, accel,
-                           opt.secondary_spp > 0 ? opt.secondary_spp : r.spp, r.seed, tiles, e.gradient, stats);
+                           opt.secondary_spp > 0 ? opt.secondary_spp : r.spp, r.seed, tiles, e.gradient,
+                           stats);
   }
   e.rays += stats.rays;
   e.nonfinite += stats.nonfinite;

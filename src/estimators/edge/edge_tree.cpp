@@ -17,6 +17,15 @@ using Kernel = CGAL::Simple_cartesian<double>;
 
 double angle_between(const Vec3d& a, const Vec3d& b) { return std::acos(std::clamp(dot(a, b), -1.0, 1.0)); }
 
+// A diffuse surface weighs what it sees by cos θ about its normal: an upper bound of cos θ over a ball seen
+// from x (the cone from x around it), kept at least 0.05 so that a loose bound cannot make a pdf tiny.
+double cosine_weight(const Vec3d& normal, const Vec3d& x, const Vec3d& centre, double radius) {
+  const double d = length(centre - x);
+  if (d <= radius) return 1;
+  const double a = angle_between(normal, (centre - x) / d) - std::asin(radius / d);
+  return std::max(std::cos(std::max(a, 0.0)), 0.05);
+}
+
 }  // namespace
 
 EdgeTree::EdgeTree(const Scene& scene, const EdgeSet& set) : scene_(scene), set_(set) {
@@ -112,16 +121,17 @@ int EdgeTree::build(int begin, int end, int parent, int level) {
   return id;
 }
 
-double EdgeTree::importance(const Node& n, const Vec3d& x, const Vec3d* above) const {
+double EdgeTree::importance(const Node& n, const Vec3d& x, const Vec3d* above, bool cosine) const {
   // A leaf's importance is exact: the arc length its discontinuity edges subtend at x. No descent can end
   // in a leaf that holds nothing to sample.
   if (n.count > 0) {
     double arcs[kBucket];
-    return bucket_arcs(n, x, above, arcs);
+    return bucket_arcs(n, x, above, cosine, arcs);
   }
   // Above the meshes' own subtrees, a node's importance is that of its children: one bound over a floor's
   // long edges and an object's short ones would be near every point and say little.
-  if (n.several_meshes) return importance(nodes_[n.left], x, above) + importance(nodes_[n.right], x, above);
+  if (n.several_meshes)
+    return importance(nodes_[n.left], x, above, cosine) + importance(nodes_[n.right], x, above, cosine);
   const Vec3d lo(n.box.xmin(), n.box.ymin(), n.box.zmin()), hi(n.box.xmax(), n.box.ymax(), n.box.zmax());
   if (above) {  // culled when every corner is on or below the surface's plane
     double top = -1e300;
@@ -149,10 +159,14 @@ double EdgeTree::importance(const Node& n, const Vec3d& x, const Vec3d* above) c
   // A bound on the arc length the node's edges subtend: length over the distance to the box, at most π per
   // edge.
   Vec3d nearest(std::clamp(x.x, lo.x, hi.x), std::clamp(x.y, lo.y, hi.y), std::clamp(x.z, lo.z, hi.z));
-  return straddle * std::min(std::min(n.length, 1.6 * length(hi - lo)) / length(nearest - x), kPi * n.edges);
+  const double arc_bound =
+      std::min(std::min(n.length, 1.6 * length(hi - lo)) / length(nearest - x), kPi * n.edges);
+  const double weight = above && cosine ? cosine_weight(*above, x, box_centre(n), 0.5 * length(hi - lo)) : 1;
+  return straddle * weight * arc_bound;
 }
 
-double EdgeTree::bucket_arcs(const Node& leaf, const Vec3d& x, const Vec3d* above, double* arcs) const {
+double EdgeTree::bucket_arcs(const Node& leaf, const Vec3d& x, const Vec3d* above, bool cosine,
+                             double* arcs) const {
   double total = 0;
   for (int i = 0; i < leaf.count; ++i) {
     const MeshEdge& e = set_.edges[order_[leaf.first + i]];
@@ -165,19 +179,20 @@ double EdgeTree::bucket_arcs(const Node& leaf, const Vec3d& x, const Vec3d* abov
     if (above && std::max(dot(*above, d0) / l0, dot(*above, d1) / l1) <= 1e-9) continue;
     if (!(length(cross(d0, d1)) > 1e-12 * l0 * l1)) continue;
     arcs[i] = angle_between(d0 / l0, d1 / l1);
+    if (above && cosine) arcs[i] *= cosine_weight(*above, x, x + (d0 + d1) * 0.5, 0.5 * length(d1 - d0));
     total += arcs[i];
   }
   return total;
 }
 
-EdgeTree::Pick EdgeTree::sample(const Vec3d& x, const Vec3d* above, double u) const {
+EdgeTree::Pick EdgeTree::sample(const Vec3d& x, const Vec3d* above, double u, bool cosine) const {
   Pick p;
-  if (nodes_.empty() || importance(nodes_[0], x, above) <= 0) return p;
+  if (nodes_.empty() || importance(nodes_[0], x, above, cosine) <= 0) return p;
   int id = 0;
   double pdf = 1;
   while (nodes_[id].count == 0) {
-    const double il = importance(nodes_[nodes_[id].left], x, above);
-    const double ir = importance(nodes_[nodes_[id].right], x, above);
+    const double il = importance(nodes_[nodes_[id].left], x, above, cosine);
+    const double ir = importance(nodes_[nodes_[id].right], x, above, cosine);
     if (!(il + ir > 0)) return p;
     const double pl = il / (il + ir);
     if (u < pl) {
@@ -191,10 +206,10 @@ EdgeTree::Pick EdgeTree::sample(const Vec3d& x, const Vec3d* above, double u) co
     }
     u = std::clamp(u, 0.0, std::nextafter(1.0, 0.0));
   }
-  // In the bucket: exactly by arc length among its discontinuity edges.
+  // In the bucket: exactly by (weighted) arc length among its discontinuity edges.
   const Node& leaf = nodes_[id];
   double arcs[kBucket];
-  const double total = bucket_arcs(leaf, x, above, arcs);
+  const double total = bucket_arcs(leaf, x, above, cosine, arcs);
   if (!(total > 0)) return p;
   double acc = 0;
   for (int i = 0; i < leaf.count; ++i) {
@@ -208,20 +223,20 @@ EdgeTree::Pick EdgeTree::sample(const Vec3d& x, const Vec3d* above, double u) co
   return p;
 }
 
-double EdgeTree::pdf(const Vec3d& x, const Vec3d* above, int e) const {
+double EdgeTree::pdf(const Vec3d& x, const Vec3d* above, int e, bool cosine) const {
   int id = leaf_of_.at(e);
-  if (importance(nodes_[0], x, above) <= 0) return 0;
+  if (importance(nodes_[0], x, above, cosine) <= 0) return 0;
   const Node& leaf = nodes_[id];
   double arcs[kBucket];
-  const double total = bucket_arcs(leaf, x, above, arcs);
+  const double total = bucket_arcs(leaf, x, above, cosine, arcs);
   double pdf = 0;
   for (int i = 0; i < leaf.count; ++i)
     if (order_[leaf.first + i] == e) pdf = total > 0 ? arcs[i] / total : 0;
   if (pdf == 0) return 0;
   while (nodes_[id].parent >= 0) {
     const Node& parent = nodes_[nodes_[id].parent];
-    const double il = importance(nodes_[parent.left], x, above),
-                 ir = importance(nodes_[parent.right], x, above);
+    const double il = importance(nodes_[parent.left], x, above, cosine),
+                 ir = importance(nodes_[parent.right], x, above, cosine);
     const double mine = id == parent.left ? il : ir;
     if (!(il + ir > 0) || mine <= 0) return 0;
     pdf *= mine / (il + ir);

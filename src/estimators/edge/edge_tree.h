@@ -23,10 +23,11 @@ class EdgeTree {
     double pdf = 0;  ///< probability of having picked it
   };
   /// Descends from the root with random numbers drawn from u (one per level, re-used by rescaling).
-  /// `above`: with it, nodes entirely below the plane through x with that normal are culled.
-  Pick sample(const Vec3d& x, const Vec3d* above, double u) const;
-  /// The probability that sample(x, above, ·) returns edge e.
-  double pdf(const Vec3d& x, const Vec3d* above, int e) const;
+  /// `above`: with it, nodes entirely below the plane through x with that normal are culled; with `cosine`
+  /// too (a diffuse surface), nodes and edges are weighed by a bound of cos θ about that normal.
+  Pick sample(const Vec3d& x, const Vec3d* above, double u, bool cosine = false) const;
+  /// The probability that sample(x, above, ·, cosine) returns edge e.
+  double pdf(const Vec3d& x, const Vec3d* above, int e, bool cosine = false) const;
 
   size_t node_count() const { return nodes_.size(); }
   int depth() const { return depth_; }
@@ -34,11 +35,11 @@ class EdgeTree {
  private:
   struct Node {
     CGAL::Bbox_3 box;
-    Vec3d axis;             ///< normal cone: unit axis …
-    double half_angle = 0;  ///< … and half-angle (radians); ≥ π: any direction
+    Vec3d axis;                           ///< normal cone: unit axis …
+    double half_angle = 0;                ///< … and half-angle (radians); ≥ π: any direction
     double offset_lo = 0, offset_hi = 0;  ///< range of n · (v − box centre) over the faces' planes
-    double length = 0;      ///< Σ edge lengths
-    int edges = 0;          ///< how many edges lie below
+    double length = 0;                    ///< Σ edge lengths
+    int edges = 0;                        ///< how many edges lie below
     bool has_boundary = false, has_flat = false, several_meshes = false;
     int left = -1, right = -1, parent = -1;
     int first = 0, count = 0;  ///< leaves: a bucket of edges order_[first, first + count)
@@ -49,12 +50,13 @@ class EdgeTree {
   static Vec3d box_centre(const Node& n) {
     return Vec3d(n.box.xmin() + n.box.xmax(), n.box.ymin() + n.box.ymax(), n.box.zmin() + n.box.zmax()) * 0.5;
   }
-  double importance(const Node& n, const Vec3d& x, const Vec3d* above) const;
+  double importance(const Node& n, const Vec3d& x, const Vec3d* above, bool cosine) const;
 
   const Scene& scene_;
   const EdgeSet& set_;
-  // Within a leaf: arc lengths of the bucket's edges that are discontinuities seen from x (0 for the others).
-  double bucket_arcs(const Node& leaf, const Vec3d& x, const Vec3d* above, double* arcs) const;
+  // Within a leaf: (weighted) arc lengths of the bucket's edges that are discontinuities seen from x (0 for
+  // the others).
+  double bucket_arcs(const Node& leaf, const Vec3d& x, const Vec3d* above, bool cosine, double* arcs) const;
 
   std::vector<Node> nodes_;
   std::vector<int> order_;    ///< edges in Hilbert order; leaves hold ranges of it

@@ -59,9 +59,9 @@ size_t EdgeArcs::pick(double u) const {
 }
 
 void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTree* tree,
-                            const SceneState<Dual>& state, const SceneState<double>& state0, const Accel& accel,
-                            int samples_per_pixel, uint64_t seed, const TileOptions& tiles, Image& gradient,
-                            BoundaryStats& stats) {
+                            const SceneState<Dual>& state, const SceneState<double>& state0,
+                            const Accel& accel, int samples_per_pixel, uint64_t seed,
+                            const TileOptions& tiles, Image& gradient, BoundaryStats& stats) {
   if (set.edges.empty() || samples_per_pixel <= 0) return;
   const Camera& cam = scene.camera;
   const PixelFilter filter(cam.filter_stddev, cam.filter_radius);
@@ -97,7 +97,8 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
           int edge_index = -1;
           double edge_pdf = 0;
           if (tree) {
-            const EdgeTree::Pick pick = tree->sample(hit.p, above, rng.get(base + kEdgePick));
+            const bool diffuse = scene.materials[mesh.material].type == MaterialType::kDiffuse;
+            const EdgeTree::Pick pick = tree->sample(hit.p, above, rng.get(base + kEdgePick), diffuse);
             edge_index = pick.edge, edge_pdf = pick.pdf;
           } else {
             arcs.build(scene, set, hit.p, above);

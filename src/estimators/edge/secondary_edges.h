@@ -21,9 +21,9 @@ class EdgeTree;
 /// arc length when it is null (the exact reference). Per-pixel sums in a fixed order: deterministic for any
 /// thread count.
 void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTree* tree,
-                            const SceneState<Dual>& state, const SceneState<double>& state0, const Accel& accel,
-                            int samples_per_pixel, uint64_t seed, const TileOptions& tiles, Image& gradient,
-                            BoundaryStats& stats);
+                            const SceneState<Dual>& state, const SceneState<double>& state0,
+                            const Accel& accel, int samples_per_pixel, uint64_t seed,
+                            const TileOptions& tiles, Image& gradient, BoundaryStats& stats);
 
 /// The arc-length distribution over the edges seen from x (exposed for tests): candidates and their CDF.
 struct EdgeArcs {
