@@ -24,7 +24,8 @@ find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 
 file(GLOB_RECURSE VISGRAD_CORE_SOURCES CONFIGURE_DEPENDS
-  src/core/*.cpp src/scene/*.cpp src/render/*.cpp src/estimators/*.cpp src/metrics/*.cpp)
+  src/core/*.cpp src/scene/*.cpp src/render/*.cpp src/estimators/*.cpp src/metrics/*.cpp
+  src/experiment/*.cpp)
 add_library(visgrad_core STATIC ${VISGRAD_CORE_SOURCES})
 target_include_directories(visgrad_core PUBLIC src)
 target_compile_options(visgrad_core PUBLIC -Wall -Wextra -Wno-unused-parameter)
@@ -35,6 +36,8 @@ target_link_libraries(visgrad_core PUBLIC
 file(GLOB VISGRAD_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(visgrad ${VISGRAD_CLI_SOURCES})
 target_link_libraries(visgrad PRIVATE visgrad_core CLI11::CLI11)
+# meta.json of experiments records the commit of this source tree.
+target_compile_definitions(visgrad PRIVATE VISGRAD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 enable_testing()
 file(GLOB VISGRAD_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)

@@ -1,0 +1,56 @@
+#pragma once
+// An experiment spec (experiments/NAME.json): a sweep of scenes × parameters × estimators × sample counts,
+// with the settings of its fd references, expanded into independent cells. A cell is one `visgrad compare`
+// process (all estimators that share command-line options share it, and so share one reference and one
+// gradient-image row), so cells run in parallel with GNU parallel, or on other machines.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace vg {
+
+struct EstimatorVariant {
+  std::string label;                 ///< name in the tables, e.g. "reparam-no-cv"
+  std::string estimator;             ///< registry name, e.g. "reparam"
+  std::vector<std::string> options;  ///< extra compare options, e.g. {"--no-cv"}
+};
+
+struct SceneEntry {
+  std::string path;                 ///< resolved against the spec's folder
+  std::string name;                 ///< file stem, for the tables
+  std::vector<std::string> params;  ///< the spec's params unless the entry gives its own
+};
+
+struct ExperimentSpec {
+  std::string name, description, file;
+  std::vector<SceneEntry> scenes;
+  std::vector<EstimatorVariant> estimators;
+  std::vector<int> spp;
+  int runs = 1, width = 32, height = 32, reference_spp = 4096;
+  double fd_eps = 0.03;
+  uint64_t seed = 0;
+  nlohmann::json settings;  ///< the effective spec (after --quick), for meta.json
+};
+
+/// Reads and checks a spec; with quick, its "quick" object overrides size, spp, runs, reference_spp,
+/// scenes, params and estimators. Throws std::runtime_error naming the file and key at fault.
+ExperimentSpec load_experiment_spec(const std::string& path, bool quick);
+
+struct Cell {
+  std::string id;  ///< folder name under cells/
+  const SceneEntry* scene = nullptr;
+  std::string param;
+  int spp = 0;
+  std::vector<const EstimatorVariant*> variants;  ///< same options, one compare call
+};
+
+std::vector<Cell> expand_cells(const ExperimentSpec& spec);
+
+/// The shell command line that runs one cell with `visgrad_exe`, writing into out_dir/cells/ID.
+std::string cell_command(const ExperimentSpec& spec, const Cell& cell, const std::string& visgrad_exe,
+                         const std::string& out_dir, const std::string& cache_dir, int threads);
+
+/// Quotes a word for POSIX sh when it needs it.
+std::string shell_quote(const std::string& word);
+
+}  // namespace vg

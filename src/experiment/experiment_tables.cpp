@@ -1,0 +1,98 @@
+#include "experiment/experiment_tables.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/atomic_file.h"
+
+namespace vg {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string number(const json& v, const char* format) {
+  if (!v.is_number()) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, v.get<double>());
+  return buf;
+}
+
+}  // namespace
+
+void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cells,
+                        const std::string& out_dir, const json& run) {
+  const fs::path out(out_dir);
+  std::vector<json> results(cells.size());
+  size_t missing = 0;
+  std::string first_missing;
+  for (size_t i = 0; i < cells.size(); ++i) {
+    const fs::path file = out / "cells" / cells[i].id / "compare.json";
+    if (!fs::is_regular_file(file)) {
+      if (missing++ == 0) first_missing = cells[i].id;
+      continue;
+    }
+    try {
+      results[i] = json::parse(read_text_file(file.string()));
+    } catch (const json::parse_error& e) {
+      throw std::runtime_error(file.string() + ": not valid JSON");
+    }
+  }
+  if (missing > 0)
+    throw std::runtime_error(std::to_string(missing) + " of " + std::to_string(cells.size()) +
+                             " cells have no result in " + (out / "cells").string() +
+                             " (first: " + first_missing + "); run them first");
+
+  std::ostringstream csv, md;
+  csv << "scene,param,spp,estimator,runs,time_s,mae_rel,rmse,bias_rel,std_rel,nonfinite,reference_spp,"
+         "reference_time_s,images\n";
+  md << "# " << spec.name << "\n\n";
+  if (!spec.description.empty()) md << spec.description << "\n\n";
+  md << spec.width << "×" << spec.height << ", fd reference at " << spec.reference_spp << " spp (eps "
+     << spec.fd_eps << "), " << spec.runs << (spec.runs == 1 ? " run" : " runs") << " per estimator"
+     << (spec.settings.value("quick_mode", false) ? " (--quick)" : "") << ".\n\n"
+     << "| scene | param | spp | estimator | MAE_rel | bias_rel | std_rel | time (s) | non-finite | images "
+        "|\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
+  size_t rows = 0;
+  for (size_t i = 0; i < cells.size(); ++i) {
+    const Cell& c = cells[i];
+    const std::string images = "cells/" + c.id + "/gradients.png";
+    const json& rs = results[i].at("results");
+    for (const auto* v : c.variants) {
+      const auto it = std::find_if(rs.begin(), rs.end(),
+                                   [&](const json& r) { return r.at("estimator") == v->estimator; });
+      if (it == rs.end())
+        throw std::runtime_error((out / "cells" / c.id / "compare.json").string() + ": no result for " +
+                                 v->estimator);
+      const json& r = *it;
+      const json& ref = results[i].at("reference");
+      csv << c.scene->name << ',' << c.param << ',' << c.spp << ',' << v->label << ',' << r.at("runs") << ','
+          << r.at("time_s") << ',' << r.at("mae_rel") << ',' << r.at("rmse") << ',' << r.at("bias_rel") << ','
+          << (r.at("std_rel").is_null() ? "" : r.at("std_rel").dump()) << ',' << r.at("nonfinite") << ','
+          << ref.at("spp") << ',' << ref.at("time_s") << ',' << images << "\n";
+      md << "| " << c.scene->name << " | " << c.param << " | " << c.spp << " | " << v->label << " | "
+         << number(r.at("mae_rel"), "%.4f") << " | " << number(r.at("bias_rel"), "%.4f") << " | "
+         << (r.at("std_rel").is_null() ? "-" : number(r.at("std_rel"), "%.4f")) << " | "
+         << number(r.at("time_s"), "%.3f") << " | " << r.at("nonfinite") << " | [png](" << images << ") |\n";
+      ++rows;
+    }
+  }
+  md << "\nEach images link: the cell's reference | estimators gradient row (blue negative, red positive, "
+        "one "
+        "symmetric scale); primal.png beside it.\n";
+  json meta = run;
+  meta["experiment"] = spec.name;
+  meta["spec"] = spec.file;
+  meta["settings"] = spec.settings;
+  meta["cells"] = cells.size();
+  meta["rows"] = rows;
+  write_text_file((out / "table.csv").string(), csv.str());
+  write_text_file((out / "table.md").string(), md.str());
+  write_text_file((out / "meta.json").string(), meta.dump(2) + "\n");
+}
+
+}  // namespace vg
