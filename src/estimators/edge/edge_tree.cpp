@@ -154,10 +154,13 @@ double EdgeTree::importance(const Node& n, const Vec3d& x, const Vec3d* above, b
     const double tolerance = 1e-9 * (1 + d + length(hi - lo));
     const bool all_front = least > tolerance, all_back = most < -tolerance;
     if (all_back || (all_front && !n.has_flat)) return 0;
-    if (!n.has_flat) straddle = std::clamp(4 * std::min(most, -least) / (most - least), 0.02, 1.0);
+    // How far the node straddles the condition (a heuristic weight, never zero: the pdf stays exact).
+    if (!n.has_flat && most > least)
+      straddle = std::clamp(4 * std::min(most, -least) / (most - least), 0.02, 1.0);
   }
-  // A bound on the arc length the node's edges subtend: length over the distance to the box, at most π per
-  // edge.
+  // An estimate of the arc length its discontinuities subtend (only positivity matters for unbiasedness):
+  // the shorter of the edges' total length and of a silhouette curve across the box (1.6 × its diagonal),
+  // over the distance to the box; at most π per edge.
   Vec3d nearest(std::clamp(x.x, lo.x, hi.x), std::clamp(x.y, lo.y, hi.y), std::clamp(x.z, lo.z, hi.z));
   const double arc_bound =
       std::min(std::min(n.length, 1.6 * length(hi - lo)) / length(nearest - x), kPi * n.edges);
