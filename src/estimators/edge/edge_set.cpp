@@ -1,6 +1,8 @@
 #include "estimators/edge/edge_set.h"
 
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <stdexcept>
 
@@ -88,6 +90,18 @@ bool is_silhouette(const MeshEdge& e, const Vec3d& v0, const Vec3d& p) {
 bool is_discontinuity(const MeshEdge& e, const Vec3d& v0, const Vec3d& p, bool flat_shaded) {
   if (is_silhouette(e, v0, p)) return true;
   return flat_shaded && dot(e.n0, p - v0) > 0;  // both faces towards p: a shading edge
+}
+
+double discontinuity_arc(const MeshEdge& e, const Mesh& mesh, const Vec3d& x, const Vec3d* above) {
+  const Vec3d& v0 = mesh.positions[e.v0];
+  if (!is_discontinuity(e, v0, x, mesh.normals.empty())) return 0;
+  const Vec3d d0 = v0 - x, d1 = mesh.positions[e.v1] - x;
+  const double l0 = length(d0), l1 = length(d1);
+  if (!(l0 > 1e-9 && l1 > 1e-9)) return 0;
+  if (above && std::max(dot(*above, d0) / l0, dot(*above, d1) / l1) <= 1e-9) return 0;
+  const double arc = std::acos(std::clamp(dot(d0 / l0, d1 / l1), -1.0, 1.0));
+  if (!(arc > 1e-12) || !(length(cross(d0, d1)) > 1e-12 * l0 * l1)) return 0;  // x on the edge's line
+  return arc;
 }
 
 }  // namespace vg

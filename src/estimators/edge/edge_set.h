@@ -32,5 +32,10 @@ bool is_silhouette(const MeshEdge& e, const Vec3d& v0, const Vec3d& p);
 /// Whether e can be a discontinuity of what p sees: a silhouette, or, on a mesh shaded with face normals, any
 /// edge with a face towards p (the shading jumps across it).
 bool is_discontinuity(const MeshEdge& e, const Vec3d& v0, const Vec3d& p, bool flat_shaded);
+/// The arc (radians) that e subtends on the sphere of directions at x when it can be a discontinuity of what
+/// x sees, else 0: also 0 when x lies on the edge's line, and, with `above`, when e lies entirely on or below
+/// the plane through x with that normal (a reflecting surface integrates nothing there). Both the linear
+/// scan and the edge hierarchy sample by it.
+double discontinuity_arc(const MeshEdge& e, const Mesh& mesh, const Vec3d& x, const Vec3d* above);
 
 }  // namespace vg

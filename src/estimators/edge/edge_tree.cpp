@@ -174,14 +174,9 @@ double EdgeTree::bucket_arcs(const Node& leaf, const Vec3d& x, const Vec3d* abov
   for (int i = 0; i < leaf.count; ++i) {
     const MeshEdge& e = set_.edges[order_[leaf.first + i]];
     const Mesh& mesh = scene_.meshes[e.mesh];
+    arcs[i] = discontinuity_arc(e, mesh, x, above);
+    if (arcs[i] <= 0) continue;
     const Vec3d d0 = mesh.positions[e.v0] - x, d1 = mesh.positions[e.v1] - x;
-    const double l0 = length(d0), l1 = length(d1);
-    arcs[i] = 0;
-    if (!(l0 > 1e-9 && l1 > 1e-9)) continue;
-    if (!is_discontinuity(e, mesh.positions[e.v0], x, mesh.normals.empty())) continue;
-    if (above && std::max(dot(*above, d0) / l0, dot(*above, d1) / l1) <= 1e-9) continue;
-    if (!(length(cross(d0, d1)) > 1e-12 * l0 * l1)) continue;
-    arcs[i] = angle_between(d0 / l0, d1 / l1);
     if (above && cosine) arcs[i] *= cosine_weight(*above, x, x + (d0 + d1) * 0.5, 0.5 * length(d1 - d0));
     total += arcs[i];
   }

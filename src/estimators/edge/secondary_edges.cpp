@@ -36,17 +36,8 @@ void EdgeArcs::build(const Scene& scene, const EdgeSet& set, const Vec3d& x, con
   cdf.clear();
   total = 0;
   for (size_t i = 0; i < set.edges.size(); ++i) {
-    const MeshEdge& e = set.edges[i];
-    const Mesh& mesh = scene.meshes[e.mesh];
-    const Vec3d& v0 = mesh.positions[e.v0];
-    const Vec3d& v1 = mesh.positions[e.v1];
-    if (!is_discontinuity(e, v0, x, mesh.normals.empty())) continue;
-    const Vec3d d0 = v0 - x, d1 = v1 - x;
-    const double l0 = length(d0), l1 = length(d1);
-    if (!(l0 > 1e-9 && l1 > 1e-9)) continue;
-    if (above && std::max(dot(*above, d0) / l0, dot(*above, d1) / l1) <= 1e-9) continue;
-    const double arc = arc_between(d0 / l0, d1 / l1);
-    if (!(arc > 1e-12) || !(length(cross(d0, d1)) > 1e-12 * l0 * l1)) continue;  // x on the edge's line
+    const double arc = discontinuity_arc(set.edges[i], scene.meshes[set.edges[i].mesh], x, above);
+    if (arc <= 0) continue;
     total += arc;
     edge.push_back(int(i));
     cdf.push_back(total);
