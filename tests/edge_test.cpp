@@ -151,13 +151,15 @@ TEST(EdgeSampling, SharpObjectAndShadowSceneMatchFd) {
     const double edge = mae_rel(test::estimate(scene, "edge", &p, 128, 1).gradient, ref);
     const double naive = mae_rel(test::estimate(scene, "naive", &p, 128, 1).gradient, ref);
     // MAE_rel divides by max |ref|, so an all-zero gradient already scores mean|ref|/max|ref| over the mask
-    // (0.091 and 0.088 here): that, not 0.3, is what "misses the boundary term entirely" means on these scenes.
+    // (0.091 and 0.088 here): that, not 0.3, is what "misses the boundary term entirely" means on these
+    // scenes.
     const double zero = mae_rel(Image(ref.width(), ref.height()), ref);
-    std::printf("[ measured ] %s object.translate.x at 128 spp: edge MAE_rel %.4f, naive %.4f, zero image %.4f\n",
-                name, edge, naive, zero);
-    EXPECT_LT(edge, 0.05);          // measured 0.017 (sharp), 0.031 (shadow)
-    EXPECT_LT(edge, 0.5 * zero);    // edge recovers at least half of it (measured 0.18x, 0.38x)...
-    EXPECT_GT(naive, 0.8 * zero);   // ...naive next to none of it (measured 0.088 vs 0.091, 0.080 vs 0.088)
+    std::printf(
+        "[ measured ] %s object.translate.x at 128 spp: edge MAE_rel %.4f, naive %.4f, zero image %.4f\n",
+        name, edge, naive, zero);
+    EXPECT_LT(edge, 0.05);         // measured 0.017 (sharp), 0.031 (shadow)
+    EXPECT_LT(edge, 0.5 * zero);   // edge recovers at least half of it (measured 0.18x, 0.38x)...
+    EXPECT_GT(naive, 0.8 * zero);  // ...naive next to none of it (measured 0.088 vs 0.091, 0.080 vs 0.088)
   }
 }
 

@@ -18,18 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::vector<std::vector<std::string>> read_csv(const fs::path& file) {
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(read_text_file(file.string()));
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> row;
-    std::istringstream cells(line);
-    for (std::string cell; std::getline(cells, cell, ',');) row.push_back(cell);
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 // A one-scene spec in dir (scene paths are relative to the spec's folder).
 fs::path tiny_spec(const fs::path& dir, const std::string& extra = "") {
   const fs::path spec = dir / "tiny.json";
@@ -101,8 +89,8 @@ TEST(Experiment, EmitJobsThenCollectMatchesALocalRun) {
   const test::CommandResult local = test::run_visgrad(
       "experiment " + spec.string() + " --jobs 2 --quiet --out " + (dir / "local").string() + cache);
   ASSERT_EQ(local.exit_code, 0) << local.err;
-  const auto remote_rows = read_csv(dir / "remote" / "table.csv"),
-             local_rows = read_csv(dir / "local" / "table.csv");
+  const auto remote_rows = test::read_csv(dir / "remote" / "table.csv"),
+             local_rows = test::read_csv(dir / "local" / "table.csv");
   ASSERT_EQ(remote_rows.size(), 5u);  // header + 2 spp × 2 estimators
   ASSERT_EQ(local_rows.size(), remote_rows.size());
   const auto header = remote_rows[0];
@@ -119,6 +107,7 @@ TEST(Experiment, EmitJobsThenCollectMatchesALocalRun) {
 TEST(Experiment, EveryShippedSpecRunsQuick) {
   const fs::path dir = test::fresh_dir("experiment-quick");
   int specs = 0;
+  std::vector<std::string> refusals;
   for (const auto& entry : fs::directory_iterator(fs::path(VISGRAD_SOURCE_DIR) / "experiments")) {
     if (entry.path().extension() != ".json") continue;
     ++specs;
@@ -127,12 +116,21 @@ TEST(Experiment, EveryShippedSpecRunsQuick) {
         test::run_visgrad("experiment " + entry.path().string() + " --quick --jobs 2 --quiet --out " +
                           out.string() + " --cache " + (dir / "cache").string());
     ASSERT_EQ(r.exit_code, 0) << entry.path() << ": " << r.err;
-    const auto rows = read_csv(out / "table.csv");
+    const auto rows = test::read_csv(out / "table.csv");
     ASSERT_GE(rows.size(), 2u) << entry.path();
     const auto& header = rows[0];
     const size_t mae = std::find(header.begin(), header.end(), "mae_rel") - header.begin();
     const size_t nonfinite = std::find(header.begin(), header.end(), "nonfinite") - header.begin();
+    const size_t refused = std::find(header.begin(), header.end(), "refused") - header.begin();
+    ASSERT_LT(refused, header.size());
     for (size_t i = 1; i < rows.size(); ++i) {
+      ASSERT_EQ(rows[i].size(), header.size()) << entry.path() << " row " << i;
+      if (!rows[i][refused].empty()) {  // a recorded refusal has no numbers, and names the point light
+        refusals.push_back(rows[i][0] + " " + rows[i][3]);
+        EXPECT_EQ(rows[i][mae], "");
+        EXPECT_NE(rows[i][refused].find("point light"), std::string::npos) << rows[i][refused];
+        continue;
+      }
       const double v = std::stod(rows[i][mae]);
       EXPECT_TRUE(std::isfinite(v) && v >= 0) << entry.path() << " row " << i;
       EXPECT_EQ(rows[i][nonfinite], "0") << entry.path() << " row " << i;
@@ -140,12 +138,15 @@ TEST(Experiment, EveryShippedSpecRunsQuick) {
     EXPECT_TRUE(fs::exists(out / "table.md"));
     EXPECT_TRUE(fs::exists(out / "meta.json"));
   }
-  EXPECT_GE(specs, 2);
+  EXPECT_GE(specs, 6);
+  // Only the boundary methods refuse, and only the point light.
+  EXPECT_EQ(refusals, (std::vector<std::string>{"stab_point_light reparam", "stab_point_light edge"}));
   // The charts are drawn from those tables.
   const std::string plots = "VISGRAD_RESULTS=" + dir.string() + " VISGRAD_PLOTS=" + dir.string() + " " +
                             VISGRAD_SOURCE_DIR + "/plots/make_all > /dev/null";
   ASSERT_EQ(std::system(plots.c_str()), 0) << plots;
-  for (const char* chart : {"fig3_mae.png", "fig3_grid.png", "fig6_cv.png"})
+  for (const char* chart :
+       {"fig3_mae.png", "fig3_grid.png", "fig6_cv.png", "fig11_bias.png", "convergence.png", "stability.png"})
     EXPECT_GT(fs::file_size(dir / chart), 1000u) << chart;
 }
 

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <sstream>
 
 #include "core/atomic_file.h"
 #include "estimators/reference_cache.h"
@@ -30,6 +31,28 @@ void expect_finite_on_shipped_scenes(const std::string& estimator) {
     EXPECT_EQ(e.nonfinite, 0u) << estimator << " on " << name;
     for (double v : e.gradient.values()) ASSERT_TRUE(std::isfinite(v)) << estimator << " on " << name;
   }
+}
+
+std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& file) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(read_text_file(file.string()));
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> row(1);
+    bool quoted = false;
+    for (size_t i = 0; i < line.size(); ++i) {
+      const char c = line[i];
+      if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+        row.back() += '"', ++i;
+      else if (c == '"')
+        quoted = !quoted;
+      else if (c == ',' && !quoted)
+        row.emplace_back();
+      else
+        row.back() += c;
+    }
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 CommandResult run_visgrad(const std::string& args) {

@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "core/image.h"
 #include "estimators/estimator.h"
@@ -38,6 +39,9 @@ Image fd_reference_image(const Scene& scene, const Parameter& p, int spp, double
 
 /// Runs `estimator` on every shipped scene at a small size and expects no non-finite sample or pixel.
 void expect_finite_on_shipped_scenes(const std::string& estimator);
+
+/// The rows of a CSV file (RFC 4180 quoting: "a, ""b""" is one field), the header included.
+std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& file);
 
 /// A fresh empty folder under the system temporary folder.
 inline std::filesystem::path fresh_dir(const std::string& name) {

@@ -22,6 +22,7 @@ struct CompareOptions {
   int reference_spp = 1024;
   std::string cache_dir = "results/cache";
   bool json = false;
+  bool record_refusals = false;
 };
 
 // The reference uses its own seed so that its noise is independent of the runs it judges.
@@ -32,20 +33,34 @@ struct EstimatorResult {
   int spp = 0;
   double time_s = 0;  // mean per run
   uint64_t nonfinite = 0;
+  std::string refused;  ///< the estimator's Unsupported message, if it refused the scene
   RunStatistics stats;
   Image first_gradient, first_primal;
 };
 
 nlohmann::json or_null(double v) { return v >= 0 ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
+std::string csv_field(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
 void run_compare(const CompareOptions& o) {
   Scene scene = prepare_scene(o.common);
   const Parameter param = find_parameter(scene, o.param);
   std::vector<const Estimator*> ests;
+  std::vector<std::string> refusals;
   for (const auto& name : o.estimators) {
     const Estimator& e = find_estimator(name);
     if (!e.differentiates()) throw std::runtime_error("--estimators: '" + name + "' produces no gradient");
-    e.check_supported(scene, &param);
+    try {
+      e.check_supported(scene, &param);
+      refusals.emplace_back();
+    } catch (const Unsupported& why) {
+      if (!o.record_refusals) throw;
+      refusals.push_back(why.what());
+    }
     ests.push_back(&e);
   }
   const TileOptions tiles = tile_options(o.common);
@@ -76,10 +91,16 @@ void run_compare(const CompareOptions& o) {
 
   std::vector<EstimatorResult> results;
   const int spp = effective_spp(o.common, scene);
-  for (const Estimator* est : ests) {
+  for (size_t i = 0; i < ests.size(); ++i) {
+    const Estimator* est = ests[i];
     EstimatorResult r;
     r.name = est->name();
     r.spp = spp;
+    r.refused = refusals[i];
+    if (!r.refused.empty()) {
+      results.push_back(std::move(r));
+      continue;
+    }
     std::vector<Image> grads;
     for (int k = 0; k < o.runs; ++k) {
       EstimateRequest req;
@@ -103,13 +124,28 @@ void run_compare(const CompareOptions& o) {
   j["scene"] = o.common.scene_path;
   j["param"] = param.name;
   j["size"] = {scene.camera.width, scene.camera.height};
+  j["triangles"] = scene.triangle_count();
+  j["edges"] = scene.edge_count();
   j["reference"] = {{"estimator", o.reference_file.empty() ? "fd" : "file"},
                     {"spp", ref_spp},
                     {"eps", o.common.fd_eps},
                     {"time_s", ref.time_s},
                     {"file", ref.path}};
   j["results"] = nlohmann::json::array();
-  for (const auto& r : results)
+  for (const auto& r : results) {
+    if (!r.refused.empty()) {
+      j["results"].push_back({{"estimator", r.name},
+                              {"spp", r.spp},
+                              {"runs", 0},
+                              {"time_s", nullptr},
+                              {"mae_rel", nullptr},
+                              {"rmse", nullptr},
+                              {"bias_rel", nullptr},
+                              {"std_rel", nullptr},
+                              {"nonfinite", 0},
+                              {"refused", r.refused}});
+      continue;
+    }
     j["results"].push_back({{"estimator", r.name},
                             {"spp", r.spp},
                             {"runs", r.stats.runs},
@@ -119,6 +155,10 @@ void run_compare(const CompareOptions& o) {
                             {"bias_rel", r.stats.bias_rel},
                             {"std_rel", or_null(r.stats.std_rel)},
                             {"nonfinite", r.nonfinite}});
+  }
+  std::vector<const EstimatorResult*> ran;
+  for (const auto& r : results)
+    if (r.refused.empty()) ran.push_back(&r);
 
   if (o.common.out != "") {
     make_output_dir(o.common.out);
@@ -126,16 +166,21 @@ void run_compare(const CompareOptions& o) {
     const fs::path dir(o.common.out);
     write_text_file((dir / "compare.json").string(), j.dump(2) + "\n");
     std::ostringstream csv, md;
-    csv << "estimator,spp,runs,time_s,mae_rel,rmse,bias_rel,std_rel,nonfinite\n";
+    csv << "estimator,spp,runs,time_s,mae_rel,rmse,bias_rel,std_rel,nonfinite,refused\n";
     md << "# " << param.name << " on " << o.common.scene_path << "\n\n"
        << "Reference: " << (o.reference_file.empty() ? "fd at " + std::to_string(ref_spp) + " spp" : ref.path)
        << ", eps " << o.common.fd_eps << ", " << scene.camera.width << "x" << scene.camera.height << ".\n\n"
        << "| estimator | spp | runs | time (s) | MAE_rel | RMSE | bias_rel | std_rel | non-finite |\n"
        << "|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : results) {
+      if (!r.refused.empty()) {
+        csv << r.name << ',' << r.spp << ",0,,,,,,0," << csv_field(r.refused) << "\n";
+        md << "| " << r.name << " | " << r.spp << " | 0 | - | refused | - | - | - | - |\n";
+        continue;
+      }
       std::string std_rel = r.stats.std_rel >= 0 ? std::to_string(r.stats.std_rel) : "";
       csv << r.name << ',' << r.spp << ',' << r.stats.runs << ',' << r.time_s << ',' << r.stats.mae_rel << ','
-          << r.stats.rmse << ',' << r.stats.bias_rel << ',' << std_rel << ',' << r.nonfinite << "\n";
+          << r.stats.rmse << ',' << r.stats.bias_rel << ',' << std_rel << ',' << r.nonfinite << ",\n";
       char line[512];
       std::snprintf(line, sizeof line, "| %s | %d | %d | %.3f | %.4f | %.4g | %.4f | %s | %llu |\n",
                     r.name.c_str(), r.spp, r.stats.runs, r.time_s, r.stats.mae_rel, r.stats.rmse,
@@ -144,21 +189,25 @@ void run_compare(const CompareOptions& o) {
                     (unsigned long long)r.nonfinite);
       md << line;
     }
+    for (const auto& r : results)
+      if (!r.refused.empty()) md << "\n" << r.name << " refused: " << r.refused << "\n";
     md << "\n`gradients.png`, left to right: reference";
-    for (const auto& r : results) md << " | " << r.name;
+    for (const auto* r : ran) md << " | " << r->name;
     md << " (blue negative, white zero, red positive, one symmetric scale).\n";
     write_text_file((dir / "compare.csv").string(), csv.str());
     write_text_file((dir / "compare.md").string(), md.str());
     write_exr(ref.gradient, (dir / "reference.exr").string());
-    write_exr(results.front().first_primal, (dir / "primal.exr").string());
-    write_png_radiance(results.front().first_primal, (dir / "primal.png").string());
+    if (!ran.empty()) {
+      write_exr(ran.front()->first_primal, (dir / "primal.exr").string());
+      write_png_radiance(ran.front()->first_primal, (dir / "primal.png").string());
+    }
     const double scale = gradient_display_scale(ref.gradient);
     std::vector<const Image*> row = {&ref.gradient};
-    for (const auto& r : results) {
-      write_exr(r.first_gradient, (dir / ("grad_" + r.name + ".exr")).string());
-      write_png_gradient_row({&ref.gradient, &r.first_gradient}, (dir / ("grad_" + r.name + ".png")).string(),
-                             scale);
-      row.push_back(&r.first_gradient);
+    for (const auto* r : ran) {
+      write_exr(r->first_gradient, (dir / ("grad_" + r->name + ".exr")).string());
+      write_png_gradient_row({&ref.gradient, &r->first_gradient},
+                             (dir / ("grad_" + r->name + ".png")).string(), scale);
+      row.push_back(&r->first_gradient);
     }
     write_png_gradient_row(row, (dir / "gradients.png").string(), scale);
   }
@@ -172,10 +221,13 @@ void run_compare(const CompareOptions& o) {
     std::printf("%-10s %6s %5s %10s %9s %10s %9s %9s %9s\n", "estimator", "spp", "runs", "time_s", "MAE_rel",
                 "RMSE", "bias_rel", "std_rel", "nonfinite");
     for (const auto& r : results)
-      std::printf("%-10s %6d %5d %10.3f %9.4f %10.4g %9.4f %9s %9llu\n", r.name.c_str(), r.spp, r.stats.runs,
-                  r.time_s, r.stats.mae_rel, r.stats.rmse, r.stats.bias_rel,
-                  r.stats.std_rel >= 0 ? std::to_string(r.stats.std_rel).substr(0, 7).c_str() : "-",
-                  (unsigned long long)r.nonfinite);
+      if (!r.refused.empty())
+        std::printf("%-10s %6d refused: %s\n", r.name.c_str(), r.spp, r.refused.c_str());
+      else
+        std::printf("%-10s %6d %5d %10.3f %9.4f %10.4g %9.4f %9s %9llu\n", r.name.c_str(), r.spp,
+                    r.stats.runs, r.time_s, r.stats.mae_rel, r.stats.rmse, r.stats.bias_rel,
+                    r.stats.std_rel >= 0 ? std::to_string(r.stats.std_rel).substr(0, 7).c_str() : "-",
+                    (unsigned long long)r.nonfinite);
   }
 }
 
@@ -198,6 +250,9 @@ void add_compare_command(CLI::App& app) {
       ->excludes(ref_file);
   cmd->add_option("--cache", o.cache_dir, "folder of cached references ('' for none)")->capture_default_str();
   cmd->add_flag("--json", o.json, "print one JSON object on stdout");
+  cmd->add_flag("--record-refusals", o.record_refusals,
+                "an estimator that refuses the scene (e.g. a point light) is recorded as refused, with its "
+                "message, instead of failing the command");
   cmd->callback([] { run_compare(o); });
 }
 

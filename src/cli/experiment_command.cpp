@@ -50,7 +50,11 @@ void check_cells(const ExperimentSpec& spec) {
     const Scene scene = load_scene(s.path);
     for (const auto& p : s.params) {
       const Parameter param = find_parameter(scene, p);
-      for (const auto& v : spec.estimators) find_estimator(v.estimator).check_supported(scene, &param);
+      for (const auto& v : spec.estimators) try {
+          find_estimator(v.estimator).check_supported(scene, &param);
+        } catch (const Unsupported&) {
+          if (!spec.record_refusals) throw;
+        }
     }
   }
 }

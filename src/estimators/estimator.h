@@ -2,6 +2,7 @@
 // The estimator interface: one call renders the primal image and (for differentiating estimators) the
 // gradient image of one parameter. Runtime polymorphism here, templates in the hot loop (DESIGN.md).
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,12 @@ struct Estimate {
   double time_s = 0;  ///< wall time of run(), filled by run_estimator()
 };
 
+/// An input out of an estimator's scope (a point light for the boundary methods): a clean refusal, which
+/// experiments may record as an outcome (compare --record-refusals), unlike other errors.
+struct Unsupported : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 class Estimator {
  public:
   virtual ~Estimator() = default;
@@ -45,12 +52,13 @@ class Estimator {
   virtual std::string description() const = 0;
   /// Whether it produces a gradient (false for `none`).
   virtual bool differentiates() const { return true; }
-  /// Throws std::runtime_error with a clear message when the scene or parameter is out of its scope.
+  /// Throws Unsupported with a clear message naming the object when the scene or parameter is out of its
+  /// scope.
   virtual void check_supported(const Scene& scene, const Parameter* param) const {}
   virtual Estimate run(const EstimateRequest& request) const = 0;
 };
 
-/// Throws "<estimator>: emitter 'X' is a point light; <why>" for the first point light of the scene.
+/// Throws Unsupported("<estimator>: emitter 'X' is a point light; <why>") for the scene's first point light.
 void refuse_point_lights(const Scene& scene, const std::string& estimator, const std::string& why);
 
 /// An Estimate from a render: its primal, its first derivative image (if any), and its counters.

@@ -35,7 +35,7 @@ const Estimator& find_estimator(const std::string& name) {
 void refuse_point_lights(const Scene& scene, const std::string& estimator, const std::string& why) {
   for (const auto& e : scene.emitters)
     if (e.is_delta())
-      throw std::runtime_error(estimator + ": emitter '" + e.name + "' is a point light; " + why);
+      throw Unsupported(estimator + ": emitter '" + e.name + "' is a point light; " + why);
 }
 
 Estimate estimate_from(RenderOutput&& out) {

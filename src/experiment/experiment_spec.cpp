@@ -70,11 +70,12 @@ std::vector<SceneEntry> read_scenes(JsonObject& o, const fs::path& base,
       s.params = default_params;
     } else if (v[i].is_object()) {
       JsonObject so(v[i], o.file(), o.path("scenes[" + std::to_string(i) + "]"));
-      so.allow_only({"scene", "params"});
+      so.allow_only({"scene", "params", "note"});
       rel = so.string("scene");
+      s.note = so.string("note", "");
       s.params = so.has("params") ? string_list(so, "params") : default_params;
     } else {
-      o.fail("scenes[" + std::to_string(i) + "]", "expected a path or {scene, params}");
+      o.fail("scenes[" + std::to_string(i) + "]", "expected a path or {scene, params, note}");
     }
     s.path = (base / rel).lexically_normal().string();
     if (!fs::is_regular_file(s.path)) o.fail("scenes[" + std::to_string(i) + "]", "no such scene: " + s.path);
@@ -136,7 +137,7 @@ ExperimentSpec load_experiment_spec(const std::string& path, bool quick) {
   }
   JsonObject o(effective, path, "");
   o.allow_only({"name", "description", "scenes", "params", "estimators", "spp", "runs", "size",
-                "reference_spp", "fd_eps", "seed"});
+                "reference_spp", "fd_eps", "seed", "record_refusals"});
   spec.name = o.string("name");
   if (spec.name.empty() || sanitize(spec.name) != spec.name)
     o.fail("name", "expected letters, digits, '.', '-' or '_'");
@@ -152,6 +153,7 @@ ExperimentSpec load_experiment_spec(const std::string& path, bool quick) {
   spec.fd_eps = o.number("fd_eps", 0.03);
   if (!(spec.fd_eps > 0)) o.fail("fd_eps", "expected a positive number");
   spec.seed = uint64_t(o.integer("seed", 0, 0, 1 << 30));
+  spec.record_refusals = o.boolean("record_refusals", false);
   o.finish();
   effective["quick_mode"] = quick;
   spec.settings = effective;
@@ -231,6 +233,7 @@ std::string cell_command(const ExperimentSpec& spec, const Cell& cell, const std
                                     (fs::path(out_dir) / "cells" / cell.id).string(),
                                     "--quiet"};
   if (threads > 0) words.insert(words.end(), {"--threads", std::to_string(threads)});
+  if (spec.record_refusals) words.push_back("--record-refusals");
   for (const auto& opt : cell.variants[0]->options) words.push_back(opt);
   std::string line;
   for (const auto& w : words) {

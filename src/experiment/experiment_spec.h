@@ -19,6 +19,7 @@ struct SceneEntry {
   std::string path;                 ///< resolved against the spec's folder
   std::string name;                 ///< file stem, for the tables
   std::vector<std::string> params;  ///< the spec's params unless the entry gives its own
+  std::string note;                 ///< one sentence on what the case probes, for the tables
 };
 
 struct ExperimentSpec {
@@ -29,6 +30,7 @@ struct ExperimentSpec {
   int runs = 1, width = 32, height = 32, reference_spp = 4096;
   double fd_eps = 0.03;
   uint64_t seed = 0;
+  bool record_refusals = false;  ///< an estimator refusing a scene is an outcome (stability), not a failure
   nlohmann::json settings;  ///< the effective spec (after --quick), for meta.json
 };
 

@@ -21,6 +21,15 @@ std::string number(const json& v, const char* format) {
   return buf;
 }
 
+// A CSV field: plain numbers as they are, null as empty, strings quoted.
+std::string csv_value(const json& v) {
+  if (v.is_null()) return "";
+  if (!v.is_string()) return v.dump();
+  std::string out = "\"";
+  for (char c : v.get<std::string>()) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
 }  // namespace
 
 void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cells,
@@ -48,7 +57,7 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
 
   std::ostringstream csv, md;
   csv << "scene,param,spp,estimator,runs,time_s,mae_rel,rmse,bias_rel,std_rel,nonfinite,reference_spp,"
-         "reference_time_s,images\n";
+         "reference_time_s,images,refused,triangles,edges\n";
   md << "# " << spec.name << "\n\n";
   if (!spec.description.empty()) md << spec.description << "\n\n";
   md << spec.width << "×" << spec.height << ", fd reference at " << spec.reference_spp << " spp (eps "
@@ -58,6 +67,7 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
         "|\n"
      << "|---|---|---|---|---|---|---|---|---|---|\n";
   size_t rows = 0;
+  std::vector<std::string> refusals;
   for (size_t i = 0; i < cells.size(); ++i) {
     const Cell& c = cells[i];
     const std::string images = "cells/" + c.id + "/gradients.png";
@@ -70,20 +80,41 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
                                  v->estimator);
       const json& r = *it;
       const json& ref = results[i].at("reference");
+      const std::string refused = r.value("refused", "");
       csv << c.scene->name << ',' << c.param << ',' << c.spp << ',' << v->label << ',' << r.at("runs") << ','
-          << r.at("time_s") << ',' << r.at("mae_rel") << ',' << r.at("rmse") << ',' << r.at("bias_rel") << ','
-          << (r.at("std_rel").is_null() ? "" : r.at("std_rel").dump()) << ',' << r.at("nonfinite") << ','
-          << ref.at("spp") << ',' << ref.at("time_s") << ',' << images << "\n";
-      md << "| " << c.scene->name << " | " << c.param << " | " << c.spp << " | " << v->label << " | "
-         << number(r.at("mae_rel"), "%.4f") << " | " << number(r.at("bias_rel"), "%.4f") << " | "
-         << (r.at("std_rel").is_null() ? "-" : number(r.at("std_rel"), "%.4f")) << " | "
-         << number(r.at("time_s"), "%.3f") << " | " << r.at("nonfinite") << " | [png](" << images << ") |\n";
+          << csv_value(r.at("time_s")) << ',' << csv_value(r.at("mae_rel")) << ',' << csv_value(r.at("rmse"))
+          << ',' << csv_value(r.at("bias_rel")) << ',' << csv_value(r.at("std_rel")) << ','
+          << r.at("nonfinite") << ',' << ref.at("spp") << ',' << ref.at("time_s") << ','
+          << (refused.empty() ? images : "") << ',' << (refused.empty() ? "" : csv_value(refused)) << ','
+          << csv_value(results[i].value("triangles", json())) << ','
+          << csv_value(results[i].value("edges", json())) << "\n";
+      md << "| " << c.scene->name << " | " << c.param << " | " << c.spp << " | " << v->label << " | ";
+      if (!refused.empty()) {
+        refusals.push_back(c.scene->name + ", " + v->label + ": " + refused);
+        md << "refused [" << refusals.size() << "] | - | - | - | - | - |\n";
+      } else {
+        md << number(r.at("mae_rel"), "%.4f") << " | " << number(r.at("bias_rel"), "%.4f") << " | "
+           << (r.at("std_rel").is_null() ? "-" : number(r.at("std_rel"), "%.4f")) << " | "
+           << number(r.at("time_s"), "%.3f") << " | " << r.at("nonfinite") << " | [png](" << images
+           << ") |\n";
+      }
       ++rows;
     }
   }
   md << "\nEach images link: the cell's reference | estimators gradient row (blue negative, red positive, "
         "one "
         "symmetric scale); primal.png beside it.\n";
+  if (!refusals.empty()) {
+    md << "\nRefusals (the estimator's own message):\n\n";
+    for (size_t k = 0; k < refusals.size(); ++k) md << k + 1 << ". " << refusals[k] << "\n";
+  }
+  bool notes = false;
+  for (const auto& s : spec.scenes) notes |= !s.note.empty();
+  if (notes) {
+    md << "\nCases:\n\n";
+    for (const auto& s : spec.scenes)
+      if (!s.note.empty()) md << "- **" << s.name << "**: " << s.note << "\n";
+  }
   json meta = run;
   meta["experiment"] = spec.name;
   meta["spec"] = spec.file;

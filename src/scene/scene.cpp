@@ -1,5 +1,6 @@
 #include "scene/scene.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace vg {
@@ -21,6 +22,23 @@ size_t Scene::triangle_count() const {
   size_t n = 0;
   for (const auto& m : meshes) n += m.triangles.size();
   return n;
+}
+
+size_t Scene::edge_count() const {
+  size_t count = 0;
+  std::vector<uint64_t> keys;
+  for (const Mesh& m : meshes) {
+    keys.clear();
+    keys.reserve(3 * m.triangles.size());
+    for (const auto& t : m.triangles)
+      for (int k = 0; k < 3; ++k) {
+        const uint64_t a = t[k], b = t[(k + 1) % 3];
+        keys.push_back(std::min(a, b) << 32 | std::max(a, b));
+      }
+    std::sort(keys.begin(), keys.end());
+    count += size_t(std::unique(keys.begin(), keys.end()) - keys.begin());
+  }
+  return count;
 }
 
 void prepare_emitters(Scene& scene) {

@@ -86,6 +86,8 @@ struct Scene {
   int find_material(const std::string& name) const;
   int find_emitter(const std::string& name) const;
   size_t triangle_count() const;
+  /// Distinct edges (vertex-index pairs) over all meshes: the "edges" of the paper's complexity figures.
+  size_t edge_count() const;
 };
 
 /// Fills triangle_cdf / total_area of every area emitter from the mesh positions.

@@ -1,0 +1,65 @@
+#!/usr/bin/python3
+"""Fig. 10: geometric complexity, from results/fig10/. Left: MAE_rel against the scene's edge count at equal
+spp; middle: time per run against edge count; right: MAE_rel at equal time — each estimator's error at the
+other's time, read off the straight log-log line through its measured sample counts (an interpolation,
+marked as such)."""
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+from common import read_table, save
+
+
+def at_time(points, t):
+    """log-log interpolation (or extrapolation from the nearest two) of error at time t."""
+    points = sorted(points)
+    if len(points) == 1:
+        return points[0][1]
+    i = max(1, min(len(points) - 1, next((k for k, p in enumerate(points) if p[0] >= t), len(points) - 1)))
+    (t0, e0), (t1, e1) = points[i - 1], points[i]
+    if t1 <= t0:
+        return e1
+    s = (math.log(t) - math.log(t0)) / (math.log(t1) - math.log(t0))
+    return math.exp(math.log(e0) + s * (math.log(e1) - math.log(e0)))
+
+
+rows = read_table("fig10")
+if rows is not None:
+    rows = [r for r in rows if r["mae_rel"]]
+    scenes = list(dict.fromkeys(r["scene"] for r in rows))
+    estimators = list(dict.fromkeys(r["estimator"] for r in rows))
+    top_spp = max(int(r["spp"]) for r in rows)
+    edges = {r["scene"]: int(r["edges"]) for r in rows}
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    for k, est in enumerate(estimators):
+        mine = [r for r in rows if r["estimator"] == est]
+        top = sorted((edges[r["scene"]], float(r["mae_rel"]), float(r["time_s"]), r["scene"]) for r in mine
+                     if int(r["spp"]) == top_spp)
+        axes[0].semilogx([p[0] for p in top], [p[1] for p in top], "o", color=f"C{k}", label=est)
+        axes[1].loglog([p[0] for p in top], [p[2] for p in top], "o", color=f"C{k}", label=est)
+        # Equal time: at the other estimators' time for the same scene and top spp.
+        eq = []
+        for s in scenes:
+            others = [float(r["time_s"]) for r in rows
+                      if r["scene"] == s and r["estimator"] != est and int(r["spp"]) == top_spp]
+            mypts = [(float(r["time_s"]), float(r["mae_rel"])) for r in mine if r["scene"] == s]
+            if others and mypts:
+                eq.append((edges[s], at_time(mypts, sum(others) / len(others))))
+        axes[2].semilogx([p[0] for p in eq], [p[1] for p in eq], "o", color=f"C{k}", label=est)
+    for p in sorted(set((edges[s], s) for s in scenes)):
+        axes[0].annotate(p[1].replace("fig10_", ""), (p[0], 0), fontsize=6, rotation=90, va="bottom",
+                         xycoords=("data", "axes fraction"))
+    axes[0].set_title(f"equal spp ({top_spp})", fontsize=9)
+    axes[0].set_ylabel("MAE_rel")
+    axes[1].set_title(f"time per run at {top_spp} spp", fontsize=9)
+    axes[1].set_ylabel("seconds")
+    axes[2].set_title("equal time (the other's time; log-log interpolated)", fontsize=9)
+    axes[2].set_ylabel("MAE_rel")
+    for ax in axes:
+        ax.set_xlabel("edges in the scene")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    save(fig, "fig10_complexity.png")
