@@ -61,6 +61,11 @@ TEST(EdgeSet, SplitVerticesAreWelded) {
   EXPECT_EQ(boundary, 0u);
   EXPECT_EQ(set.edges.size(),
             16u * 3);  // 16 side edges + 2 rims of 16 (cap spokes and side diagonals are flat)
+  // The rims split the shading normals (cap up, side outwards): creases, seen as discontinuities from any
+  // point in front of a face. The smooth side's edges are discontinuities only as silhouettes.
+  size_t creases = 0;
+  for (const auto& e : set.edges) creases += e.crease;
+  EXPECT_EQ(creases, 32u);
 }
 
 TEST(EdgeSet, NonManifoldMeshIsRefusedByName) {
@@ -89,9 +94,11 @@ TEST(EdgeSet, SilhouetteTest) {
   EXPECT_FALSE(is_silhouette(e, v0, {1, 0, 1}));  // both faces towards p
   EXPECT_TRUE(is_silhouette(e, v0, {-1, 0, 1}));  // top towards p, side away
   EXPECT_TRUE(is_silhouette(e, v0, {1, 0, -1}));
-  EXPECT_FALSE(is_silhouette(e, v0, {-1, 0, -1}));          // both away
-  EXPECT_TRUE(is_discontinuity(e, v0, {1, 0, 1}, true));    // flat shading: a visible crease jumps
-  EXPECT_FALSE(is_discontinuity(e, v0, {1, 0, 1}, false));  // smooth shading: it does not
+  EXPECT_FALSE(is_silhouette(e, v0, {-1, 0, -1}));   // both away
+  EXPECT_FALSE(is_discontinuity(e, v0, {1, 0, 1}));  // one shading normal across: no jump
+  e.crease = true;
+  EXPECT_TRUE(is_discontinuity(e, v0, {1, 0, 1}));     // a crease seen from the front jumps
+  EXPECT_FALSE(is_discontinuity(e, v0, {-1, 0, -1}));  // ...but not from behind both faces
   MeshEdge b;
   b.boundary = true;
   b.n0 = {0, 0, 1};
@@ -163,6 +170,21 @@ TEST(EdgeSampling, SharpObjectAndShadowSceneMatchFd) {
   }
 }
 
+// A capped cylinder moving along its axis: its sides do not move in the image, but the cap's rim — split
+// shading normals between a lit cap and a dark side, both visible — does. Edges that are creases only in the
+// shading normals must be sampled too (fig11 measured edge's bias at 0.055 before they were).
+TEST(EdgeSampling, SplitNormalCreaseOfACylinderMatchesFd) {
+  Scene scene = test::small_scene("fig11_cylinder.json", 32);
+  const Parameter p = find_parameter(scene, "object.translate.z");
+  const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
+  const double edge = mae_rel(test::estimate(scene, "edge", &p, 128, 1).gradient, ref);
+  const double naive = mae_rel(test::estimate(scene, "naive", &p, 128, 1).gradient, ref);
+  std::printf("[ measured ] fig11_cylinder object.translate.z at 128 spp: edge MAE_rel %.4f, naive %.4f\n",
+              edge, naive);
+  EXPECT_LT(edge, 0.04);
+  EXPECT_LT(edge, 0.5 * naive);
+}
+
 // Unbiased: four times the secondary samples bring the error against the reference down (variance halves).
 TEST(EdgeSampling, SecondaryErrorFallsWithMoreSamples) {
   Scene scene = test::small_scene("shadow.json", 32);
@@ -206,8 +228,7 @@ TEST(EdgeTree, SampledFrequenciesMatchThePdf) {
         mass += pdf[e];
         if (pdf[e] > 0) {
           const MeshEdge& me = set.edges[e];
-          EXPECT_TRUE(is_discontinuity(me, scene.meshes[me.mesh].positions[me.v0], x,
-                                       scene.meshes[me.mesh].normals.empty()));
+          EXPECT_TRUE(is_discontinuity(me, scene.meshes[me.mesh].positions[me.v0], x));
         }
       }
       EXPECT_GT(mass, 0.01);

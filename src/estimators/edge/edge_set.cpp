@@ -13,6 +13,15 @@ namespace vg {
 namespace {
 using TopologyMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
 constexpr double kCoplanarCos = 1 - 1e-9;
+constexpr double kSameNormalCos = 1 - 1e-6;
+
+// The shading normal triangle t gives the welded vertex `at` (rep maps vertices to their representative).
+const Vec3d& normal_in(const Mesh& mesh, const std::vector<uint32_t>& rep, size_t t, uint32_t at) {
+  const auto& tri = mesh.triangles[t];
+  for (uint32_t v : tri)
+    if (rep[v] == at) return mesh.normals[v];
+  return mesh.normals[tri[0]];  // unreachable: the edge's faces contain both its vertices
+}
 }  // namespace
 
 EdgeSet extract_edges(const Scene& scene, int m) {
@@ -62,7 +71,15 @@ EdgeSet extract_edges(const Scene& scene, int m) {
     } else {
       me.n0 = face_normal[f0.idx()];
       me.n1 = face_normal[f1.idx()];
-      if (dot(me.n0, me.n1) > kCoplanarCos) {
+      const bool coplanar = dot(me.n0, me.n1) > kCoplanarCos;
+      if (mesh.normals.empty())
+        me.crease = !coplanar;  // flat shading jumps wherever the face normal does
+      else
+        for (uint32_t at : {me.v0, me.v1})
+          me.crease = me.crease || dot(normal_in(mesh, rep, f0.idx(), at),
+                                       normal_in(mesh, rep, f1.idx(), at)) < kSameNormalCos;
+      // Coplanar faces with one shading normal: the edge can never be seen as a discontinuity.
+      if (coplanar && !me.crease) {
         ++out.dropped_coplanar;
         continue;
       }
@@ -87,14 +104,14 @@ bool is_silhouette(const MeshEdge& e, const Vec3d& v0, const Vec3d& p) {
   return (dot(e.n0, p - v0) > 0) != (dot(e.n1, p - v0) > 0);
 }
 
-bool is_discontinuity(const MeshEdge& e, const Vec3d& v0, const Vec3d& p, bool flat_shaded) {
+bool is_discontinuity(const MeshEdge& e, const Vec3d& v0, const Vec3d& p) {
   if (is_silhouette(e, v0, p)) return true;
-  return flat_shaded && dot(e.n0, p - v0) > 0;  // both faces towards p: a shading edge
+  return e.crease && dot(e.n0, p - v0) > 0;  // both faces towards p: a shading edge
 }
 
 double discontinuity_arc(const MeshEdge& e, const Mesh& mesh, const Vec3d& x, const Vec3d* above) {
   const Vec3d& v0 = mesh.positions[e.v0];
-  if (!is_discontinuity(e, v0, x, mesh.normals.empty())) return 0;
+  if (!is_discontinuity(e, v0, x)) return 0;
   const Vec3d d0 = v0 - x, d1 = mesh.positions[e.v1] - x;
   const double l0 = length(d0), l1 = length(d1);
   if (!(l0 > 1e-9 && l1 > 1e-9)) return 0;

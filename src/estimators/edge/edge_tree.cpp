@@ -68,7 +68,7 @@ void EdgeTree::bound(Node& node, int begin, int end) const {
     node.length += length(b - a);
     ++node.edges;
     node.has_boundary = node.has_boundary || e.boundary;
-    node.has_flat = node.has_flat || mesh.normals.empty();
+    node.has_crease = node.has_crease || e.crease;
     if (!e.boundary) sum += e.n0 + e.n1;
   }
   if (node.has_boundary || !(length(sum) > 1e-9 * node.edges)) {
@@ -153,9 +153,9 @@ double EdgeTree::importance(const Node& n, const Vec3d& x, const Vec3d* above, b
     const double most = d * std::cos(std::max(alpha - n.half_angle, 0.0)) - n.offset_lo;
     const double tolerance = 1e-9 * (1 + d + length(hi - lo));
     const bool all_front = least > tolerance, all_back = most < -tolerance;
-    if (all_back || (all_front && !n.has_flat)) return 0;
+    if (all_back || (all_front && !n.has_crease)) return 0;
     // How far the node straddles the condition (a heuristic weight, never zero: the pdf stays exact).
-    if (!n.has_flat && most > least)
+    if (!n.has_crease && most > least)
       straddle = std::clamp(4 * std::min(most, -least) / (most - least), 0.02, 1.0);
   }
   // An estimate of the arc length its discontinuities subtend (only positivity matters for unbiasedness):

@@ -40,7 +40,7 @@ class EdgeTree {
     double offset_lo = 0, offset_hi = 0;  ///< range of n · (v − box centre) over the faces' planes
     double length = 0;                    ///< Σ edge lengths
     int edges = 0;                        ///< how many edges lie below
-    bool has_boundary = false, has_flat = false, several_meshes = false;
+    bool has_boundary = false, has_crease = false, several_meshes = false;
     int left = -1, right = -1, parent = -1;
     int first = 0, count = 0;  ///< leaves: a bucket of edges order_[first, first + count)
   };

@@ -68,7 +68,7 @@ PrimaryEdgeSampler::PrimaryEdgeSampler(const Scene& scene, const EdgeSet& set) {
     const MeshEdge& e = set.edges[i];
     const Mesh& mesh = scene.meshes[e.mesh];
     Vec3d v0 = mesh.positions[e.v0], v1 = mesh.positions[e.v1];
-    if (!is_discontinuity(e, v0, c.origin, mesh.normals.empty())) continue;
+    if (!is_discontinuity(e, v0, c.origin)) continue;
     // Clip to the near plane in 3-D, then to the filter-extended image in 2-D.
     const double z0 = dot(v0 - c.origin, c.forward) - kNearPlane,
                  z1 = dot(v1 - c.origin, c.forward) - kNearPlane;

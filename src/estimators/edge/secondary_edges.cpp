@@ -103,8 +103,7 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
           const Vec3d* P0 = picked ? scene.meshes[picked->mesh].positions.data() : nullptr;
           // Only an edge that is a discontinuity seen from x contributes (the hierarchy's culling is
           // conservative).
-          if (picked && edge_pdf > 0 &&
-              is_discontinuity(*picked, P0[picked->v0], hit.p, scene.meshes[picked->mesh].normals.empty())) {
+          if (picked && edge_pdf > 0 && is_discontinuity(*picked, P0[picked->v0], hit.p)) {
             const MeshEdge& e = *picked;
             const Vec3d w0 = normalize(P0[e.v0] - hit.p), w1 = normalize(P0[e.v1] - hit.p);
             const double arc = arc_between(w0, w1), u = rng.get(base + kEdgeArc);
