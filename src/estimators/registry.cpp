@@ -4,6 +4,7 @@
 #include "estimators/edge/edge.h"
 #include "estimators/estimator.h"
 #include "estimators/fd.h"
+#include "estimators/hybrid.h"
 #include "estimators/naive.h"
 #include "estimators/primal_only.h"
 #include "estimators/reparam/reparam.h"
@@ -18,6 +19,7 @@ const std::vector<std::unique_ptr<Estimator>>& estimator_registry() {
     r.push_back(std::make_unique<FiniteDifferenceEstimator>());
     r.push_back(std::make_unique<ReparamEstimator>());
     r.push_back(std::make_unique<EdgeEstimator>());
+    r.push_back(std::make_unique<HybridEstimator>());
     return r;
   }();
   return registry;

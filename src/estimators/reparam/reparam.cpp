@@ -29,8 +29,9 @@ void ReparamEstimator::check_supported(const Scene& scene, const Parameter* para
                       "vmf_directional");
 }
 
-Estimate ReparamEstimator::run(const EstimateRequest& r) const {
-  const ReparamOptions& opt = r.options.reparam;
+Estimate ReparamEstimator::run(const EstimateRequest& r) const { return run_reparam(r, r.options.reparam); }
+
+Estimate run_reparam(const EstimateRequest& r, const ReparamOptions& opt) {
   if (opt.aux_rays < 1 || opt.aux_rays > kMaxAuxRays)
     throw std::runtime_error("--aux-rays must be between 1 and " + std::to_string(kMaxAuxRays));
   if (!(opt.kappa >= 1)) throw std::runtime_error("--kappa must be at least 1");
@@ -41,7 +42,7 @@ Estimate ReparamEstimator::run(const EstimateRequest& r) const {
   const SceneState<double> state0 = lift<double>(scene);
   const ReparamTracer<Dual> tracer(scene, state, state0, accel, filter, opt, correction_for(opt.kappa));
   TileOptions tiles = r.tiles;
-  tiles.label = "reparam " + r.param->name;
+  tiles.label = (opt.pixel ? "reparam " : "reparam (no pixel) ") + r.param->name;
   RenderOutput out =
       render_samples<Dual>(scene, r.spp, tiles, [&](int x, int y, uint64_t pixel, int s, uint64_t& rays) {
         return tracer.sample_pixel(x, y, r.seed, pixel, s, rays);

@@ -16,4 +16,7 @@ class ReparamEstimator : public Estimator {
   Estimate run(const EstimateRequest& request) const override;
 };
 
+/// The reparameterized path tracer's estimate with these options (the hybrid estimator turns `pixel` off).
+Estimate run_reparam(const EstimateRequest& request, const ReparamOptions& options);
+
 }  // namespace vg

@@ -9,6 +9,9 @@ struct ReparamOptions {
   double roughness_threshold = 0.15;  ///< GGX α above which a BSDF integral is convolved (diffuse always is)
   bool control_variates = true;       ///< path-pair control variates (§5.3–5.4)
   bool convolution = true;            ///< spherical convolution of large-support BSDF integrals (§4.2)
+  /// Reparameterize the pixel integral (§4.1). Off in `hybrid`, where primary edge sampling supplies the
+  /// pixel integral's boundary term instead: the camera ray is then a plain detached ray, weight 1.
+  bool pixel = true;
 };
 
 }  // namespace vg

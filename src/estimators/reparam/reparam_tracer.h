@@ -96,9 +96,10 @@ class ReparamTracer {
 
   void trace(int px, int py, const SampleRng& shared, const SampleRng& own, PathContributions<T>& out,
              uint64_t& rays) const {
-    const int n = opt_.aux_rays;
+    // Pixel integral: n camera rays from the filter's footprint; ray 0 is the path's own (Fig. 5). Without
+    // pixel reparameterization only ray 0 is traced.
+    const int n = opt_.pixel ? opt_.aux_rays : 1;
     const Vec3<T> origin = state_.camera.origin;
-    // Pixel integral: n camera rays from the filter's footprint; ray 0 is the path's own (Fig. 5).
     std::vector<AuxHit<T>> aux(n);
     RayHit first;
     Vec3d dir0;
@@ -109,6 +110,10 @@ class ReparamTracer {
       const Vec3d d = camera_direction(state_.camera, scene_.camera, px + 0.5 + fs.dx, py + 0.5 + fs.dy);
       RayHit rh = trace_aux(origin, d, 1e30, aux[k], rays);
       if (k == 0) first = rh, dir0 = d, fis_weight = fs.weight;
+    }
+    if (!opt_.pixel) {
+      path(origin, Vec3<T>(dir0), first, Vec3<T>(T(fis_weight)), T(1.0), shared, own, out, rays);
+      return;
     }
     const Vec3<T> dir = follow(origin, choose_occluder(origin, others(aux))).apply(Vec3<T>(dir0));
     // Eq. 15 with the filter as kernel: weight = density(Rω, θ) / density(ω, θ₀).
