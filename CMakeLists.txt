@@ -26,7 +26,17 @@ find_package(PNG REQUIRED)
 file(GLOB_RECURSE VISGRAD_CORE_SOURCES CONFIGURE_DEPENDS
   src/core/*.cpp src/scene/*.cpp src/render/*.cpp src/estimators/*.cpp src/metrics/*.cpp
   src/experiment/*.cpp)
-add_library(visgrad_core STATIC ${VISGRAD_CORE_SOURCES})
+# The teapot's patch data is compiled into the library as a raw string literal in a generated source, so the
+# binaries do not need the source tree at run time. Editing the data file re-runs this configure step.
+set(VISGRAD_TEAPOT_DATA ${CMAKE_SOURCE_DIR}/data/utah-teapot-patches.txt)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${VISGRAD_TEAPOT_DATA})
+file(READ ${VISGRAD_TEAPOT_DATA} VISGRAD_TEAPOT_PATCHES)
+string(FIND "${VISGRAD_TEAPOT_PATCHES}" ")teapot_patches" VISGRAD_DELIMITER_AT)
+if(NOT VISGRAD_DELIMITER_AT EQUAL -1)
+  message(FATAL_ERROR "${VISGRAD_TEAPOT_DATA} contains the raw string delimiter of teapot_patches.cpp.in")
+endif()
+configure_file(src/scene/teapot_patches.cpp.in ${CMAKE_BINARY_DIR}/generated/teapot_patches.cpp @ONLY)
+add_library(visgrad_core STATIC ${VISGRAD_CORE_SOURCES} ${CMAKE_BINARY_DIR}/generated/teapot_patches.cpp)
 target_include_directories(visgrad_core PUBLIC src)
 target_compile_options(visgrad_core PUBLIC -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(visgrad_core PUBLIC

@@ -210,14 +210,18 @@ ShapeData make_heightfield(int nx, int ny, const std::vector<double>& heights) {
       s.triangles.push_back({a, b, d});
       s.triangles.push_back({a, d, c});
     }
-  // Area-weighted vertex normals.
+  set_smooth_normals(s);
+  return s;
+}
+
+void set_smooth_normals(ShapeData& s) {
+  // The cross product's length is twice the triangle's area: summing it weights each face by its area.
   s.normals.assign(s.positions.size(), Vec3d(0.0));
   for (const auto& t : s.triangles) {
     Vec3d n = cross(s.positions[t[1]] - s.positions[t[0]], s.positions[t[2]] - s.positions[t[0]]);
     for (uint32_t i : t) s.normals[i] += n;
   }
   for (auto& n : s.normals) n = normalize(n);
-  return s;
 }
 
 }  // namespace vg

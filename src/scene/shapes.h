@@ -31,4 +31,7 @@ ShapeData make_cylinder(int segments, bool capped);
 /// A (nx × ny)-vertex grid over [-1, 1]² with z = heights[j * nx + i], smooth normals, uv over [0, 1]².
 ShapeData make_heightfield(int nx, int ny, const std::vector<double>& heights);
 
+/// Sets every vertex normal to the normalised sum of its triangles' area-weighted normals (uvs untouched).
+void set_smooth_normals(ShapeData& s);
+
 }  // namespace vg
