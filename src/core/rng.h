@@ -15,6 +15,13 @@ inline uint64_t mix64(uint64_t x) {
   return x;
 }
 
+/// Uniform double in [0, 1) as a pure function of (seed, index, dimension): procedural content (tree shapes,
+/// displacement) that must not depend on generation order, thread count or the standard library.
+inline double hash_uniform(uint64_t seed, uint64_t index, uint32_t dim) {
+  return (mix64(mix64(mix64(seed ^ 0x2545f4914f6cdd1dULL) ^ index) ^ (dim + 0x9e3779b97f4a7c15ULL)) >> 11) *
+         0x1.0p-53;
+}
+
 /// Random streams: the path tracer draws everything from kPathStream. Later estimators draw the numbers that
 /// path pairs must not share (paper §5.3) from their own streams.
 enum class Stream : uint32_t { kPath = 0, kPair = 1, kEdge = 2, kSecondaryEdge = 3 };
