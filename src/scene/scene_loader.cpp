@@ -2,11 +2,16 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <set>
 
 #include "core/atomic_file.h"
+#include "scene/displace.h"
 #include "scene/json_reader.h"
 #include "scene/mesh_file.h"
+#include "scene/subdivide.h"
+#include "scene/teapot.h"
+#include "scene/tree_shape.h"
 
 namespace vg {
 
@@ -53,6 +58,47 @@ Transform read_transform(JsonObject& obj) {
   return t;
 }
 
+// Optional keys of every generator shape, applied in this order after the generator: "subdivide": k (Loop),
+// then "displace": {"amplitude", "seed"} along the normals.
+struct ShapeModifiers {
+  int subdivide = 0;
+  bool displace = false;
+  double amplitude = 0;
+  int seed = 0;
+};
+
+ShapeModifiers read_modifiers(JsonObject& sh) {
+  ShapeModifiers m;
+  m.subdivide = sh.integer("subdivide", 0, 0, 6);
+  if (sh.get("displace")) {
+    JsonObject d = sh.object("displace");
+    m.displace = true;
+    m.amplitude = d.number("amplitude");
+    if (!(m.amplitude >= 0 && m.amplitude < 1)) d.fail("amplitude", "must be in [0, 1) (object units)");
+    m.seed = d.integer("seed", 0, 0, std::numeric_limits<int>::max());
+    d.finish();
+  }
+  return m;
+}
+
+// Called after sh.finish(), so that a misspelt key is reported before a long subdivision.
+ShapeData apply_modifiers(const JsonObject& sh, const ShapeModifiers& m, ShapeData s) {
+  if (m.subdivide > 0) {
+    const double triangles = double(s.triangles.size()) * std::pow(4.0, m.subdivide);
+    if (triangles > double(kMaxSubdividedTriangles))
+      sh.fail("subdivide", std::to_string(m.subdivide) + " levels would make " +
+                               std::to_string(int64_t(triangles)) + " triangles (at most " +
+                               std::to_string(kMaxSubdividedTriangles) + ")");
+    try {
+      s = loop_subdivide(s, m.subdivide);
+    } catch (const std::exception& e) {
+      sh.fail("subdivide", e.what());
+    }
+  }
+  if (m.displace) s = displace_along_normals(std::move(s), m.amplitude, uint64_t(m.seed));
+  return s;
+}
+
 ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uint64_t& hash) {
   JsonObject sh = obj.object("shape");
   ShapeData s;
@@ -71,6 +117,7 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
     return s;
   }
   std::string gen = sh.string("generator");
+  const ShapeModifiers modifiers = read_modifiers(sh);
   if (gen == "rectangle")
     s = make_rectangle();
   else if (gen == "disk")
@@ -99,12 +146,17 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
       heights.push_back(v.get<double>());
     }
     s = make_heightfield(nx, ny, heights);
+  } else if (gen == "teapot") {
+    s = make_teapot(sh.integer("resolution", 8, 2, 256));
+  } else if (gen == "tree") {
+    s = make_tree(sh.integer("leaves", 10000, 1, 2'000'000),
+                  uint64_t(sh.integer("seed", 0, 0, std::numeric_limits<int>::max())));
   } else {
-    sh.fail("generator",
-            "unknown generator '" + gen + "' (rectangle, disk, cube, sphere, cylinder, heightfield)");
+    sh.fail("generator", "unknown generator '" + gen +
+                             "' (rectangle, disk, cube, sphere, cylinder, heightfield, teapot, tree)");
   }
   sh.finish();
-  return s;
+  return apply_modifiers(sh, modifiers, std::move(s));
 }
 
 Mesh to_world(const ShapeData& s, const Transform& t) {
@@ -161,7 +213,8 @@ Color read_radiance(JsonObject& e, const char* key) {
   return c;
 }
 
-Emitter read_object_emitter(JsonObject e, const std::string& name, int mesh, const std::string& shape) {
+Emitter read_object_emitter(JsonObject e, const std::string& name, int mesh, const std::string& shape,
+                            bool has_uvs) {
   Emitter em;
   em.name = name;
   em.mesh = mesh;
@@ -179,6 +232,8 @@ Emitter read_object_emitter(JsonObject e, const std::string& name, int mesh, con
       em.falloff = Falloff::kDisk;
     else
       e.fail("type", "smooth_area needs a rectangle or disk shape, not '" + shape + "'");
+    // The fall-off is a function of the generator's uvs, which subdivision does not keep.
+    if (!has_uvs) e.fail("type", "smooth_area needs its shape's uvs: no \"subdivide\" on its shape");
   } else {
     e.fail("type", "unknown object emitter '" + type + "' (smooth_area, area)");
   }
@@ -226,7 +281,7 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
   json root;
   try {
     root = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers like 1e999
     throw SceneError(path + ": malformed JSON (" + e.what() + ")");
   }
   Scene scene;
@@ -305,7 +360,8 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
     const int mesh_index = int(scene.meshes.size());
     if (o.has("emitter")) {
       mesh.emitter = int(scene.emitters.size());
-      scene.emitters.push_back(read_object_emitter(o.object("emitter"), name, mesh_index, shape_name));
+      scene.emitters.push_back(
+          read_object_emitter(o.object("emitter"), name, mesh_index, shape_name, !mesh.uvs.empty()));
     }
     if (o.has("material") || mesh.emitter < 0) {
       std::string mat = o.string("material");
