@@ -29,8 +29,8 @@ Estimate HybridEstimator::run(const EstimateRequest& r) const {
   TileOptions tiles = r.tiles;
   tiles.label = "hybrid primary edges " + r.param->name;
   BoundaryStats stats;
-  add_primary_boundary(scene, set, state, state0, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp, r.seed,
-                       tiles, e.gradient, stats);
+  add_primary_boundary(scene, set, state, state0, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp,
+                       r.seed, tiles, e.gradient, stats);
   e.rays += stats.rays;
   e.nonfinite += stats.nonfinite;
   return e;

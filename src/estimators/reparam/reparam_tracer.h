@@ -168,6 +168,22 @@ class ReparamTracer {
     Vec3d wo_world;
   };
 
+  // The solid-angle density of sampling the emitter triangle that `es` chose, along direction w, from the
+  // shading point x0 and the scene at θ₀: p = P(triangle) / area · t² / cos, with t and cos for the
+  // triangle's plane (emitters are planar rectangles and disks), so that only w carries a derivative.
+  T area_pdf_seen_from_theta0(const Emitter& e, const EmitterSample<double>& es, const Vec3d& x0,
+                              const Vec3<T>& w) const {
+    const auto& P = state0_.positions[e.mesh];
+    const auto& tri = scene_.meshes[e.mesh].triangles[es.triangle];
+    const Vec3d c = cross(P[tri[1]] - P[tri[0]], P[tri[2]] - P[tri[0]]);
+    const double area = 0.5 * length(c);
+    const Vec3d n = c / (2 * area);
+    const double d = dot(n, P[tri[0]] - x0);  // signed distance of the plane from x0
+    const T cos_w = abs(dot(Vec3<T>(n), w));
+    const double choice = emitter_choice_probability(scene_) * triangle_choice_probability(e, es.triangle);
+    return T(choice * d * d / area) / (cos_w * cos_w * cos_w);
+  }
+
   // Next-event estimation with n light samples, reparameterized by the mean of the occluders they hit.
   void emitter_integral(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Bsdf<T>& bsdf,
                         const Detached& at0, const Vec3<T>& beta, const T& W, const SampleRng& own, int depth,
@@ -213,13 +229,18 @@ class ReparamTracer {
         light_pdf = T(emitter_choice_probability(scene_)) * environment_pdf(e, wi);
       }
       Contribution<T>& c = out.light_sample(depth, k);
-      // The weight p(Rω, θ) / p(ω, θ₀) (Eq. 15, 20); the rest is f / p(Rω, θ).
-      c.W = W * light_pdf / detach(light_pdf);
+      // The weight p(Rω) / p(ω) (Eq. 15, 20), with p the light's density as seen from the shading point at θ₀
+      // (the estimate f / p(ω, θ₀) is the same whichever p is split off). Seen from the moving point, the
+      // light's solid angle moves, and the density, non-zero at its border, would then have E[∂W] ≠ 0 —
+      // which the other path's control variate (Eq. 28) assumes away. Seen from the point at θ₀, W changes
+      // only through the rotation, which preserves solid angle, so E[∂W] = 0 holds exactly.
+      const T p_fixed = e.is_area() ? area_pdf_seen_from_theta0(e, es, value(hit.p), wi) : light_pdf;
+      c.W = W * p_fixed / detach(p_fixed);
       if (!visible[k]) continue;
       const Vec3<T> wi_local = sf.frame.to_local(wi);
       const Vec3<T> f = bsdf.eval(sf.wo, wi_local);
       const T w_mis = power_heuristic(T(double(n)) * light_pdf, bsdf.pdf(sf.wo, wi_local));
-      c.f = beta * f * Le * (w_mis / (T(double(n)) * light_pdf));
+      c.f = beta * f * Le * (w_mis / (T(double(n)) * p_fixed));
     }
   }
 
