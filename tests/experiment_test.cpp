@@ -140,13 +140,14 @@ TEST(Experiment, EveryShippedSpecRunsQuick) {
   }
   EXPECT_GE(specs, 6);
   // Only the boundary methods refuse, and only the point light.
-  EXPECT_EQ(refusals, (std::vector<std::string>{"stab_point_light reparam", "stab_point_light edge"}));
+  EXPECT_EQ(refusals, (std::vector<std::string>{"stab_point_light reparam", "stab_point_light edge",
+                                                "stab_point_light hybrid"}));
   // The charts are drawn from those tables.
   const std::string plots = "VISGRAD_RESULTS=" + dir.string() + " VISGRAD_PLOTS=" + dir.string() + " " +
                             VISGRAD_SOURCE_DIR + "/plots/make_all > /dev/null";
   ASSERT_EQ(std::system(plots.c_str()), 0) << plots;
-  for (const char* chart :
-       {"fig3_mae.png", "fig3_grid.png", "fig6_cv.png", "fig11_bias.png", "convergence.png", "stability.png"})
+  for (const char* chart : {"fig3_mae.png", "fig3_grid.png", "fig6_cv.png", "fig10_complexity.png",
+                            "fig11_bias.png", "convergence.png", "stability.png"})
     EXPECT_GT(fs::file_size(dir / chart), 1000u) << chart;
 }
 
