@@ -25,7 +25,7 @@ find_package(PNG REQUIRED)
 
 file(GLOB_RECURSE VISGRAD_CORE_SOURCES CONFIGURE_DEPENDS
   src/core/*.cpp src/scene/*.cpp src/render/*.cpp src/estimators/*.cpp src/metrics/*.cpp
-  src/experiment/*.cpp)
+  src/experiment/*.cpp src/optimize/*.cpp)
 # The teapot's patch data is compiled into the library as a raw string literal in a generated source, so the
 # binaries do not need the source tree at run time. Editing the data file re-runs this configure step.
 set(VISGRAD_TEAPOT_DATA ${CMAKE_SOURCE_DIR}/data/utah-teapot-patches.txt)

@@ -54,7 +54,7 @@ bool boundary_dominated(const std::string& scene) {
 
 TEST(Regression, EstimatorsStayWithinTheirRecordedError) {
   const std::vector<Case> cases = read_cases();
-  ASSERT_GE(cases.size(), 18u) << "no regression data in " << kData << " (scripts/make-regression-refs)";
+  ASSERT_GE(cases.size(), 24u) << "no regression data in " << kData << " (scripts/make-regression-refs)";
   for (const Case& c : cases) {
     SCOPED_TRACE(c.cell + " " + c.estimator);
     const Image ref = read_exr(kData + c.cell + ".exr");
@@ -83,6 +83,7 @@ TEST(Regression, MarginSeparatesBoundaryMethodsFromNaive) {
     ASSERT_TRUE(recorded[scene].count("naive"));
     EXPECT_LT(allowed(recorded[scene]["edge"]), recorded[scene]["naive"]);
     EXPECT_LT(allowed(recorded[scene]["reparam"]), recorded[scene]["naive"]);
+    EXPECT_LT(allowed(recorded[scene]["hybrid"]), recorded[scene]["naive"]);
   }
 }
 

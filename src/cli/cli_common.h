@@ -38,6 +38,7 @@ void make_output_dir(const std::string& dir);
 void add_render_command(CLI::App& app);
 void add_compare_command(CLI::App& app);
 void add_experiment_command(CLI::App& app);
+void add_optimize_command(CLI::App& app);
 void add_info_commands(CLI::App& app);
 
 }  // namespace vg::cli

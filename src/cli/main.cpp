@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   vg::cli::add_render_command(app);
   vg::cli::add_compare_command(app);
   vg::cli::add_experiment_command(app);
+  vg::cli::add_optimize_command(app);
   vg::cli::add_info_commands(app);
   try {
     app.parse(argc, argv);

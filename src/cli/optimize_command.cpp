@@ -1,0 +1,159 @@
+// visgrad optimize SPEC: fit pose parameters to a target image with each estimator's gradients (Ceres
+// Levenberg–Marquardt, or Adam), writing loss and parameter-error curves, snapshots and a summary.
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/cli_common.h"
+#include "core/atomic_file.h"
+#include "optimize/fit.h"
+#include "optimize/optimize_spec.h"
+#include "optimize/scene_at.h"
+#include "scene/scene_loader.h"
+
+namespace vg::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct OptimizeOptions {
+  std::string spec, out;
+  std::vector<std::string> estimators;
+  bool quick = false, quiet = false;
+  int threads = 0;
+};
+
+struct Outcome {
+  std::string estimator;
+  FitResult fit;
+};
+
+std::string csv_of(const OptimizeSpec& spec, const FitResult& fit) {
+  std::ostringstream csv;
+  csv << "iteration,time_s,loss,param_error";
+  for (const auto& p : spec.params) csv << ',' << p;
+  csv << "\n";
+  for (const auto& it : fit.iterations) {
+    csv << it.iteration << ',' << it.time_s << ',' << it.loss << ',' << it.param_error;
+    for (double v : it.x) csv << ',' << v;
+    csv << "\n";
+  }
+  return csv.str();
+}
+
+void run_optimize(const OptimizeOptions& o) {
+  const OptimizeSpec spec = load_optimize_spec(o.spec, o.quick);
+  Scene truth = load_scene(spec.scene);
+  truth.camera.width = spec.width, truth.camera.height = spec.height;
+  FitProblem problem;
+  problem.base = &truth;
+  for (const auto& name : spec.params) {
+    problem.params.push_back(find_parameter(truth, name));
+    check_pose_parameter(problem.params.back());
+  }
+  problem.start = spec.start;
+  problem.spp = spec.spp;
+  problem.seed = spec.seed;
+  problem.tiles.threads = o.threads;
+  const std::vector<std::string> estimators = o.estimators.empty() ? spec.estimators : o.estimators;
+  for (const auto& name : estimators) {
+    const Estimator& e = find_estimator(name);
+    if (!e.differentiates()) throw std::runtime_error("estimator '" + name + "' produces no gradient");
+    e.check_supported(truth, &problem.params[0]);
+  }
+  const std::string out = o.out.empty() ? "results/optimize/" + spec.name + (o.quick ? "-quick" : "") : o.out;
+
+  // The target: the truth rendered with more samples and another seed than the fit's own renders.
+  FitProblem target_render = problem;
+  target_render.spp = spec.target_spp;
+  target_render.seed = spec.seed + 7919;
+  problem.target = render_for_fit(target_render, truth);
+
+  std::vector<Outcome> outcomes;
+  std::vector<std::pair<std::string, Image>> snapshots;  // written once every fit succeeded
+  for (const auto& name : estimators) {
+    problem.estimator = name;
+    auto observe = [&](const FitIteration& it, const Scene& at_x) {
+      if (!o.quiet) {
+        std::fprintf(stderr, "%s %s: iteration %d, loss %.4g, parameter error %.4f\n", spec.name.c_str(),
+                     name.c_str(), it.iteration, it.loss, it.param_error);
+      }
+      for (int k : spec.snapshots)
+        if (k == it.iteration)
+          snapshots.emplace_back(name + "/iteration_" + std::to_string(k) + ".png",
+                                 render_for_fit(problem, at_x));
+    };
+    FitResult fit = spec.solver == "adam" ? fit_adam(problem, spec.iterations, spec.learning_rate, observe)
+                                          : fit_levenberg_marquardt(problem, spec.iterations, observe);
+    snapshots.emplace_back(name + "/final.png",
+                           render_for_fit(problem, scene_at(truth, problem.params, fit.iterations.back().x)));
+    outcomes.push_back({name, std::move(fit)});
+  }
+
+  make_output_dir(out);
+  write_png_radiance(problem.target, (fs::path(out) / "target.png").string());
+  for (const auto& oc : outcomes) {
+    fs::create_directories(fs::path(out) / oc.estimator);
+    write_text_file((fs::path(out) / oc.estimator / "iterations.csv").string(), csv_of(spec, oc.fit));
+  }
+  for (const auto& [file, image] : snapshots) write_png_radiance(image, (fs::path(out) / file).string());
+  std::ostringstream csv, md;
+  nlohmann::json summary = {
+      {"spec", spec.file}, {"settings", spec.settings}, {"results", nlohmann::json::array()}};
+  csv << "estimator,iterations,time_s,loss_start,loss_final,param_error_final";
+  for (const auto& p : spec.params) csv << ',' << p;
+  csv << "\n";
+  md << "# optimize: " << spec.name << "\n\n"
+     << spec.description << "\n\n"
+     << spec.width << "×" << spec.height << ", " << spec.spp << " spp per render, target " << spec.target_spp
+     << " spp, " << spec.solver << ", " << spec.iterations << " iterations at most. Parameter error "
+     << "sqrt(mean (x_i / start_i)²): 1 at the start, 0 at the truth.\n\n"
+     << "| estimator | iterations | time (s) | loss start | loss final | parameter error |\n"
+     << "|---|---|---|---|---|---|\n";
+  for (const auto& oc : outcomes) {
+    const FitIteration &first = oc.fit.iterations.front(), &last = oc.fit.iterations.back();
+    csv << oc.estimator << ',' << last.iteration << ',' << last.time_s << ',' << first.loss << ','
+        << last.loss << ',' << last.param_error;
+    for (double v : last.x) csv << ',' << v;
+    csv << "\n";
+    char line[256];
+    std::snprintf(line, sizeof line, "| %s | %d | %.1f | %.4g | %.4g | %.4f |\n", oc.estimator.c_str(),
+                  last.iteration, last.time_s, first.loss, last.loss, last.param_error);
+    md << line;
+    summary["results"].push_back({{"estimator", oc.estimator},
+                                  {"iterations", last.iteration},
+                                  {"time_s", last.time_s},
+                                  {"loss_start", first.loss},
+                                  {"loss_final", last.loss},
+                                  {"param_error_final", last.param_error},
+                                  {"x_final", last.x},
+                                  {"solver", oc.fit.report}});
+  }
+  write_text_file((fs::path(out) / "summary.csv").string(), csv.str());
+  write_text_file((fs::path(out) / "summary.md").string(), md.str());
+  write_text_file((fs::path(out) / "summary.json").string(), summary.dump(2) + "\n");
+  if (!o.quiet) std::fprintf(stderr, "%s: %s/summary.md\n", spec.name.c_str(), out.c_str());
+  std::printf("%s", md.str().c_str());
+}
+
+}  // namespace
+
+void add_optimize_command(CLI::App& app) {
+  static OptimizeOptions o;
+  auto* cmd = app.add_subcommand(
+      "optimize", "fit pose parameters to a target image with each estimator's gradients (Ceres or Adam)");
+  cmd->add_option("spec", o.spec, "problem spec (experiments/optimize/NAME.json)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--estimators", o.estimators, "comma-separated estimators (default: the spec's)")
+      ->delimiter(',');
+  cmd->add_flag("--quick", o.quick, "the spec's reduced version (its \"quick\" settings)");
+  cmd->add_option("--out", o.out, "output folder (default results/optimize/NAME)");
+  cmd->add_option("--threads", o.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_flag("--quiet", o.quiet, "no progress on stderr");
+  cmd->callback([] { run_optimize(o); });
+}
+
+}  // namespace vg::cli

@@ -1,0 +1,164 @@
+#include "optimize/fit.h"
+
+#include <ceres/ceres.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "optimize/scene_at.h"
+
+namespace vg {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+double mean_square(const Image& a, const Image& b) {
+  double s = 0;
+  for (size_t i = 0; i < a.values().size(); ++i) s += std::pow(a.values()[i] - b.values()[i], 2);
+  return s / double(a.values().size());
+}
+
+// d(image)/d(x_i) for every parameter, each from the estimator about the scene at x.
+std::vector<Image> jacobian_images(const FitProblem& p, const Scene& at_x) {
+  std::vector<Image> columns;
+  for (const Parameter& base_param : p.params) {
+    const Parameter param = find_parameter(at_x, base_param.name);
+    EstimateRequest req;
+    req.scene = &at_x;
+    req.param = &param;
+    req.spp = p.spp;
+    req.seed = p.seed;
+    req.tiles = p.tiles;
+    req.options = p.options;
+    columns.push_back(run_estimator(find_estimator(p.estimator), req).gradient);
+  }
+  return columns;
+}
+
+class RenderCost : public ceres::CostFunction {
+ public:
+  explicit RenderCost(const FitProblem& p) : p_(p) {
+    set_num_residuals(int(p.target.values().size()));
+    mutable_parameter_block_sizes()->push_back(int(p.params.size()));
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const std::vector<double> x(parameters[0], parameters[0] + p_.params.size());
+    const Scene at_x = scene_at(*p_.base, p_.params, x);
+    const Image img = render_for_fit(p_, at_x);
+    const auto& t = p_.target.values();
+    for (size_t r = 0; r < t.size(); ++r) residuals[r] = img.values()[r] - t[r];
+    if (jacobians && jacobians[0]) {
+      const std::vector<Image> J = jacobian_images(p_, at_x);
+      const size_t n = p_.params.size();
+      for (size_t r = 0; r < t.size(); ++r)
+        for (size_t i = 0; i < n; ++i) jacobians[0][r * n + i] = J[i].values()[r];
+    }
+    return true;
+  }
+
+ private:
+  const FitProblem& p_;
+};
+
+class Recorder : public ceres::IterationCallback {
+ public:
+  Recorder(const FitProblem& p, const double* x, const FitObserver& observe, FitResult& out)
+      : p_(p), x_(x), observe_(observe), out_(out), t0_(Clock::now()) {}
+
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    FitIteration it;
+    it.iteration = s.iteration;
+    it.x.assign(x_, x_ + p_.params.size());
+    it.loss = 2 * s.cost / double(p_.target.values().size());
+    it.param_error = parameter_error(p_, it.x);
+    it.time_s = seconds_since(t0_);
+    out_.iterations.push_back(it);
+    if (observe_) observe_(it, scene_at(*p_.base, p_.params, it.x));
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const FitProblem& p_;
+  const double* x_;
+  const FitObserver& observe_;
+  FitResult& out_;
+  Clock::time_point t0_;
+};
+
+}  // namespace
+
+Image render_for_fit(const FitProblem& p, const Scene& scene) {
+  EstimateRequest req;
+  req.scene = &scene;
+  req.spp = p.spp;
+  req.seed = p.seed;
+  req.tiles = p.tiles;
+  return run_estimator(find_estimator("none"), req).primal;
+}
+
+double parameter_error(const FitProblem& p, const std::vector<double>& x) {
+  double s = 0;
+  for (size_t i = 0; i < x.size(); ++i) s += std::pow(x[i] / p.start[i], 2);
+  return std::sqrt(s / double(x.size()));
+}
+
+FitResult fit_levenberg_marquardt(const FitProblem& p, int iterations, const FitObserver& observe) {
+  std::vector<double> x = p.start;
+  FitResult result;
+  ceres::Problem problem;
+  problem.AddResidualBlock(new RenderCost(p), nullptr, x.data());
+  Recorder recorder(p, x.data(), observe, result);
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = iterations;
+  options.update_state_every_iteration = true;  // the recorder reads x after every iteration
+  options.callbacks.push_back(&recorder);
+  options.logging_type = ceres::SILENT;
+  options.num_threads = 1;  // the renders are parallel already
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  result.report = summary.BriefReport();
+  return result;
+}
+
+FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, const FitObserver& observe) {
+  const size_t n = p.params.size();
+  std::vector<double> x = p.start, m(n, 0), v(n, 0);
+  const double b1 = 0.9, b2 = 0.999;
+  FitResult result;
+  const auto t0 = Clock::now();
+  for (int k = 0;; ++k) {
+    const Scene at_x = scene_at(*p.base, p.params, x);
+    const Image img = render_for_fit(p, at_x);
+    FitIteration it;
+    it.iteration = k;
+    it.x = x;
+    it.loss = mean_square(img, p.target);
+    it.param_error = parameter_error(p, x);
+    it.time_s = seconds_since(t0);
+    result.iterations.push_back(it);
+    if (observe) observe(it, at_x);
+    if (k == iterations) break;
+    const std::vector<Image> J = jacobian_images(p, at_x);
+    for (size_t i = 0; i < n; ++i) {
+      double g = 0;  // ∂(½‖r‖²)/∂x_i = Σ_r r ∂r/∂x_i
+      for (size_t r = 0; r < img.values().size(); ++r)
+        g += (img.values()[r] - p.target.values()[r]) * J[i].values()[r];
+      m[i] = b1 * m[i] + (1 - b1) * g;
+      v[i] = b2 * v[i] + (1 - b2) * g * g;
+      const double mh = m[i] / (1 - std::pow(b1, k + 1)), vh = v[i] / (1 - std::pow(b2, k + 1));
+      x[i] -= learning_rate * std::abs(p.start[i]) * mh / (std::sqrt(vh) + 1e-12);
+    }
+  }
+  result.report =
+      "Adam, " + std::to_string(iterations) + " iterations, learning rate " + std::to_string(learning_rate);
+  return result;
+}
+
+}  // namespace vg

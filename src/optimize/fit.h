@@ -1,0 +1,52 @@
+#pragma once
+// Inverse rendering: fit pose parameters to a target image. Residuals are pixel differences of the plain
+// path tracer's image (a fixed seed, so the objective is deterministic); their Jacobian is one gradient
+// image per parameter from the chosen estimator, so the solver gets the derivatives that estimator gives
+// (naive's miss the boundary term, reparam's and edge's do not).
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "estimators/estimator.h"
+
+namespace vg {
+
+struct FitProblem {
+  const Scene* base = nullptr;        ///< the ground truth: every parameter at 0
+  std::vector<Parameter> params;      ///< pose parameters (scene_at.h)
+  std::vector<double> start;          ///< initial values, each non-zero
+  Image target;                       ///< the image to match
+  std::string estimator = "reparam";  ///< gives the Jacobian
+  int spp = 16;                       ///< per evaluation, primal and each gradient
+  uint64_t seed = 0;                  ///< the same at every evaluation
+  EstimatorOptions options;
+  TileOptions tiles;
+};
+
+struct FitIteration {
+  int iteration = 0;
+  double loss = 0;         ///< mean squared pixel difference
+  double param_error = 0;  ///< sqrt(mean_i (x_i / start_i)²): 1 at the start, 0 at the truth
+  std::vector<double> x;
+  double time_s = 0;  ///< since the fit began
+};
+
+struct FitResult {
+  std::vector<FitIteration> iterations;
+  std::string report;  ///< the solver's one-line summary
+};
+
+/// Called after each iteration (iteration 0 is the start), e.g. to write snapshots and progress.
+using FitObserver = std::function<void(const FitIteration&, const Scene& at_x)>;
+
+/// Ceres Levenberg–Marquardt (dense QR) for at most `iterations` iterations.
+FitResult fit_levenberg_marquardt(const FitProblem& problem, int iterations, const FitObserver& observe);
+/// Adam on ½‖r‖² with per-parameter steps scaled by |start_i| (so that mixed units share one rate).
+FitResult fit_adam(const FitProblem& problem, int iterations, double learning_rate,
+                   const FitObserver& observe);
+
+/// The image the residuals compare (the plain path tracer at `scene`, spp and seed of the problem).
+Image render_for_fit(const FitProblem& problem, const Scene& scene);
+double parameter_error(const FitProblem& problem, const std::vector<double>& x);
+
+}  // namespace vg

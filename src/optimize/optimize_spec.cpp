@@ -1,0 +1,93 @@
+#include "optimize/optimize_spec.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include "core/atomic_file.h"
+#include "scene/json_reader.h"
+
+namespace vg {
+
+namespace {
+using nlohmann::json;
+
+template <class F>
+void each_element(JsonObject& o, const std::string& key, const char* what, F f) {
+  const json& v = o.require(key);
+  if (!v.is_array() || v.empty()) o.fail(key, std::string("expected a non-empty list of ") + what);
+  for (const json& e : v)
+    if (!f(e)) o.fail(key, std::string("expected a non-empty list of ") + what);
+}
+}  // namespace
+
+OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
+  json j;
+  try {
+    j = json::parse(read_text_file(path));
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  if (!j.is_object()) throw std::runtime_error(path + ": expected a JSON object");
+  json effective = j;
+  effective.erase("quick");
+  if (quick) {
+    if (!j.contains("quick") || !j["quick"].is_object())
+      throw std::runtime_error(path + ": quick: no quick settings (an object) in this spec");
+    JsonObject q(j["quick"], path, "quick");
+    q.allow_only({"size", "spp", "target_spp", "iterations", "estimators", "snapshots"});
+    for (auto& [key, value] : j["quick"].items()) effective[key] = value;
+  }
+  JsonObject o(effective, path, "");
+  o.allow_only({"name", "description", "scene", "params", "start", "size", "spp", "target_spp", "iterations",
+                "seed", "solver", "learning_rate", "estimators", "snapshots"});
+  OptimizeSpec s;
+  s.file = path;
+  s.name = o.string("name");
+  s.description = o.string("description", "");
+  s.scene = (std::filesystem::path(path).parent_path() / o.string("scene")).lexically_normal().string();
+  if (!std::filesystem::is_regular_file(s.scene)) o.fail("scene", "no such scene: " + s.scene);
+  each_element(o, "params", "parameter names", [&](const json& e) {
+    if (!e.is_string()) return false;
+    s.params.push_back(e.get<std::string>());
+    return true;
+  });
+  each_element(o, "start", "non-zero finite numbers", [&](const json& e) {
+    if (!e.is_number() || !std::isfinite(e.get<double>()) || e.get<double>() == 0) return false;
+    s.start.push_back(e.get<double>());
+    return true;
+  });
+  if (s.start.size() != s.params.size()) o.fail("start", "expected one value per parameter");
+  if (o.has("size")) {
+    const json& v = o.require("size");
+    if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer() ||
+        v[0].get<int>() < 1 || v[1].get<int>() < 1 || v[0].get<int>() > 4096 || v[1].get<int>() > 4096)
+      o.fail("size", "expected [width, height], each 1–4096");
+    s.width = v[0].get<int>(), s.height = v[1].get<int>();
+  }
+  s.spp = o.integer("spp", 16, 1, 1 << 16);
+  s.target_spp = o.integer("target_spp", 256, 1, 1 << 20);
+  s.iterations = o.integer("iterations", 15, 1, 10000);
+  s.seed = uint64_t(o.integer("seed", 0, 0, 1 << 30));
+  s.solver = o.string("solver", "levenberg_marquardt");
+  if (s.solver != "levenberg_marquardt" && s.solver != "adam")
+    o.fail("solver", "expected \"levenberg_marquardt\" or \"adam\"");
+  s.learning_rate = o.number("learning_rate", 0.05);
+  if (!(s.learning_rate > 0 && s.learning_rate < 10)) o.fail("learning_rate", "expected a number in (0, 10)");
+  each_element(o, "estimators", "estimator names", [&](const json& e) {
+    if (!e.is_string()) return false;
+    s.estimators.push_back(e.get<std::string>());
+    return true;
+  });
+  if (o.has("snapshots"))
+    each_element(o, "snapshots", "iteration numbers", [&](const json& e) {
+      if (!e.is_number_integer() || e.get<int>() < 0) return false;
+      s.snapshots.push_back(e.get<int>());
+      return true;
+    });
+  o.finish();
+  effective["quick_mode"] = quick;
+  s.settings = effective;
+  return s;
+}
+
+}  // namespace vg

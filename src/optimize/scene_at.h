@@ -1,0 +1,21 @@
+#pragma once
+// The scene at several pose parameters at once, as a plain Scene at θ₀: what inverse rendering evaluates
+// at every iterate. Each estimator then differentiates one parameter about that scene.
+#include <vector>
+
+#include "scene/parameters.h"
+
+namespace vg {
+
+/// Throws std::runtime_error naming the parameter unless it is an object's translate, rotate or scale (the
+/// pose parameters optimize fits).
+void check_pose_parameter(const Parameter& p);
+
+/// `base` with every parameter ps[i] moved to x[i]: rotations and scales about each object's own centre
+/// first, then translations, so the result is the rigid pose (R, t) whatever the order of ps. The moved
+/// objects' centres (the pivots of the next derivatives) move with their translation, so the derivative of
+/// a parameter about this scene is the derivative of the pose map at x (exactly for translations and for
+/// one rotation axis; to first order for compositions of rotations about different axes).
+Scene scene_at(const Scene& base, const std::vector<Parameter>& ps, const std::vector<double>& x);
+
+}  // namespace vg

@@ -1,0 +1,97 @@
+// Inverse rendering: the occluder's pose comes back from its shadow alone with reparam's gradients, and
+// does not with naive's (they miss the shadow's boundary term, which is all the signal there is).
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "optimize/fit.h"
+#include "optimize/optimize_spec.h"
+#include "optimize/scene_at.h"
+#include "test_util.h"
+
+namespace vg {
+
+namespace {
+
+FitProblem shadow_problem(const Scene& truth, const std::string& estimator) {
+  FitProblem p;
+  p.base = &truth;
+  for (const char* name : {"occluder.translate.x", "occluder.translate.y"})
+    p.params.push_back(find_parameter(truth, name));
+  p.start = {0.3, -0.25};
+  p.spp = 8;
+  p.estimator = estimator;
+  FitProblem target = p;
+  target.spp = 256;
+  target.seed = 7919;
+  p.target = render_for_fit(target, truth);
+  return p;
+}
+
+}  // namespace
+
+TEST(SceneAt, TranslationAndRotationComposeAsARigidPose) {
+  const Scene truth = test::small_scene("opt_shadow_cube.json", 8);
+  const std::vector<Parameter> ps = {find_parameter(truth, "occluder.translate.x"),
+                                     find_parameter(truth, "occluder.rotate.z")};
+  const int m = ps[0].target;
+  // Whatever the order of the parameters, the result is rotate-about-centre then translate.
+  const Scene a = scene_at(truth, ps, {0.2, 30}), b = scene_at(truth, {ps[1], ps[0]}, {30, 0.2});
+  ASSERT_EQ(a.meshes[m].positions.size(), b.meshes[m].positions.size());
+  for (size_t i = 0; i < a.meshes[m].positions.size(); ++i)
+    EXPECT_LT(length(a.meshes[m].positions[i] - b.meshes[m].positions[i]), 1e-12);
+  EXPECT_NEAR(a.meshes[m].centre.x, truth.meshes[m].centre.x + 0.2, 1e-12);
+  // Distances to the centre are kept (a rotation), and zero offsets give the truth back.
+  const Scene same = scene_at(truth, ps, {0, 0});
+  for (size_t i = 0; i < truth.meshes[m].positions.size(); ++i) {
+    EXPECT_NEAR(length(a.meshes[m].positions[i] - a.meshes[m].centre),
+                length(truth.meshes[m].positions[i] - truth.meshes[m].centre), 1e-12);
+    EXPECT_EQ(length(same.meshes[m].positions[i] - truth.meshes[m].positions[i]), 0.0);
+  }
+}
+
+TEST(Optimize, ReparamRecoversAnOccluderFromItsShadowAndNaiveDoesNot) {
+  const Scene truth = test::small_scene("opt_shadow_cube.json", 24);
+  const FitResult reparam = fit_levenberg_marquardt(shadow_problem(truth, "reparam"), 8, nullptr);
+  const FitResult naive = fit_levenberg_marquardt(shadow_problem(truth, "naive"), 8, nullptr);
+  const double r = reparam.iterations.back().param_error, n = naive.iterations.back().param_error;
+  std::printf("[ measured ] shadow pose, 8 LM iterations: parameter error reparam %.4f, naive %.4f\n", r, n);
+  EXPECT_LT(r, 0.1);  // ≥ 10× better than the start (error 1 by definition)
+  EXPECT_GT(n, 0.5);
+  EXPECT_LT(reparam.iterations.back().loss, 0.5 * reparam.iterations.front().loss);
+}
+
+TEST(Optimize, SpecErrorsNameTheKey) {
+  const auto dir = test::fresh_dir("optimize-spec");
+  const std::string scene = test::scene_path("opt_shadow_cube.json");
+  auto spec_with = [&](const std::string& extra) {
+    const auto path = dir / "s.json";
+    std::ofstream(path) << R"({"name": "t", "scene": ")" << scene
+                        << R"(", "params": ["occluder.translate.x"], "estimators": ["naive"])" << extra
+                        << "}";
+    return path.string();
+  };
+  auto message = [&](const std::string& extra) {
+    try {
+      load_optimize_spec(spec_with(extra), false);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message(R"(, "start": [0])").find("start"), std::string::npos);
+  EXPECT_NE(message(R"(, "start": [0.1, 0.2])").find("one value per parameter"), std::string::npos);
+  EXPECT_NE(message(R"(, "start": [0.1], "solver": "bfgs")").find("solver"), std::string::npos);
+  EXPECT_NE(message(R"(, "start": [0.1], "iteratons": 3)").find("iteratons"), std::string::npos);
+  EXPECT_EQ(message(R"(, "start": [0.1])"), "");
+  // A parameter that is not a pose is refused by name when the problem is set up.
+  const Scene truth = test::small_scene("opt_shadow_cube.json", 8);
+  try {
+    check_pose_parameter(find_parameter(truth, "floor_white.albedo"));
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("floor_white.albedo"), std::string::npos);
+  }
+}
+
+}  // namespace vg
