@@ -2,7 +2,7 @@
 """Fig. 10: geometric complexity, from results/fig10/. Left: MAE_rel against the scene's edge count at equal
 spp; middle: time per run against edge count; right: MAE_rel at equal time — each estimator's error at the
 other's time, read off the straight log-log line through its measured sample counts (an interpolation,
-marked as such)."""
+shown only where that time lies within its measured range)."""
 import math
 
 import matplotlib
@@ -14,16 +14,14 @@ from common import read_table, save
 
 
 def at_time(points, t):
-    """log-log interpolation (or extrapolation from the nearest two) of error at time t."""
+    """log-log interpolation of error at time t between the measured sample counts; None outside their time
+    range (extrapolating a cost dominated by set-up, such as edge extraction, means nothing)."""
     points = sorted(points)
-    if len(points) == 1:
-        return points[0][1]
-    i = max(1, min(len(points) - 1, next((k for k, p in enumerate(points) if p[0] >= t), len(points) - 1)))
-    (t0, e0), (t1, e1) = points[i - 1], points[i]
-    if t1 <= t0:
-        return e1
-    s = (math.log(t) - math.log(t0)) / (math.log(t1) - math.log(t0))
-    return math.exp(math.log(e0) + s * (math.log(e1) - math.log(e0)))
+    for (t0, e0), (t1, e1) in zip(points, points[1:]):
+        if t0 <= t <= t1 and t1 > t0:
+            s = (math.log(t) - math.log(t0)) / (math.log(t1) - math.log(t0))
+            return math.exp(math.log(e0) + s * (math.log(e1) - math.log(e0)))
+    return None
 
 
 rows = read_table("fig10")
@@ -38,7 +36,7 @@ if rows is not None:
         mine = [r for r in rows if r["estimator"] == est]
         top = sorted((edges[r["scene"]], float(r["mae_rel"]), float(r["time_s"]), r["scene"]) for r in mine
                      if int(r["spp"]) == top_spp)
-        axes[0].semilogx([p[0] for p in top], [p[1] for p in top], "o", color=f"C{k}", label=est)
+        axes[0].loglog([p[0] for p in top], [p[1] for p in top], "o", color=f"C{k}", label=est)
         axes[1].loglog([p[0] for p in top], [p[2] for p in top], "o", color=f"C{k}", label=est)
         # Equal time: at the other estimators' time for the same scene and top spp.
         eq = []
@@ -46,17 +44,18 @@ if rows is not None:
             others = [float(r["time_s"]) for r in rows
                       if r["scene"] == s and r["estimator"] != est and int(r["spp"]) == top_spp]
             mypts = [(float(r["time_s"]), float(r["mae_rel"])) for r in mine if r["scene"] == s]
-            if others and mypts:
-                eq.append((edges[s], at_time(mypts, sum(others) / len(others))))
-        axes[2].semilogx([p[0] for p in eq], [p[1] for p in eq], "o", color=f"C{k}", label=est)
+            value = at_time(mypts, sum(others) / len(others)) if others and mypts else None
+            if value is not None:
+                eq.append((edges[s], value))
+        axes[2].loglog([p[0] for p in eq], [p[1] for p in eq], "o", color=f"C{k}", label=est)
     for p in sorted(set((edges[s], s) for s in scenes)):
-        axes[0].annotate(p[1].replace("fig10_", ""), (p[0], 0), fontsize=6, rotation=90, va="bottom",
+        axes[0].annotate(p[1].replace("fig10_", ""), (p[0], 0.02), fontsize=6, rotation=90, va="bottom",
                          xycoords=("data", "axes fraction"))
     axes[0].set_title(f"equal spp ({top_spp})", fontsize=9)
     axes[0].set_ylabel("MAE_rel")
     axes[1].set_title(f"time per run at {top_spp} spp", fontsize=9)
     axes[1].set_ylabel("seconds")
-    axes[2].set_title("equal time (the other's time; log-log interpolated)", fontsize=9)
+    axes[2].set_title("equal time: at another's time, where it lies in my range", fontsize=9)
     axes[2].set_ylabel("MAE_rel")
     for ax in axes:
         ax.set_xlabel("edges in the scene")
