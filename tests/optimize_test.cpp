@@ -2,6 +2,8 @@
 // does not with naive's (they miss the shadow's boundary term, which is all the signal there is).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <fstream>
 
 #include "optimize/fit.h"
@@ -59,6 +61,33 @@ TEST(Optimize, ReparamRecoversAnOccluderFromItsShadowAndNaiveDoesNot) {
   EXPECT_LT(r, 0.1);  // ≥ 10× better than the start (error 1 by definition)
   EXPECT_GT(n, 0.5);
   EXPECT_LT(reparam.iterations.back().loss, 0.5 * reparam.iterations.front().loss);
+}
+
+// Every shipped problem runs --quick through the command line and writes its curves and summary; a bad spec
+// is one line on stderr, a non-zero exit and no output folder.
+TEST(Optimize, ShippedProblemsRunQuickAndBadSpecsWriteNothing) {
+  const auto dir = test::fresh_dir("optimize-cli");
+  for (const char* name : {"shadow_pose", "reflection_pose"}) {
+    const std::string spec = std::string(VISGRAD_SOURCE_DIR) + "/experiments/optimize/" + name + ".json";
+    const auto out = dir / name;
+    const test::CommandResult r =
+        test::run_visgrad("optimize " + spec + " --quick --quiet --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto rows = test::read_csv(out / "summary.csv");
+    ASSERT_EQ(rows.size(), 3u) << name;  // header, naive, reparam
+    for (const char* file : {"target.png", "summary.md", "summary.json", "naive/iterations.csv",
+                             "reparam/iterations.csv", "reparam/final.png"})
+      EXPECT_TRUE(std::filesystem::exists(out / file)) << name << ": " << file;
+  }
+  const auto bad = dir / "bad.json";
+  std::ofstream(bad) << R"({"name": "b", "scene": ")" << test::scene_path("opt_shadow_cube.json")
+                     << R"(", "params": ["floor_white.albedo"], "start": [0.1], "estimators": ["reparam"]})";
+  const test::CommandResult r =
+      test::run_visgrad("optimize " + bad.string() + " --quiet --out " + (dir / "bad-out").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("floor_white.albedo"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "bad-out"));
 }
 
 TEST(Optimize, SpecErrorsNameTheKey) {
