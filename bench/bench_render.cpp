@@ -1,21 +1,38 @@
-// Google Benchmark targets: every estimator on the default scene at 64×64, 4 spp, 1 and 2 threads.
+// Google Benchmark targets: every estimator (and the variants whose cost matters: reparam without control
+// variates or convolution, edge with only one boundary pass) on the benchmark scenes at 64×64, 4 spp, 1 and
+// 2 threads, with the rays each traced per second (compare with bench_embree.cpp's raw throughput).
 #include <benchmark/benchmark.h>
+
+#include <functional>
+#include <map>
 
 #include "estimators/estimator.h"
 #include "scene/scene_loader.h"
 
 namespace {
 
-void render_shadow(benchmark::State& state, const char* estimator) {
-  vg::Scene scene = vg::load_scene(VISGRAD_SOURCE_DIR "/experiments/scenes/shadow.json");
+using Tweak = std::function<void(vg::EstimatorOptions&)>;
+
+const vg::Scene& bench_scene(const std::string& name) {
+  static std::map<std::string, vg::Scene> cache;
+  auto it = cache.find(name);
+  if (it != cache.end()) return it->second;
+  vg::Scene scene = vg::load_scene(VISGRAD_SOURCE_DIR "/experiments/scenes/" + name);
   scene.camera.width = scene.camera.height = 64;
-  const vg::Parameter param = vg::find_parameter(scene, "occluder.translate.x");
+  return cache.emplace(name, std::move(scene)).first->second;
+}
+
+void render(benchmark::State& state, const char* scene_name, const char* param_name, const char* estimator,
+            Tweak tweak) {
+  const vg::Scene& scene = bench_scene(scene_name);
+  const vg::Parameter param = vg::find_parameter(scene, param_name);
   const vg::Estimator& est = vg::find_estimator(estimator);
   vg::EstimateRequest req;
   req.scene = &scene;
   req.param = est.differentiates() ? &param : nullptr;
   req.spp = 4;
   req.tiles.threads = int(state.range(0));
+  if (tweak) tweak(req.options);
   uint64_t rays = 0;
   for (auto _ : state) {
     vg::Estimate e = vg::run_estimator(est, req);
@@ -23,26 +40,40 @@ void render_shadow(benchmark::State& state, const char* estimator) {
     benchmark::DoNotOptimize(e.primal.values().data());
   }
   state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
+  state.counters["rays_per_sample"] = double(rays) / double(state.iterations()) / (64.0 * 64 * req.spp);
 }
 
-}  // namespace
+const Tweak none;
+const Tweak no_cv = [](vg::EstimatorOptions& o) { o.reparam.control_variates = false; };
+const Tweak no_convolution = [](vg::EstimatorOptions& o) { o.reparam.convolution = false; };
+const Tweak primary_only = [](vg::EstimatorOptions& o) { o.edge.secondary = false; };
+const Tweak secondary_only = [](vg::EstimatorOptions& o) { o.edge.primary = false; };
 
-BENCHMARK_CAPTURE(render_shadow, primal, "none")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(render_shadow, naive, "naive")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(render_shadow, fd, "fd")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(render_shadow, reparam, "reparam")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(render_shadow, edge, "edge")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+#define RENDER(tag, scene, param, estimator, tweak)              \
+  BENCHMARK_CAPTURE(render, tag, scene, param, estimator, tweak) \
+      ->Arg(1)                                                   \
+      ->Arg(2)                                                   \
+      ->Unit(benchmark::kMillisecond)                            \
+      ->UseRealTime()
+
+RENDER(shadow_primal, "shadow.json", "occluder.translate.x", "none", none);
+RENDER(shadow_naive, "shadow.json", "occluder.translate.x", "naive", none);
+RENDER(shadow_fd, "shadow.json", "occluder.translate.x", "fd", none);
+RENDER(shadow_reparam, "shadow.json", "occluder.translate.x", "reparam", none);
+RENDER(shadow_reparam_no_cv, "shadow.json", "occluder.translate.x", "reparam", no_cv);
+RENDER(shadow_reparam_no_convolution, "shadow.json", "occluder.translate.x", "reparam", no_convolution);
+RENDER(shadow_edge, "shadow.json", "occluder.translate.x", "edge", none);
+RENDER(shadow_edge_primary, "shadow.json", "occluder.translate.x", "edge", primary_only);
+RENDER(shadow_edge_secondary, "shadow.json", "occluder.translate.x", "edge", secondary_only);
+RENDER(shadow_hybrid, "shadow.json", "occluder.translate.x", "hybrid", none);
+RENDER(glossy_primal, "fig3_glossy.json", "object.translate.x", "none", none);
+RENDER(glossy_naive, "fig3_glossy.json", "object.translate.x", "naive", none);
+RENDER(glossy_reparam, "fig3_glossy.json", "object.translate.x", "reparam", none);
+RENDER(glossy_edge, "fig3_glossy.json", "object.translate.x", "edge", none);
+RENDER(teapot1m_primal, "fig10_teapot_1m.json", "teapot.translate.x", "none", none);
+RENDER(teapot1m_naive, "fig10_teapot_1m.json", "teapot.translate.x", "naive", none);
+RENDER(teapot1m_reparam, "fig10_teapot_1m.json", "teapot.translate.x", "reparam", none);
+
+}  // namespace
 
 BENCHMARK_MAIN();

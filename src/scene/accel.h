@@ -32,6 +32,8 @@ class Accel {
   RayHit intersect(const Vec3d& o, const Vec3d& d, double tmin = 0, double tmax = 1e30) const;
   /// True if anything is hit along o + t d with t in (tmin, tmax).
   bool occluded(const Vec3d& o, const Vec3d& d, double tmin, double tmax) const;
+  /// The Embree scene itself, for the benchmark of raw ray throughput (bench/bench_embree.cpp).
+  RTCScene embree_scene() const { return scene_; }
 
  private:
   RTCScene scene_ = nullptr;

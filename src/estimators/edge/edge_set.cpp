@@ -2,8 +2,8 @@
 
 #include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <map>
 #include <stdexcept>
 
 #include "scene/openmesh_messages.h"
@@ -16,6 +16,12 @@ constexpr double kCoplanarCos = 1 - 1e-9;
 constexpr double kSameNormalCos = 1 - 1e-6;
 
 // The shading normal triangle t gives the welded vertex `at` (rep maps vertices to their representative).
+size_t vertex_of_count(const std::vector<uint32_t>& rep) {
+  size_t n = 0;
+  for (uint32_t i = 0; i < rep.size(); ++i) n += rep[i] == i;
+  return n;
+}
+
 const Vec3d& normal_in(const Mesh& mesh, const std::vector<uint32_t>& rep, size_t t, uint32_t at) {
   const auto& tri = mesh.triangles[t];
   for (uint32_t v : tri)
@@ -27,15 +33,21 @@ const Vec3d& normal_in(const Mesh& mesh, const std::vector<uint32_t>& rep, size_
 EdgeSet extract_edges(const Scene& scene, int m) {
   const Mesh& mesh = scene.meshes[m];
   EdgeSet out;
-  // Weld vertices with identical positions; `rep` maps each vertex to its representative.
-  std::map<std::array<double, 3>, uint32_t> first_at;
-  std::vector<uint32_t> rep(mesh.positions.size());
-  for (uint32_t i = 0; i < mesh.positions.size(); ++i) {
-    const Vec3d& p = mesh.positions[i];
-    rep[i] = first_at.emplace(std::array<double, 3>{p.x, p.y, p.z}, i).first->second;
-  }
+  // Weld vertices with identical positions; `rep` maps each vertex to its representative (the lowest index
+  // at that position). Sorting the indices by position finds them in O(n log n) with no node allocations.
+  const auto& P = mesh.positions;
+  std::vector<uint32_t> order(P.size()), rep(P.size());
+  for (uint32_t i = 0; i < P.size(); ++i) order[i] = i;
+  auto key = [&](uint32_t i) { return std::array<double, 3>{P[i].x, P[i].y, P[i].z}; };
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    const auto ka = key(a), kb = key(b);
+    return ka != kb ? ka < kb : a < b;
+  });
+  for (size_t k = 0; k < order.size(); ++k)
+    rep[order[k]] = (k > 0 && key(order[k]) == key(order[k - 1])) ? rep[order[k - 1]] : order[k];
   TopologyMesh topo;
-  std::map<uint32_t, TopologyMesh::VertexHandle> handle_of;
+  topo.reserve(vertex_of_count(rep), 3 * mesh.triangles.size() / 2 + 16, mesh.triangles.size());
+  std::vector<TopologyMesh::VertexHandle> handle_of(P.size());
   std::vector<uint32_t> vertex_of;  // OpenMesh vertex index -> representative mesh vertex
   for (uint32_t i = 0; i < rep.size(); ++i)
     if (rep[i] == i) {
@@ -43,21 +55,23 @@ EdgeSet extract_edges(const Scene& scene, int m) {
       vertex_of.push_back(i);
     }
   std::vector<Vec3d> face_normal;
+  face_normal.reserve(mesh.triangles.size());
   OpenMeshMessages quiet;  // a refused face gets the error below, not OpenMesh's own line on stderr
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {
     const auto& tri = mesh.triangles[t];
-    std::vector<TopologyMesh::VertexHandle> vh = {handle_of[rep[tri[0]]], handle_of[rep[tri[1]]],
-                                                  handle_of[rep[tri[2]]]};
+    const std::array<TopologyMesh::VertexHandle, 3> vh = {handle_of[rep[tri[0]]], handle_of[rep[tri[1]]],
+                                                          handle_of[rep[tri[2]]]};
     if (vh[0] == vh[1] || vh[1] == vh[2] || vh[0] == vh[2])
       throw std::runtime_error("object '" + mesh.name + "': triangle " + std::to_string(t) +
                                " collapses when coincident vertices are welded");
-    if (!topo.add_face(vh).is_valid())
+    if (!topo.add_face(vh[0], vh[1], vh[2]).is_valid())
       throw std::runtime_error(
           "object '" + mesh.name + "': non-manifold edge or inconsistent orientation at triangle " +
           std::to_string(t) + " (edge sampling needs a manifold, consistently oriented mesh)");
     const Vec3d &a = mesh.positions[tri[0]], &b = mesh.positions[tri[1]], &c = mesh.positions[tri[2]];
     face_normal.push_back(normalize(cross(b - a, c - a)));
   }
+  out.edges.reserve(topo.n_edges());
   for (auto e : topo.edges()) {
     auto h0 = topo.halfedge_handle(e, 0), h1 = topo.halfedge_handle(e, 1);
     auto f0 = topo.face_handle(h0), f1 = topo.face_handle(h1);
@@ -93,7 +107,10 @@ EdgeSet extract_edges(const Scene& scene) {
   EdgeSet all;
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
     EdgeSet e = extract_edges(scene, int(m));
-    all.edges.insert(all.edges.end(), e.edges.begin(), e.edges.end());
+    if (all.edges.empty())
+      all.edges = std::move(e.edges);
+    else
+      all.edges.insert(all.edges.end(), e.edges.begin(), e.edges.end());
     all.dropped_coplanar += e.dropped_coplanar;
   }
   return all;

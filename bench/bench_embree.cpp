@@ -1,0 +1,126 @@
+// The machine's limit: raw Embree 3 ray throughput (rtcIntersect1, rtcOccluded1, rtcIntersect4 packets) on
+// the benchmark scenes' own BVHs, 1 and 2 threads, for coherent camera rays and incoherent bounce rays. The
+// path tracer's rays/s (bench_render.cpp) is measured against these numbers.
+#include <benchmark/benchmark.h>
+#include <embree3/rtcore.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "core/rng.h"
+#include "render/camera.h"
+#include "render/render_image.h"
+#include "scene/accel.h"
+#include "scene/scene_loader.h"
+
+namespace {
+
+constexpr int kRays = 1 << 16;
+
+struct RaySet {
+  std::vector<float> o, d;  // xyz per ray
+};
+
+struct BenchScene {
+  vg::Scene scene;
+  std::unique_ptr<vg::Accel> accel;
+  RaySet camera, bounce;
+};
+
+// Camera rays through uniformly random film positions; bounce rays from their hits in uniform directions.
+BenchScene& bench_scene(const std::string& name) {
+  static std::map<std::string, std::unique_ptr<BenchScene>> cache;
+  auto& slot = cache[name];
+  if (slot) return *slot;
+  slot = std::make_unique<BenchScene>();
+  BenchScene& b = *slot;
+  b.scene = vg::load_scene(VISGRAD_SOURCE_DIR "/experiments/scenes/" + name);
+  b.scene.camera.width = b.scene.camera.height = 64;
+  b.accel = std::make_unique<vg::Accel>(b.scene, vg::base_positions(b.scene));
+  const vg::CameraState<double> cam = vg::camera_basis(b.scene.camera);
+  vg::SampleRng rng(7, 0, 0, vg::Stream::kPath);
+  for (int i = 0; b.camera.o.size() < 3 * size_t(kRays); ++i) {
+    const double fx = 64 * rng.get(4 * i), fy = 64 * rng.get(4 * i + 1);
+    const vg::Vec3d d = vg::camera_direction(cam, b.scene.camera, fx, fy);
+    b.camera.o.insert(b.camera.o.end(), {float(cam.origin.x), float(cam.origin.y), float(cam.origin.z)});
+    b.camera.d.insert(b.camera.d.end(), {float(d.x), float(d.y), float(d.z)});
+    const vg::RayHit h = b.accel->intersect(cam.origin, d);
+    const vg::Vec3d p = h.hit() ? cam.origin + d * (h.t * 0.999) : cam.origin + d;
+    const double z = 2 * rng.get(4 * i + 2) - 1, phi = 2 * M_PI * rng.get(4 * i + 3),
+                 r = std::sqrt(1 - z * z);
+    b.bounce.o.insert(b.bounce.o.end(), {float(p.x), float(p.y), float(p.z)});
+    b.bounce.d.insert(b.bounce.d.end(), {float(r * std::cos(phi)), float(r * std::sin(phi)), float(z)});
+  }
+  return b;
+}
+
+enum class Query { kIntersect1, kOccluded1, kIntersect4 };
+
+void cast(RTCScene scene, const RaySet& rays, int begin, int end, Query q) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  if (q == Query::kIntersect4) {
+    for (int i = begin; i + 4 <= end; i += 4) {
+      alignas(16) RTCRayHit4 rh;
+      alignas(16) int valid[4] = {-1, -1, -1, -1};
+      for (int k = 0; k < 4; ++k) {
+        const int j = 3 * (i + k);
+        rh.ray.org_x[k] = rays.o[j], rh.ray.org_y[k] = rays.o[j + 1], rh.ray.org_z[k] = rays.o[j + 2];
+        rh.ray.dir_x[k] = rays.d[j], rh.ray.dir_y[k] = rays.d[j + 1], rh.ray.dir_z[k] = rays.d[j + 2];
+        rh.ray.tnear[k] = 1e-4f, rh.ray.tfar[k] = 1e30f, rh.ray.mask[k] = ~0u, rh.ray.flags[k] = 0;
+        rh.ray.time[k] = 0, rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect4(valid, scene, &ctx, &rh);
+      benchmark::DoNotOptimize(rh.hit.geomID[0]);
+    }
+    return;
+  }
+  for (int i = begin; i < end; ++i) {
+    const int j = 3 * i;
+    RTCRayHit rh;
+    rh.ray.org_x = rays.o[j], rh.ray.org_y = rays.o[j + 1], rh.ray.org_z = rays.o[j + 2];
+    rh.ray.dir_x = rays.d[j], rh.ray.dir_y = rays.d[j + 1], rh.ray.dir_z = rays.d[j + 2];
+    rh.ray.tnear = 1e-4f, rh.ray.tfar = 1e30f, rh.ray.mask = ~0u, rh.ray.flags = 0, rh.ray.time = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    if (q == Query::kOccluded1)
+      rtcOccluded1(scene, &ctx, &rh.ray);
+    else
+      rtcIntersect1(scene, &ctx, &rh);
+    benchmark::DoNotOptimize(rh.ray.tfar);
+  }
+}
+
+void raw(benchmark::State& state, const char* scene_name, bool bounce, Query q) {
+  BenchScene& b = bench_scene(scene_name);
+  const RaySet& rays = bounce ? b.bounce : b.camera;
+  tbb::task_arena arena(int(state.range(0)));
+  for (auto _ : state)
+    arena.execute([&] {
+      tbb::parallel_for(0, kRays / 1024, [&](int chunk) {
+        cast(b.accel->embree_scene(), rays, chunk * 1024, (chunk + 1) * 1024, q);
+      });
+    });
+  state.counters["rays_per_s"] =
+      benchmark::Counter(double(state.iterations()) * kRays, benchmark::Counter::kIsRate);
+}
+
+#define RAW(tag, scene, bounce, query)              \
+  BENCHMARK_CAPTURE(raw, tag, scene, bounce, query) \
+      ->Arg(1)                                      \
+      ->Arg(2)                                      \
+      ->Unit(benchmark::kMillisecond)               \
+      ->UseRealTime()
+
+RAW(shadow_camera_intersect1, "shadow.json", false, Query::kIntersect1);
+RAW(shadow_bounce_intersect1, "shadow.json", true, Query::kIntersect1);
+RAW(shadow_bounce_occluded1, "shadow.json", true, Query::kOccluded1);
+RAW(shadow_bounce_intersect4, "shadow.json", true, Query::kIntersect4);
+RAW(glossy_bounce_intersect1, "fig3_glossy.json", true, Query::kIntersect1);
+RAW(teapot1m_camera_intersect1, "fig10_teapot_1m.json", false, Query::kIntersect1);
+RAW(teapot1m_bounce_intersect1, "fig10_teapot_1m.json", true, Query::kIntersect1);
+RAW(teapot1m_bounce_intersect4, "fig10_teapot_1m.json", true, Query::kIntersect4);
+
+}  // namespace

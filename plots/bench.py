@@ -1,0 +1,34 @@
+#!/usr/bin/python3
+"""Benchmarks, from results/bench/ (bench/README in the main README): rays per second of raw Embree and of
+every estimator on the benchmark scenes, 1 and 2 threads."""
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+from common import RESULTS, save
+
+path = os.path.join(RESULTS, "bench", "bench.json")
+if not os.path.exists(path):
+    print(f"{path}: not found; run build/visgrad_bench --benchmark_out={path} --benchmark_out_format=json",
+          file=sys.stderr)
+else:
+    with open(path) as f:
+        runs = [b for b in json.load(f)["benchmarks"] if b.get("run_type", "iteration") == "iteration"]
+    names = list(dict.fromkeys(b["name"].rsplit("/", 2)[0] for b in runs))
+    rate = {(b["name"].rsplit("/", 2)[0], b["name"].split("/")[2]): b.get("rays_per_s", 0) for b in runs}
+    fig, ax = plt.subplots(figsize=(8, 0.28 * len(names) + 1))
+    for k, threads in enumerate(["1", "2"]):
+        ax.barh([i + 0.2 * (2 * k - 1) for i in range(len(names))],
+                [rate.get((n, threads), 0) / 1e6 for n in names], 0.4, label=f"{threads} thread(s)")
+    ax.set_yticks(range(len(names)))
+    ax.set_yticklabels([n.replace("render/", "").replace("raw/", "embree: ") for n in names], fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xscale("log")
+    ax.set_xlabel("million rays per second")
+    ax.legend(fontsize=8)
+    save(fig, "bench_rays.png")
