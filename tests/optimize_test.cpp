@@ -52,6 +52,42 @@ TEST(SceneAt, TranslationAndRotationComposeAsARigidPose) {
   }
 }
 
+// The Jacobian columns at a non-zero x equal central differences of the pose map itself, for a translation,
+// a rotation and a scale together. With fd as the estimator both sides render the same geometry with the same
+// samples when the pose map's step is the estimator's (× (1 + x) for the scale, whose estimator step is
+// relative to the scaled object): then they agree to rounding, and a wrong column would not.
+TEST(Optimize, JacobianColumnsAreDerivativesOfThePoseMap) {
+  const Scene truth = test::small_scene("opt_shadow_cube.json", 12);
+  FitProblem p;
+  p.base = &truth;
+  for (const char* name : {"occluder.translate.x", "occluder.rotate.z", "occluder.scale"})
+    p.params.push_back(find_parameter(truth, name));
+  p.start = {0.1, 10, 0.2};
+  p.spp = 4;
+  p.estimator = "fd";
+  p.options.fd_eps =
+      0.3;  // large, so that a 0.3° rotation moves the shadow at 12×12; the check is exact anyway
+  const std::vector<double> x = {0.15, 12, 0.3};
+  const std::vector<Image> J = fit_jacobian(p, x);
+  const double h[3] = {0.3, 0.3, 0.3 * (1 + x[2])};
+  for (size_t i = 0; i < 3; ++i) {
+    std::vector<double> plus = x, minus = x;
+    plus[i] += h[i], minus[i] -= h[i];
+    const Image a = render_for_fit(p, scene_at(truth, p.params, plus));
+    const Image b = render_for_fit(p, scene_at(truth, p.params, minus));
+    double err = 0, scale = 0;
+    for (size_t k = 0; k < a.values().size(); ++k) {
+      const double fd = (a.values()[k] - b.values()[k]) / (2 * h[i]);
+      err = std::max(err, std::abs(J[i].values()[k] - fd));
+      scale = std::max(scale, std::abs(fd));
+    }
+    std::printf("[ measured ] %s: max |J − fd of the pose map| %.3g of max %.3g\n", p.params[i].name.c_str(),
+                err, scale);
+    EXPECT_GT(scale, 0);
+    EXPECT_LT(err, 0.02 * scale) << p.params[i].name;
+  }
+}
+
 TEST(Optimize, ReparamRecoversAnOccluderFromItsShadowAndNaiveDoesNot) {
   const Scene truth = test::small_scene("opt_shadow_cube.json", 24);
   const FitResult reparam = fit_levenberg_marquardt(shadow_problem(truth, "reparam"), 8, nullptr);

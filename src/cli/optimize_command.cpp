@@ -1,5 +1,7 @@
 // visgrad optimize SPEC: fit pose parameters to a target image with each estimator's gradients (Ceres
 // Levenberg–Marquardt, or Adam), writing loss and parameter-error curves, snapshots and a summary.
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -92,13 +94,17 @@ void run_optimize(const OptimizeOptions& o) {
     outcomes.push_back({name, std::move(fit)});
   }
 
-  make_output_dir(out);
-  write_png_radiance(problem.target, (fs::path(out) / "target.png").string());
+  // Everything goes into a fresh folder beside `out`, which then replaces it whole: no file of an earlier
+  // run (another estimator's folder, a snapshot) survives next to this run's summary.
+  const std::string staging = out + ".tmp-" + std::to_string(::getpid());
+  fs::remove_all(staging);
+  make_output_dir(staging);
+  write_png_radiance(problem.target, (fs::path(staging) / "target.png").string());
   for (const auto& oc : outcomes) {
-    fs::create_directories(fs::path(out) / oc.estimator);
-    write_text_file((fs::path(out) / oc.estimator / "iterations.csv").string(), csv_of(spec, oc.fit));
+    fs::create_directories(fs::path(staging) / oc.estimator);
+    write_text_file((fs::path(staging) / oc.estimator / "iterations.csv").string(), csv_of(spec, oc.fit));
   }
-  for (const auto& [file, image] : snapshots) write_png_radiance(image, (fs::path(out) / file).string());
+  for (const auto& [file, image] : snapshots) write_png_radiance(image, (fs::path(staging) / file).string());
   std::ostringstream csv, md;
   nlohmann::json summary = {
       {"spec", spec.file}, {"settings", spec.settings}, {"results", nlohmann::json::array()}};
@@ -109,7 +115,8 @@ void run_optimize(const OptimizeOptions& o) {
      << spec.description << "\n\n"
      << spec.width << "×" << spec.height << ", " << spec.spp << " spp per render, target " << spec.target_spp
      << " spp, " << spec.solver << ", " << spec.iterations << " iterations at most. Parameter error "
-     << "sqrt(mean (x_i / start_i)²): 1 at the start, 0 at the truth.\n\n"
+     << "sqrt(mean (x_i / start_i)²): 1 at the start, 0 at the truth. Snapshots are written for the "
+     << "iterations a fit reached (Levenberg–Marquardt stops early when it cannot decrease the loss).\n\n"
      << "| estimator | iterations | time (s) | loss start | loss final | parameter error |\n"
      << "|---|---|---|---|---|---|\n";
   for (const auto& oc : outcomes) {
@@ -131,9 +138,11 @@ void run_optimize(const OptimizeOptions& o) {
                                   {"x_final", last.x},
                                   {"solver", oc.fit.report}});
   }
-  write_text_file((fs::path(out) / "summary.csv").string(), csv.str());
-  write_text_file((fs::path(out) / "summary.md").string(), md.str());
-  write_text_file((fs::path(out) / "summary.json").string(), summary.dump(2) + "\n");
+  write_text_file((fs::path(staging) / "summary.csv").string(), csv.str());
+  write_text_file((fs::path(staging) / "summary.md").string(), md.str());
+  write_text_file((fs::path(staging) / "summary.json").string(), summary.dump(2) + "\n");
+  fs::remove_all(out);
+  fs::rename(staging, out);
   if (!o.quiet) std::fprintf(stderr, "%s: %s/summary.md\n", spec.name.c_str(), out.c_str());
   std::printf("%s", md.str().c_str());
 }

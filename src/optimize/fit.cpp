@@ -23,10 +23,12 @@ double mean_square(const Image& a, const Image& b) {
   return s / double(a.values().size());
 }
 
-// d(image)/d(x_i) for every parameter, each from the estimator about the scene at x.
-std::vector<Image> jacobian_images(const FitProblem& p, const Scene& at_x) {
+// d(image)/d(x_i) for every parameter, each from the estimator about the scene at x. A scale parameter about
+// the scaled scene moves points by (1 + x_i)(p − c) per unit, the pose map by (p − c): divide by 1 + x_i.
+std::vector<Image> jacobian_images(const FitProblem& p, const Scene& at_x, const std::vector<double>& x) {
   std::vector<Image> columns;
-  for (const Parameter& base_param : p.params) {
+  for (size_t i = 0; i < p.params.size(); ++i) {
+    const Parameter& base_param = p.params[i];
     const Parameter param = find_parameter(at_x, base_param.name);
     EstimateRequest req;
     req.scene = &at_x;
@@ -36,6 +38,8 @@ std::vector<Image> jacobian_images(const FitProblem& p, const Scene& at_x) {
     req.tiles = p.tiles;
     req.options = p.options;
     columns.push_back(run_estimator(find_estimator(p.estimator), req).gradient);
+    if (base_param.kind == ParamKind::kObjectScale)
+      for (double& v : columns.back().values()) v /= 1 + x[i];
   }
   return columns;
 }
@@ -54,7 +58,7 @@ class RenderCost : public ceres::CostFunction {
     const auto& t = p_.target.values();
     for (size_t r = 0; r < t.size(); ++r) residuals[r] = img.values()[r] - t[r];
     if (jacobians && jacobians[0]) {
-      const std::vector<Image> J = jacobian_images(p_, at_x);
+      const std::vector<Image> J = jacobian_images(p_, at_x, x);
       const size_t n = p_.params.size();
       for (size_t r = 0; r < t.size(); ++r)
         for (size_t i = 0; i < n; ++i) jacobians[0][r * n + i] = J[i].values()[r];
@@ -92,6 +96,10 @@ class Recorder : public ceres::IterationCallback {
 };
 
 }  // namespace
+
+std::vector<Image> fit_jacobian(const FitProblem& p, const std::vector<double>& x) {
+  return jacobian_images(p, scene_at(*p.base, p.params, x), x);
+}
 
 Image render_for_fit(const FitProblem& p, const Scene& scene) {
   EstimateRequest req;
@@ -145,7 +153,7 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
     result.iterations.push_back(it);
     if (observe) observe(it, at_x);
     if (k == iterations) break;
-    const std::vector<Image> J = jacobian_images(p, at_x);
+    const std::vector<Image> J = jacobian_images(p, at_x, x);
     for (size_t i = 0; i < n; ++i) {
       double g = 0;  // ∂(½‖r‖²)/∂x_i = Σ_r r ∂r/∂x_i
       for (size_t r = 0; r < img.values().size(); ++r)

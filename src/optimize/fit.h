@@ -45,6 +45,9 @@ FitResult fit_levenberg_marquardt(const FitProblem& problem, int iterations, con
 FitResult fit_adam(const FitProblem& problem, int iterations, double learning_rate,
                    const FitObserver& observe);
 
+/// d(image)/d(x_i) at x for every parameter: the estimator's gradient about scene_at(x), one run each.
+std::vector<Image> fit_jacobian(const FitProblem& problem, const std::vector<double>& x);
+
 /// The image the residuals compare (the plain path tracer at `scene`, spp and seed of the problem).
 Image render_for_fit(const FitProblem& problem, const Scene& scene);
 double parameter_error(const FitProblem& problem, const std::vector<double>& x);

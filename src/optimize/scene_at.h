@@ -14,8 +14,9 @@ void check_pose_parameter(const Parameter& p);
 /// `base` with every parameter ps[i] moved to x[i]: rotations and scales about each object's own centre
 /// first, then translations, so the result is the rigid pose (R, t) whatever the order of ps. The moved
 /// objects' centres (the pivots of the next derivatives) move with their translation, so the derivative of
-/// a parameter about this scene is the derivative of the pose map at x (exactly for translations and for
-/// one rotation axis; to first order for compositions of rotations about different axes).
+/// a parameter about this scene is the derivative of the pose map at x: exactly for translations and one
+/// rotation axis, to first order for rotations about several axes, and (1 + x) times it for a scale (which
+/// fit.cpp divides out).
 Scene scene_at(const Scene& base, const std::vector<Parameter>& ps, const std::vector<double>& x);
 
 }  // namespace vg

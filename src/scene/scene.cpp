@@ -1,6 +1,7 @@
 #include "scene/scene.h"
 
 #include <algorithm>
+#include <array>
 #include <stdexcept>
 
 namespace vg {
@@ -24,16 +25,31 @@ size_t Scene::triangle_count() const {
   return n;
 }
 
+std::vector<uint32_t> weld_coincident_vertices(const std::vector<Vec3d>& P) {
+  // Sorting the indices by position finds every group in O(n log n), with no node allocations.
+  std::vector<uint32_t> order(P.size()), rep(P.size());
+  for (uint32_t i = 0; i < P.size(); ++i) order[i] = i;
+  auto key = [&](uint32_t i) { return std::array<double, 3>{P[i].x, P[i].y, P[i].z}; };
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    const auto ka = key(a), kb = key(b);
+    return ka != kb ? ka < kb : a < b;
+  });
+  for (size_t k = 0; k < order.size(); ++k)
+    rep[order[k]] = (k > 0 && key(order[k]) == key(order[k - 1])) ? rep[order[k - 1]] : order[k];
+  return rep;
+}
+
 size_t Scene::edge_count() const {
   size_t count = 0;
   std::vector<uint64_t> keys;
   for (const Mesh& m : meshes) {
+    const std::vector<uint32_t> rep = weld_coincident_vertices(m.positions);
     keys.clear();
     keys.reserve(3 * m.triangles.size());
     for (const auto& t : m.triangles)
       for (int k = 0; k < 3; ++k) {
-        const uint64_t a = t[k], b = t[(k + 1) % 3];
-        keys.push_back(std::min(a, b) << 32 | std::max(a, b));
+        const uint64_t a = rep[t[k]], b = rep[t[(k + 1) % 3]];
+        if (a != b) keys.push_back(std::min(a, b) << 32 | std::max(a, b));
       }
     std::sort(keys.begin(), keys.end());
     count += size_t(std::unique(keys.begin(), keys.end()) - keys.begin());

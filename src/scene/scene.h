@@ -86,9 +86,13 @@ struct Scene {
   int find_material(const std::string& name) const;
   int find_emitter(const std::string& name) const;
   size_t triangle_count() const;
-  /// Distinct edges (vertex-index pairs) over all meshes: the "edges" of the paper's complexity figures.
+  /// Distinct edges over all meshes, vertices at the same position welded (a cylinder's rim counts once):
+  /// the "edges" of the paper's complexity figures. Coplanar diagonals count too.
   size_t edge_count() const;
 };
+
+/// For each vertex, the lowest index of a vertex at exactly the same position (its weld representative).
+std::vector<uint32_t> weld_coincident_vertices(const std::vector<Vec3d>& positions);
 
 /// Fills triangle_cdf / total_area of every area emitter from the mesh positions.
 void prepare_emitters(Scene& scene);

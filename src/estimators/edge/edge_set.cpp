@@ -15,13 +15,14 @@ using TopologyMesh = OpenMesh::PolyMesh_ArrayKernelT<>;
 constexpr double kCoplanarCos = 1 - 1e-9;
 constexpr double kSameNormalCos = 1 - 1e-6;
 
-// The shading normal triangle t gives the welded vertex `at` (rep maps vertices to their representative).
+// How many distinct positions (weld representatives) there are.
 size_t vertex_of_count(const std::vector<uint32_t>& rep) {
   size_t n = 0;
   for (uint32_t i = 0; i < rep.size(); ++i) n += rep[i] == i;
   return n;
 }
 
+// The shading normal triangle t gives the welded vertex `at` (rep maps vertices to their representative).
 const Vec3d& normal_in(const Mesh& mesh, const std::vector<uint32_t>& rep, size_t t, uint32_t at) {
   const auto& tri = mesh.triangles[t];
   for (uint32_t v : tri)
@@ -33,21 +34,11 @@ const Vec3d& normal_in(const Mesh& mesh, const std::vector<uint32_t>& rep, size_
 EdgeSet extract_edges(const Scene& scene, int m) {
   const Mesh& mesh = scene.meshes[m];
   EdgeSet out;
-  // Weld vertices with identical positions; `rep` maps each vertex to its representative (the lowest index
-  // at that position). Sorting the indices by position finds them in O(n log n) with no node allocations.
-  const auto& P = mesh.positions;
-  std::vector<uint32_t> order(P.size()), rep(P.size());
-  for (uint32_t i = 0; i < P.size(); ++i) order[i] = i;
-  auto key = [&](uint32_t i) { return std::array<double, 3>{P[i].x, P[i].y, P[i].z}; };
-  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
-    const auto ka = key(a), kb = key(b);
-    return ka != kb ? ka < kb : a < b;
-  });
-  for (size_t k = 0; k < order.size(); ++k)
-    rep[order[k]] = (k > 0 && key(order[k]) == key(order[k - 1])) ? rep[order[k - 1]] : order[k];
+  // Weld vertices with identical positions; `rep` maps each vertex to its representative.
+  const std::vector<uint32_t> rep = weld_coincident_vertices(mesh.positions);
   TopologyMesh topo;
   topo.reserve(vertex_of_count(rep), 3 * mesh.triangles.size() / 2 + 16, mesh.triangles.size());
-  std::vector<TopologyMesh::VertexHandle> handle_of(P.size());
+  std::vector<TopologyMesh::VertexHandle> handle_of(mesh.positions.size());
   std::vector<uint32_t> vertex_of;  // OpenMesh vertex index -> representative mesh vertex
   for (uint32_t i = 0; i < rep.size(); ++i)
     if (rep[i] == i) {

@@ -233,7 +233,9 @@ class ReparamTracer {
       // (the estimate f / p(ω, θ₀) is the same whichever p is split off). Seen from the moving point, the
       // light's solid angle moves, and the density, non-zero at its border, would then have E[∂W] ≠ 0 —
       // which the other path's control variate (Eq. 28) assumes away. Seen from the point at θ₀, W changes
-      // only through the rotation, which preserves solid angle, so E[∂W] = 0 holds exactly.
+      // only through the rotation: E[∂W] = 0 exactly where no occluder rotates the samples, and otherwise
+      // only the flux of the density across the light's outline under the rotation's (small) velocity
+      // remains.
       const T p_fixed = e.is_area() ? area_pdf_seen_from_theta0(e, es, value(hit.p), wi) : light_pdf;
       c.W = W * p_fixed / detach(p_fixed);
       if (!visible[k]) continue;
