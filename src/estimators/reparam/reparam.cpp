@@ -1,6 +1,7 @@
 #include "estimators/reparam/reparam.h"
 
 #include <map>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 
@@ -31,13 +32,15 @@ void ReparamEstimator::check_supported(const Scene& scene, const Parameter* para
 
 Estimate ReparamEstimator::run(const EstimateRequest& r) const { return run_reparam(r, r.options.reparam); }
 
-Estimate run_reparam(const EstimateRequest& r, const ReparamOptions& opt) {
+Estimate run_reparam(const EstimateRequest& r, const ReparamOptions& opt, const Accel* shared_accel) {
   if (opt.aux_rays < 1 || opt.aux_rays > kMaxAuxRays)
     throw std::runtime_error("--aux-rays must be between 1 and " + std::to_string(kMaxAuxRays));
   if (!(opt.kappa >= 1)) throw std::runtime_error("--kappa must be at least 1");
   const Scene& scene = *r.scene;
   SceneState<Dual> state = scene_state_at<Dual>(scene, r.param, Dual(0.0, 0));
-  Accel accel(scene, base_positions(scene));
+  std::unique_ptr<Accel> own_accel;
+  if (!shared_accel) own_accel = std::make_unique<Accel>(scene, base_positions(scene));
+  const Accel& accel = shared_accel ? *shared_accel : *own_accel;
   const PixelFilter filter(scene.camera.filter_stddev, scene.camera.filter_radius);
   const SceneState<double> state0 = lift<double>(scene);
   const ReparamTracer<Dual> tracer(scene, state, state0, accel, filter, opt, correction_for(opt.kappa));

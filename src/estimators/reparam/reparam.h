@@ -1,5 +1,6 @@
 #pragma once
 #include "estimators/estimator.h"
+#include "scene/accel.h"
 
 namespace vg {
 
@@ -16,7 +17,9 @@ class ReparamEstimator : public Estimator {
   Estimate run(const EstimateRequest& request) const override;
 };
 
-/// The reparameterized path tracer's estimate with these options (the hybrid estimator turns `pixel` off).
-Estimate run_reparam(const EstimateRequest& request, const ReparamOptions& options);
+/// The reparameterized path tracer's estimate with these options (the hybrid estimator turns `pixel` off),
+/// on `accel` when given (it must be built over the scene at θ₀), else on one built here.
+Estimate run_reparam(const EstimateRequest& request, const ReparamOptions& options,
+                     const Accel* accel = nullptr);
 
 }  // namespace vg
