@@ -6,7 +6,6 @@
 #include <map>
 #include <stdexcept>
 
-#include "core/atomic_file.h"
 #include "scene/json_reader.h"
 
 namespace vg {
@@ -116,25 +115,11 @@ std::string sanitize(const std::string& s) {
 }  // namespace
 
 ExperimentSpec load_experiment_spec(const std::string& path, bool quick) {
-  json j;
-  try {
-    j = json::parse(read_text_file(path));
-  } catch (const json::parse_error& e) {
-    throw std::runtime_error(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  if (!j.is_object()) throw std::runtime_error(path + ": expected a JSON object");
   ExperimentSpec spec;
   spec.file = path;
-  // --quick: the "quick" object's keys replace the top-level ones.
-  json effective = j;
-  effective.erase("quick");
-  if (quick) {
-    if (!j.contains("quick")) throw std::runtime_error(path + ": quick: no quick settings in this spec");
-    if (!j["quick"].is_object()) throw std::runtime_error(path + ": quick: expected an object");
-    JsonObject q(j["quick"], path, "quick");
-    q.allow_only({"size", "spp", "runs", "reference_spp", "scenes", "params", "estimators"});
-    for (auto& [key, value] : j["quick"].items()) effective[key] = value;
-  }
+  json effective =
+      with_quick_settings(read_json_object(path), path, quick,
+                          {"size", "spp", "runs", "reference_spp", "scenes", "params", "estimators"});
   JsonObject o(effective, path, "");
   o.allow_only({"name", "description", "scenes", "params", "estimators", "spp", "runs", "size",
                 "reference_spp", "fd_eps", "seed", "record_refusals"});

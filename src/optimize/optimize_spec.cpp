@@ -3,7 +3,6 @@
 #include <cmath>
 #include <filesystem>
 
-#include "core/atomic_file.h"
 #include "scene/json_reader.h"
 
 namespace vg {
@@ -21,22 +20,9 @@ void each_element(JsonObject& o, const std::string& key, const char* what, F f) 
 }  // namespace
 
 OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
-  json j;
-  try {
-    j = json::parse(read_text_file(path));
-  } catch (const json::parse_error& e) {
-    throw std::runtime_error(path + ": not valid JSON (" + std::string(e.what()) + ")");
-  }
-  if (!j.is_object()) throw std::runtime_error(path + ": expected a JSON object");
-  json effective = j;
-  effective.erase("quick");
-  if (quick) {
-    if (!j.contains("quick") || !j["quick"].is_object())
-      throw std::runtime_error(path + ": quick: no quick settings (an object) in this spec");
-    JsonObject q(j["quick"], path, "quick");
-    q.allow_only({"size", "spp", "target_spp", "iterations", "estimators", "snapshots"});
-    for (auto& [key, value] : j["quick"].items()) effective[key] = value;
-  }
+  json effective =
+      with_quick_settings(read_json_object(path), path, quick,
+                          {"size", "spp", "target_spp", "iterations", "estimators", "snapshots"});
   JsonObject o(effective, path, "");
   o.allow_only({"name", "description", "scene", "params", "start", "size", "spp", "target_spp", "iterations",
                 "seed", "solver", "learning_rate", "estimators", "snapshots"});

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/atomic_file.h"
+
 namespace vg {
 
 JsonObject::JsonObject(const nlohmann::json& j, std::string file, std::string where)
@@ -98,6 +100,30 @@ void JsonObject::allow_only(std::initializer_list<const char*> allowed) const {
 void JsonObject::finish() const {
   for (auto it = j_.begin(); it != j_.end(); ++it)
     if (!known_.count(it.key())) fail(it.key(), "unknown key");
+}
+
+nlohmann::json read_json_object(const std::string& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_text_file(path));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw std::runtime_error(path + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  if (!j.is_object()) throw std::runtime_error(path + ": expected a JSON object");
+  return j;
+}
+
+nlohmann::json with_quick_settings(const nlohmann::json& spec, const std::string& path, bool quick,
+                                   std::initializer_list<const char*> allowed) {
+  nlohmann::json effective = spec;
+  effective.erase("quick");
+  if (!quick) return effective;
+  if (!spec.contains("quick")) throw std::runtime_error(path + ": quick: no quick settings in this spec");
+  if (!spec["quick"].is_object()) throw std::runtime_error(path + ": quick: expected an object");
+  JsonObject q(spec["quick"], path, "quick");
+  q.allow_only(allowed);
+  for (auto& [key, value] : spec["quick"].items()) effective[key] = value;
+  return effective;
 }
 
 }  // namespace vg

@@ -45,6 +45,15 @@ class JsonObject {
   std::set<std::string> known_;
 };
 
+/// The JSON object in file `path`; throws "<path>: not valid JSON (…)" or "<path>: expected a JSON object".
+nlohmann::json read_json_object(const std::string& path);
+
+/// The settings of a spec with a "quick" variant (experiments, optimize problems): the top level without
+/// "quick", and with `quick`, the keys of the "quick" object — which may only be those in `allowed` —
+/// replacing the top-level ones. Throws naming the file when quick is asked for and absent.
+nlohmann::json with_quick_settings(const nlohmann::json& spec, const std::string& path, bool quick,
+                                   std::initializer_list<const char*> allowed);
+
 /// Error with the file and key path already in its message.
 struct SceneError : std::runtime_error {
   using std::runtime_error::runtime_error;
