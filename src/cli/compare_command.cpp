@@ -6,6 +6,7 @@
 
 #include "cli/cli_common.h"
 #include "core/atomic_file.h"
+#include "core/csv.h"
 #include "estimators/reference_cache.h"
 #include "metrics/error_metrics.h"
 
@@ -39,12 +40,6 @@ struct EstimatorResult {
 };
 
 nlohmann::json or_null(double v) { return v >= 0 ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-std::string csv_field(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
 
 void run_compare(const CompareOptions& o) {
   Scene scene = prepare_scene(o.common);
@@ -174,7 +169,7 @@ void run_compare(const CompareOptions& o) {
        << "|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : results) {
       if (!r.refused.empty()) {
-        csv << r.name << ',' << r.spp << ",0,,,,,,0," << csv_field(r.refused) << "\n";
+        csv << r.name << ',' << r.spp << ",0,,,,,,0," << csv_quoted(r.refused) << "\n";
         md << "| " << r.name << " | " << r.spp << " | 0 | - | refused | - | - | - | - |\n";
         continue;
       }

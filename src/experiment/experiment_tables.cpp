@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/atomic_file.h"
+#include "core/csv.h"
 
 namespace vg {
 
@@ -24,10 +25,7 @@ std::string number(const json& v, const char* format) {
 // A CSV field: plain numbers as they are, null as empty, strings quoted.
 std::string csv_value(const json& v) {
   if (v.is_null()) return "";
-  if (!v.is_string()) return v.dump();
-  std::string out = "\"";
-  for (char c : v.get<std::string>()) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
+  return v.is_string() ? csv_quoted(v.get<std::string>()) : v.dump();
 }
 
 }  // namespace
