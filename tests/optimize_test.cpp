@@ -103,7 +103,7 @@ TEST(Optimize, ReparamRecoversAnOccluderFromItsShadowAndNaiveDoesNot) {
 // is one line on stderr, a non-zero exit and no output folder.
 TEST(Optimize, ShippedProblemsRunQuickAndBadSpecsWriteNothing) {
   const auto dir = test::fresh_dir("optimize-cli");
-  for (const char* name : {"shadow_pose", "reflection_pose"}) {
+  for (const char* name : {"shadow_pose", "reflection_pose", "heightfield"}) {
     const std::string spec = std::string(VISGRAD_SOURCE_DIR) + "/experiments/optimize/" + name + ".json";
     const auto out = dir / name;
     const test::CommandResult r =
@@ -114,6 +114,16 @@ TEST(Optimize, ShippedProblemsRunQuickAndBadSpecsWriteNothing) {
     for (const char* file : {"target.png", "summary.md", "summary.json", "naive/iterations.csv",
                              "reparam/iterations.csv", "reparam/final.png"})
       EXPECT_TRUE(std::filesystem::exists(out / file)) << name << ": " << file;
+    if (std::string(name) == "heightfield") {
+      for (const char* file : {"truth_heights.png", "reparam/heights_final.png"})
+        EXPECT_TRUE(std::filesystem::exists(out / file)) << file;
+      const auto it = test::read_csv(out / "reparam" / "iterations.csv");
+      ASSERT_GE(it.size(), 3u);
+      EXPECT_EQ(it[0][1], "controls");
+      EXPECT_EQ(it[1][1], "3");      // the first stage's grid
+      EXPECT_EQ(it.back()[1], "5");  // the last stage's
+      EXPECT_EQ(it[1][4], "1");      // flat: surface error 1
+    }
   }
   const auto bad = dir / "bad.json";
   std::ofstream(bad) << R"({"name": "b", "scene": ")" << test::scene_path("opt_shadow_cube.json")
@@ -152,11 +162,41 @@ TEST(Optimize, SpecErrorsNameTheKey) {
   // A parameter that is not a pose is refused by name when the problem is set up.
   const Scene truth = test::small_scene("opt_shadow_cube.json", 8);
   try {
-    check_pose_parameter(find_parameter(truth, "floor_white.albedo"));
+    check_fit_parameter(find_parameter(truth, "floor_white.albedo"));
     FAIL();
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("floor_white.albedo"), std::string::npos);
   }
+}
+
+// A heightfield problem's own keys: stages that do not refine, a border-only first grid, pose keys beside it.
+TEST(Optimize, HeightfieldSpecErrorsNameTheKey) {
+  const auto dir = test::fresh_dir("optimize-heightfield-spec");
+  auto message = [&](const std::string& heightfield, const std::string& extra = "") {
+    const auto path = dir / "h.json";
+    std::ofstream(path) << R"({"name": "h", "scene": ")" << test::scene_path("opt_heightfield.json")
+                        << R"(", "estimators": ["naive"], "heightfield": )" << heightfield << extra << "}";
+    try {
+      load_optimize_spec(path.string(), false);
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(message(R"({"object": "terrain", "controls": [3, 5, 9], "iterations": [2, 2, 1]})"), "");
+  EXPECT_NE(message(R"({"object": "terrain", "controls": [4, 8], "iterations": [2, 2]})").find("refine"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"object": "terrain", "controls": [2, 3], "iterations": [2, 2]})").find("interior"),
+            std::string::npos);
+  EXPECT_NE(
+      message(R"({"object": "terrain", "controls": [3, 5], "iterations": [2]})").find("one count per stage"),
+      std::string::npos);
+  EXPECT_NE(message(R"({"object": "terrain", "controls": [3], "iterations": [2]})", R"(, "start": [1])")
+                .find("heightfield"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"object": "terrain", "controls": [3], "iterations": [2], "smoothnes": 1})")
+                .find("smoothnes"),
+            std::string::npos);
 }
 
 }  // namespace vg

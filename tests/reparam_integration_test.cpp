@@ -1,6 +1,7 @@
 // reparam against fd references on shipped scenes, at 32×32 (issue: reparam). Each case also shows naive
-// failing on the same scene and parameter. The bars are what was measured with margin, not the issue's
-// MAE_rel < 0.05 everywhere: see the issue note for where reparam does not reach it.
+// failing on the same scene and parameter. The issue's bar MAE_rel < 0.05 is asserted where reparam reaches
+// it at a sample count CI affords; elsewhere the bars are what was measured, with margin (see the issue
+// note).
 #include <gtest/gtest.h>
 
 #include "estimators/reference_cache.h"
@@ -46,6 +47,40 @@ TEST(ReparamIntegration, ShadowOnly) {
   Errors e = errors("shadow.json", "occluder.translate.x", 128);  // measured 0.4341 / 0.11
   EXPECT_GT(e.naive, 0.3);
   EXPECT_LT(e.reparam, 0.15);
+}
+
+// The issue's bar, MAE_rel < 0.05, on four Fig. 3 scenes for a translation and a rotation or scale each, at
+// 512 spp against committed 16384-spp fd references (eps 0.03; the references of experiments/
+// reparam_accuracy.json, copied from its cells). Naive on the same case must be clearly worse: the ratio is
+// the measured reparam / naive with margin. fig3_glossy needs 4096 spp for the bar (0.031–0.040, measured in
+// results/reparam_accuracy) and shadow.json does not reach it at any spp: both stay out of CI.
+TEST(ReparamIntegration, MeetsTheBarOnTheFig3ScenesAt512Spp) {
+  struct Case {
+    const char *scene, *param;
+    double max_ratio;  ///< reparam / naive at most (measured ratio in the comment)
+  };
+  const Case cases[] = {
+      {"fig3_sharp", "object.translate.x", 0.5},       // 0.0314 / 0.0882
+      {"fig3_sharp", "object.rotate.z", 0.65},         // 0.0243 / 0.0477
+      {"fig3_smooth", "object.translate.x", 0.5},      // 0.0348 / 0.0862
+      {"fig3_smooth", "object.scale", 0.45},           // 0.0272 / 0.0893
+      {"fig3_shadow", "object.translate.x", 0.45},     // 0.0275 / 0.0796
+      {"fig3_shadow", "object.scale", 0.5},            // 0.0223 / 0.0561
+      {"fig3_dielectric", "object.translate.x", 0.5},  // 0.0350 / 0.0875
+      {"fig3_dielectric", "object.rotate.z", 0.8},     // 0.0294 / 0.0428
+  };
+  for (const Case& c : cases) {
+    const Scene scene = test::small_scene(std::string(c.scene) + ".json", 32);
+    const Parameter p = find_parameter(scene, c.param);
+    const Image ref = read_exr(std::string(VISGRAD_SOURCE_DIR) + "/tests/data/reparam_accuracy/" + c.scene +
+                               "__" + c.param + ".exr");
+    const double naive = mae_rel(test::estimate(scene, "naive", &p, 512).gradient, ref);
+    const double reparam = mae_rel(test::estimate(scene, "reparam", &p, 512).gradient, ref);
+    std::printf("[ measured ] %s %s at 512 spp: naive MAE_rel %.4f, reparam %.4f\n", c.scene, c.param, naive,
+                reparam);
+    EXPECT_LT(reparam, 0.05) << c.scene << " " << c.param;
+    EXPECT_LT(reparam, c.max_ratio * naive) << c.scene << " " << c.param;
+  }
 }
 
 // The continuous parameters stay right: radiance enters linearly, so the reference is exact at any eps.

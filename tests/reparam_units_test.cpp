@@ -127,6 +127,14 @@ TEST(ReparamOccluder, SelectsAsFigure13) {
   EXPECT_DOUBLE_EQ(m->x, 2);
   EXPECT_DOUBLE_EQ(m->y, 1);
   EXPECT_FALSE(mean_of_occluders<double>({H{}, H{}}).has_value());
+  // The grazing variant: of the hits, the one whose normal is most nearly perpendicular to its own ray.
+  const std::vector<Vec3d> up3(3, Vec3d(0, 0, 1));
+  auto g = most_grazing_occluder<double>({H{true, 0, {1, 0, 0}, normalize(Vec3d(0, 0.2, -1))},
+                                          H{true, 0, {3, 2, 0}, normalize(Vec3d(1, 0, -0.1))}, H{}},
+                                         up3);
+  ASSERT_TRUE(g.has_value());
+  EXPECT_DOUBLE_EQ(g->x, 3);
+  EXPECT_FALSE(most_grazing_occluder<double>({H{}, H{}}, {Vec3d(0, 0, 1), Vec3d(0, 0, 1)}).has_value());
 }
 
 // App. A on a 1-D mixture: I(θ) = p(θ) A + (1 − p(θ)) B with A = ∫ fA, B = ∫ fB sampled separately. Deciding

@@ -28,6 +28,10 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
   cmd.add_flag("--no-cv", o.no_cv, "reparam: no path-pair control variates");
   cmd.add_flag("--no-convolution", o.no_convolution,
                "reparam: no spherical convolution of large-support lobes");
+  cmd.add_flag(
+      "--grazing-occluder", o.reparam.grazing_emitter_occluder,
+      "reparam: emitter integrals follow the occluder hit most nearly tangent to its shadow ray (the "
+      "one nearest the silhouette) instead of the mean of the hits");
   cmd.add_option("--edge-spp", o.edge.primary_spp, "edge: primary edge samples per pixel (default: --spp)")
       ->check(CLI::Range(1, 1 << 20));
   cmd.add_flag("--no-primary-edges", o.no_primary_edges, "edge: no primary boundary term");

@@ -1,5 +1,6 @@
-// visgrad optimize SPEC: fit pose parameters to a target image with each estimator's gradients (Ceres
-// Levenberg–Marquardt, or Adam), writing loss and parameter-error curves, snapshots and a summary.
+// visgrad optimize SPEC: fit pose parameters, or a heightfield coarse to fine, to a target image with each
+// estimator's gradients (Ceres Levenberg–Marquardt, or Adam), writing loss and parameter-error curves,
+// snapshots and a summary.
 #include <unistd.h>
 
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include "cli/cli_common.h"
 #include "core/atomic_file.h"
 #include "optimize/fit.h"
+#include "optimize/heightfield_stages.h"
 #include "optimize/optimize_spec.h"
 #include "optimize/scene_at.h"
 #include "scene/scene_loader.h"
@@ -30,16 +32,33 @@ struct OptimizeOptions {
 struct Outcome {
   std::string estimator;
   FitResult fit;
+  std::vector<int> controls;  ///< heightfield problems: each iteration's control grid size
+  Image heights;              ///< heightfield problems: the final surface's heights
+  std::vector<double> grid;   ///< heightfield problems: the final control values, every node
 };
 
-std::string csv_of(const OptimizeSpec& spec, const FitResult& fit) {
+std::string stage_list(const HeightfieldStages& hs) {
+  std::string s;
+  for (size_t k = 0; k < hs.controls.size(); ++k)
+    s += (k ? ", " : "") + std::to_string(hs.controls[k]) + "×" + std::to_string(hs.controls[k]) +
+         " controls (" + std::to_string(hs.iterations[k]) + " iterations)";
+  return s;
+}
+
+std::string csv_of(const OptimizeSpec& spec, const Outcome& oc) {
+  const bool staged = !spec.heightfield.object.empty();
   std::ostringstream csv;
-  csv << "iteration,time_s,loss,param_error";
-  for (const auto& p : spec.params) csv << ',' << p;
+  csv << "iteration," << (staged ? "controls," : "") << "time_s,loss,param_error";
+  if (!staged)
+    for (const auto& p : spec.params) csv << ',' << p;
   csv << "\n";
-  for (const auto& it : fit.iterations) {
-    csv << it.iteration << ',' << it.time_s << ',' << it.loss << ',' << it.param_error;
-    for (double v : it.x) csv << ',' << v;
+  for (size_t r = 0; r < oc.fit.iterations.size(); ++r) {
+    const FitIteration& it = oc.fit.iterations[r];
+    csv << it.iteration << ',';
+    if (staged) csv << oc.controls[r] << ',';
+    csv << it.time_s << ',' << it.loss << ',' << it.param_error;
+    if (!staged)
+      for (double v : it.x) csv << ',' << v;
     csv << "\n";
   }
   return csv.str();
@@ -49,13 +68,21 @@ void run_optimize(const OptimizeOptions& o) {
   const OptimizeSpec spec = load_optimize_spec(o.spec, o.quick);
   Scene truth = load_scene(spec.scene);
   truth.camera.width = spec.width, truth.camera.height = spec.height;
+  const bool staged = !spec.heightfield.object.empty();
   FitProblem problem;
   problem.base = &truth;
   for (const auto& name : spec.params) {
     problem.params.push_back(find_parameter(truth, name));
-    check_pose_parameter(problem.params.back());
+    check_fit_parameter(problem.params.back());
   }
   problem.start = spec.start;
+  // A heightfield problem's parameters exist on its flat stage scenes; the first stage's stand for them in
+  // the checks below (and show a wrong object or shape before anything renders).
+  const Scene first_stage =
+      staged ? flat_heightfield_scene(spec.scene, spec.heightfield.object, spec.heightfield.controls.front())
+             : Scene();
+  const Parameter checked =
+      staged ? height_parameters(first_stage, spec.heightfield.object).front() : problem.params.front();
   problem.spp = spec.spp;
   problem.seed = spec.seed;
   problem.tiles.threads = o.threads;
@@ -63,7 +90,7 @@ void run_optimize(const OptimizeOptions& o) {
   for (const auto& name : estimators) {
     const Estimator& e = find_estimator(name);
     if (!e.differentiates()) throw std::runtime_error("estimator '" + name + "' produces no gradient");
-    e.check_supported(truth, &problem.params[0]);
+    e.check_supported(staged ? first_stage : truth, &checked);
   }
   const std::string out = o.out.empty() ? "results/optimize/" + spec.name + (o.quick ? "-quick" : "") : o.out;
 
@@ -87,11 +114,26 @@ void run_optimize(const OptimizeOptions& o) {
           snapshots.emplace_back(name + "/iteration_" + std::to_string(k) + ".png",
                                  render_for_fit(problem, at_x));
     };
-    FitResult fit = spec.solver == "adam" ? fit_adam(problem, spec.iterations, spec.learning_rate, observe)
-                                          : fit_levenberg_marquardt(problem, spec.iterations, observe);
-    snapshots.emplace_back(name + "/final.png",
-                           render_for_fit(problem, scene_at(truth, problem.params, fit.iterations.back().x)));
-    outcomes.push_back({name, std::move(fit)});
+    const Solver solve = [&](const FitProblem& p, int iterations, const FitObserver& obs) {
+      return spec.solver == "adam" ? fit_adam(p, iterations, spec.learning_rate, obs)
+                                   : fit_levenberg_marquardt(p, iterations, obs);
+    };
+    Outcome oc{name, {}, {}, {}, {}};
+    if (staged) {
+      StagedFit staged_fit =
+          fit_heightfield_stages(problem, truth, spec.scene, spec.heightfield, solve, observe);
+      snapshots.emplace_back(name + "/final.png", render_for_fit(problem, staged_fit.final));
+      oc.fit = std::move(staged_fit.fit);
+      oc.controls = std::move(staged_fit.controls);
+      oc.heights = height_image(staged_fit.flat, staged_fit.final, spec.heightfield.object);
+      oc.grid = std::move(staged_fit.grid);
+    } else {
+      oc.fit = solve(problem, spec.iterations, observe);
+      snapshots.emplace_back(
+          name + "/final.png",
+          render_for_fit(problem, scene_at(truth, problem.params, oc.fit.iterations.back().x)));
+    }
+    outcomes.push_back(std::move(oc));
   }
 
   // Everything goes into a fresh folder beside `out`, which then replaces it whole: no file of an earlier
@@ -102,20 +144,34 @@ void run_optimize(const OptimizeOptions& o) {
   write_png_radiance(problem.target, (fs::path(staging) / "target.png").string());
   for (const auto& oc : outcomes) {
     fs::create_directories(fs::path(staging) / oc.estimator);
-    write_text_file((fs::path(staging) / oc.estimator / "iterations.csv").string(), csv_of(spec, oc.fit));
+    write_text_file((fs::path(staging) / oc.estimator / "iterations.csv").string(), csv_of(spec, oc));
+  }
+  if (staged) {  // heights on one diverging scale, the truth's: blue below the flat start, red above
+    const Image truth_heights = height_image(first_stage, truth, spec.heightfield.object);
+    const double scale =
+        write_png_gradient(truth_heights, (fs::path(staging) / "truth_heights.png").string());
+    for (const auto& oc : outcomes)
+      write_png_gradient(oc.heights, (fs::path(staging) / oc.estimator / "heights_final.png").string(),
+                         scale);
   }
   for (const auto& [file, image] : snapshots) write_png_radiance(image, (fs::path(staging) / file).string());
   std::ostringstream csv, md;
   nlohmann::json summary = {
       {"spec", spec.file}, {"settings", spec.settings}, {"results", nlohmann::json::array()}};
   csv << "estimator,iterations,time_s,loss_start,loss_final,param_error_final";
-  for (const auto& p : spec.params) csv << ',' << p;
+  for (const auto& p : spec.params) csv << ',' << p;  // a heightfield's final controls are in summary.json
   csv << "\n";
+  const std::string error_definition =
+      staged
+          ? "Parameter error: the RMS distance of the heightfield's vertices from the truth's, over the flat "
+            "start's (1 at the start, 0 at the truth); stages of " +
+                stage_list(spec.heightfield) + "."
+          : "Parameter error sqrt(mean (x_i / start_i)²): 1 at the start, 0 at the truth.";
   md << "# optimize: " << spec.name << "\n\n"
      << spec.description << "\n\n"
      << spec.width << "×" << spec.height << ", " << spec.spp << " spp per render, target " << spec.target_spp
-     << " spp, " << spec.solver << ", " << spec.iterations << " iterations at most. Parameter error "
-     << "sqrt(mean (x_i / start_i)²): 1 at the start, 0 at the truth. Snapshots are written for the "
+     << " spp, " << spec.solver << ", " << spec.iterations << " iterations at most. " << error_definition
+     << " Snapshots are written for the "
      << "iterations a fit reached (Levenberg–Marquardt stops early when it cannot decrease the loss).\n\n"
      << "| estimator | iterations | time (s) | loss start | loss final | parameter error |\n"
      << "|---|---|---|---|---|---|\n";
@@ -123,7 +179,8 @@ void run_optimize(const OptimizeOptions& o) {
     const FitIteration &first = oc.fit.iterations.front(), &last = oc.fit.iterations.back();
     csv << oc.estimator << ',' << last.iteration << ',' << last.time_s << ',' << first.loss << ','
         << last.loss << ',' << last.param_error;
-    for (double v : last.x) csv << ',' << v;
+    if (!staged)
+      for (double v : last.x) csv << ',' << v;
     csv << "\n";
     char line[256];
     std::snprintf(line, sizeof line, "| %s | %d | %.1f | %.4g | %.4g | %.4f |\n", oc.estimator.c_str(),
@@ -135,7 +192,7 @@ void run_optimize(const OptimizeOptions& o) {
                                   {"loss_start", first.loss},
                                   {"loss_final", last.loss},
                                   {"param_error_final", last.param_error},
-                                  {"x_final", last.x},
+                                  {"x_final", staged ? oc.grid : last.x},
                                   {"solver", oc.fit.report}});
   }
   write_text_file((fs::path(staging) / "summary.csv").string(), csv.str());
@@ -152,7 +209,9 @@ void run_optimize(const OptimizeOptions& o) {
 void add_optimize_command(CLI::App& app) {
   static OptimizeOptions o;
   auto* cmd = app.add_subcommand(
-      "optimize", "fit pose parameters to a target image with each estimator's gradients (Ceres or Adam)");
+      "optimize",
+      "fit pose parameters or a heightfield to a target image with each estimator's gradients (Ceres or "
+      "Adam)");
   cmd->add_option("spec", o.spec, "problem spec (experiments/optimize/NAME.json)")
       ->required()
       ->check(CLI::ExistingFile);

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "optimize/scene_at.h"
 
@@ -70,6 +71,27 @@ class RenderCost : public ceres::CostFunction {
   const FitProblem& p_;
 };
 
+// The prior's residuals P·x, linear: the Jacobian is P itself.
+class PriorCost : public ceres::CostFunction {
+ public:
+  explicit PriorCost(const Eigen::MatrixXd& P) : P_(P) {
+    set_num_residuals(int(P.rows()));
+    mutable_parameter_block_sizes()->push_back(int(P.cols()));
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const Eigen::Map<const Eigen::VectorXd> x(parameters[0], P_.cols());
+    Eigen::Map<Eigen::VectorXd>(residuals, P_.rows()) = P_ * x;
+    if (jacobians && jacobians[0])
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          jacobians[0], P_.rows(), P_.cols()) = P_;
+    return true;
+  }
+
+ private:
+  const Eigen::MatrixXd& P_;
+};
+
 class Recorder : public ceres::IterationCallback {
  public:
   Recorder(const FitProblem& p, const double* x, const FitObserver& observe, FitResult& out)
@@ -79,7 +101,10 @@ class Recorder : public ceres::IterationCallback {
     FitIteration it;
     it.iteration = s.iteration;
     it.x.assign(x_, x_ + p_.params.size());
-    it.loss = 2 * s.cost / double(p_.target.values().size());
+    // A rejected step leaves x where it was; Ceres reports the cost of the rejected candidate, so the
+    // curve keeps the loss at x instead.
+    it.loss =
+        s.step_is_successful || out_.iterations.empty() ? image_loss(s.cost) : out_.iterations.back().loss;
     it.param_error = parameter_error(p_, it.x);
     it.time_s = seconds_since(t0_);
     out_.iterations.push_back(it);
@@ -88,6 +113,15 @@ class Recorder : public ceres::IterationCallback {
   }
 
  private:
+  // The mean squared pixel difference at x: Ceres' cost less the prior's ½‖P x‖².
+  double image_loss(double cost) const {
+    if (p_.prior.size() > 0) {
+      const Eigen::Map<const Eigen::VectorXd> x(x_, p_.params.size());
+      cost -= 0.5 * (p_.prior * x).squaredNorm();
+    }
+    return 2 * cost / double(p_.target.values().size());
+  }
+
   const FitProblem& p_;
   const double* x_;
   const FitObserver& observe_;
@@ -111,6 +145,7 @@ Image render_for_fit(const FitProblem& p, const Scene& scene) {
 }
 
 double parameter_error(const FitProblem& p, const std::vector<double>& x) {
+  if (p.error) return p.error(x);
   double s = 0;
   for (size_t i = 0; i < x.size(); ++i) s += std::pow(x[i] / p.start[i], 2);
   return std::sqrt(s / double(x.size()));
@@ -121,6 +156,11 @@ FitResult fit_levenberg_marquardt(const FitProblem& p, int iterations, const Fit
   FitResult result;
   ceres::Problem problem;
   problem.AddResidualBlock(new RenderCost(p), nullptr, x.data());
+  if (p.prior.size() > 0) {
+    if (p.prior.cols() != Eigen::Index(x.size()))
+      throw std::invalid_argument("fit: prior needs one column per parameter");
+    problem.AddResidualBlock(new PriorCost(p.prior), nullptr, x.data());
+  }
   Recorder recorder(p, x.data(), observe, result);
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
@@ -154,14 +194,19 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
     if (observe) observe(it, at_x);
     if (k == iterations) break;
     const std::vector<Image> J = jacobian_images(p, at_x, x);
+    Eigen::VectorXd prior_gradient = Eigen::VectorXd::Zero(Eigen::Index(n));  // Pᵀ P x
+    if (p.prior.size() > 0)
+      prior_gradient =
+          p.prior.transpose() * (p.prior * Eigen::Map<const Eigen::VectorXd>(x.data(), Eigen::Index(n)));
     for (size_t i = 0; i < n; ++i) {
-      double g = 0;  // ∂(½‖r‖²)/∂x_i = Σ_r r ∂r/∂x_i
+      double g = prior_gradient[Eigen::Index(i)];  // ∂(½‖r‖²)/∂x_i = Σ_r r ∂r/∂x_i
       for (size_t r = 0; r < img.values().size(); ++r)
         g += (img.values()[r] - p.target.values()[r]) * J[i].values()[r];
       m[i] = b1 * m[i] + (1 - b1) * g;
       v[i] = b2 * v[i] + (1 - b2) * g * g;
       const double mh = m[i] / (1 - std::pow(b1, k + 1)), vh = v[i] / (1 - std::pow(b2, k + 1));
-      x[i] -= learning_rate * std::abs(p.start[i]) * mh / (std::sqrt(vh) + 1e-12);
+      const double unit = p.scale.empty() ? std::abs(p.start[i]) : p.scale[i];
+      x[i] -= learning_rate * unit * mh / (std::sqrt(vh) + 1e-12);
     }
   }
   result.report =

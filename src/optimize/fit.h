@@ -3,6 +3,7 @@
 // path tracer's image (a fixed seed, so the objective is deterministic); their Jacobian is one gradient
 // image per parameter from the chosen estimator, so the solver gets the derivatives that estimator gives
 // (naive's miss the boundary term, reparam's and edge's do not).
+#include <Eigen/Core>
 #include <functional>
 #include <string>
 #include <vector>
@@ -12,9 +13,16 @@
 namespace vg {
 
 struct FitProblem {
-  const Scene* base = nullptr;        ///< the ground truth: every parameter at 0
-  std::vector<Parameter> params;      ///< pose parameters (scene_at.h)
-  std::vector<double> start;          ///< initial values, each non-zero
+  const Scene* base = nullptr;    ///< the ground truth: every parameter at 0
+  std::vector<Parameter> params;  ///< pose parameters (scene_at.h)
+  std::vector<double> start;      ///< initial values (poses: offsets from the truth, each non-zero)
+  /// Each parameter's typical magnitude, Adam's unit of step; empty: |start_i|.
+  std::vector<double> scale;
+  /// The parameter error at x; empty: sqrt(mean_i (x_i / start_i)²), for poses whose truth is x = 0.
+  std::function<double(const std::vector<double>&)> error;
+  /// Extra residuals prior · x added to the objective (a smoothness penalty); none if empty. The reported
+  /// loss stays the image term.
+  Eigen::MatrixXd prior;
   Image target;                       ///< the image to match
   std::string estimator = "reparam";  ///< gives the Jacobian
   int spp = 16;                       ///< per evaluation, primal and each gradient
@@ -26,7 +34,7 @@ struct FitProblem {
 struct FitIteration {
   int iteration = 0;
   double loss = 0;         ///< mean squared pixel difference
-  double param_error = 0;  ///< sqrt(mean_i (x_i / start_i)²): 1 at the start, 0 at the truth
+  double param_error = 0;  ///< FitProblem::error: 1 at the start, 0 at the truth
   std::vector<double> x;
   double time_s = 0;  ///< since the fit began
 };
@@ -41,7 +49,7 @@ using FitObserver = std::function<void(const FitIteration&, const Scene& at_x)>;
 
 /// Ceres Levenberg–Marquardt (dense QR) for at most `iterations` iterations.
 FitResult fit_levenberg_marquardt(const FitProblem& problem, int iterations, const FitObserver& observe);
-/// Adam on ½‖r‖² with per-parameter steps scaled by |start_i| (so that mixed units share one rate).
+/// Adam on ½‖r‖² with per-parameter steps scaled by FitProblem::scale (so that mixed units share one rate).
 FitResult fit_adam(const FitProblem& problem, int iterations, double learning_rate,
                    const FitObserver& observe);
 

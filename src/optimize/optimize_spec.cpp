@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <numeric>
 
 #include "scene/json_reader.h"
 
@@ -17,21 +18,7 @@ void each_element(JsonObject& o, const std::string& key, const char* what, F f) 
   for (const json& e : v)
     if (!f(e)) o.fail(key, std::string("expected a non-empty list of ") + what);
 }
-}  // namespace
-
-OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
-  json effective =
-      with_quick_settings(read_json_object(path), path, quick,
-                          {"size", "spp", "target_spp", "iterations", "estimators", "snapshots"});
-  JsonObject o(effective, path, "");
-  o.allow_only({"name", "description", "scene", "params", "start", "size", "spp", "target_spp", "iterations",
-                "seed", "solver", "learning_rate", "estimators", "snapshots"});
-  OptimizeSpec s;
-  s.file = path;
-  s.name = o.string("name");
-  s.description = o.string("description", "");
-  s.scene = (std::filesystem::path(path).parent_path() / o.string("scene")).lexically_normal().string();
-  if (!std::filesystem::is_regular_file(s.scene)) o.fail("scene", "no such scene: " + s.scene);
+void read_pose_parameters(JsonObject& o, OptimizeSpec& s) {
   each_element(o, "params", "parameter names", [&](const json& e) {
     if (!e.is_string()) return false;
     s.params.push_back(e.get<std::string>());
@@ -43,6 +30,61 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
     return true;
   });
   if (s.start.size() != s.params.size()) o.fail("start", "expected one value per parameter");
+}
+
+void read_heightfield_stages(JsonObject h, HeightfieldStages& hs) {
+  hs.object = h.string("object");
+  each_element(h, "controls", "control grid sizes (2–64)", [&](const json& e) {
+    if (!e.is_number_integer() || e.get<int>() < 2 || e.get<int>() > 64) return false;
+    hs.controls.push_back(e.get<int>());
+    return true;
+  });
+  for (size_t k = 1; k < hs.controls.size(); ++k)
+    if ((hs.controls[k] - 1) % (hs.controls[k - 1] - 1) != 0 || hs.controls[k] <= hs.controls[k - 1])
+      h.fail("controls",
+             "each grid must refine the one before: (n - 1) a multiple of (previous n - 1), e.g. "
+             "[5, 9, 17]");
+  each_element(h, "iterations", "iteration counts (1–10000)", [&](const json& e) {
+    if (!e.is_number_integer() || e.get<int>() < 1 || e.get<int>() > 10000) return false;
+    hs.iterations.push_back(e.get<int>());
+    return true;
+  });
+  if (hs.iterations.size() != hs.controls.size()) h.fail("iterations", "expected one count per stage");
+  hs.height_scale = h.number("height_scale", 0.1);
+  if (!(hs.height_scale > 0 && hs.height_scale < 100))
+    h.fail("height_scale", "expected a number in (0, 100)");
+  hs.fix_border = h.boolean("fix_border", true);
+  hs.smoothness = h.number("smoothness", 0);
+  if (!(hs.smoothness >= 0 && hs.smoothness < 1e6)) h.fail("smoothness", "expected a number in [0, 1e6)");
+  if (hs.fix_border && hs.controls.front() < 3)
+    h.fail("controls", "with a fixed border every grid needs an interior: at least 3 nodes per side");
+  h.finish();
+}
+
+}  // namespace
+
+OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
+  json effective = with_quick_settings(
+      read_json_object(path), path, quick,
+      {"size", "spp", "target_spp", "iterations", "estimators", "snapshots", "heightfield"});
+  JsonObject o(effective, path, "");
+  o.allow_only({"name", "description", "scene", "params", "start", "heightfield", "size", "spp", "target_spp",
+                "iterations", "seed", "solver", "learning_rate", "estimators", "snapshots"});
+  OptimizeSpec s;
+  s.file = path;
+  s.name = o.string("name");
+  s.description = o.string("description", "");
+  s.scene = (std::filesystem::path(path).parent_path() / o.string("scene")).lexically_normal().string();
+  if (!std::filesystem::is_regular_file(s.scene)) o.fail("scene", "no such scene: " + s.scene);
+  if (o.has("heightfield")) {
+    if (o.has("params") || o.has("start") || o.has("iterations"))
+      o.fail("heightfield",
+             "a heightfield problem has no \"params\", \"start\" or \"iterations\" (its stages "
+             "set them)");
+    read_heightfield_stages(o.object("heightfield"), s.heightfield);
+  } else {
+    read_pose_parameters(o, s);
+  }
   if (o.has("size")) {
     const json& v = o.require("size");
     if (!v.is_array() || v.size() != 2 || !v[0].is_number_integer() || !v[1].is_number_integer() ||
@@ -52,7 +94,10 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
   }
   s.spp = o.integer("spp", 16, 1, 1 << 16);
   s.target_spp = o.integer("target_spp", 256, 1, 1 << 20);
-  s.iterations = o.integer("iterations", 15, 1, 10000);
+  if (s.heightfield.object.empty())
+    s.iterations = o.integer("iterations", 15, 1, 10000);
+  else
+    s.iterations = std::accumulate(s.heightfield.iterations.begin(), s.heightfield.iterations.end(), 0);
   s.seed = uint64_t(o.integer("seed", 0, 0, 1 << 30));
   s.solver = o.string("solver", "levenberg_marquardt");
   if (s.solver != "levenberg_marquardt" && s.solver != "adam")

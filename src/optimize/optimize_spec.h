@@ -1,17 +1,33 @@
 #pragma once
 // An inverse-rendering problem (experiments/optimize/NAME.json): a ground-truth scene, the pose parameters to
-// recover and where they start, how the target is rendered, the solver, and the estimators to compare.
+// recover and where they start (or a heightfield to recover coarse to fine), how the target is rendered, the
+// solver, and the estimators to compare.
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 namespace vg {
 
+/// A coarse-to-fine heightfield problem: the object starts flat and is fitted on control grids of
+/// controls[k] × controls[k] nodes for iterations[k] iterations each, each grid refining the one before.
+struct HeightfieldStages {
+  std::string object;  ///< empty: a pose problem
+  std::vector<int> controls, iterations;
+  double height_scale = 0.1;  ///< Adam's unit of step, in object-space height
+  /// Keep the rim's controls at the flat start: a known boundary, which removes what one view from above
+  /// cannot see (a constant offset of the whole surface, a tilt).
+  bool fix_border = true;
+  /// Weight λ of a smoothness penalty λ² ∫|∇²h|² over the uv square (0: none), added to the objective.
+  double smoothness = 0;
+};
+
 struct OptimizeSpec {
   std::string name, description, file, scene;  ///< scene resolved against the spec's folder
-  std::vector<std::string> params;
-  std::vector<double> start;  ///< offsets from the truth (the scene as written), each non-zero
-  int width = 32, height = 32, spp = 16, target_spp = 256, iterations = 15;
+  std::vector<std::string> params;             ///< pose problems
+  std::vector<double> start;      ///< offsets from the truth (the scene as written), each non-zero
+  HeightfieldStages heightfield;  ///< heightfield problems (instead of params and start)
+  int width = 32, height = 32, spp = 16, target_spp = 256;
+  int iterations = 15;  ///< at most; a heightfield problem: the sum over its stages
   uint64_t seed = 0;
   std::string solver = "levenberg_marquardt";  ///< or "adam"
   double learning_rate = 0.05;                 ///< adam: step as a fraction of |start_i|

@@ -4,21 +4,28 @@
 
 namespace vg {
 
-void check_pose_parameter(const Parameter& p) {
+namespace {
+// The order scene_at applies parameters in: shape, then rotation and scale, then translation.
+int stage_of(const Parameter& p) {
+  return p.kind == ParamKind::kHeightControl ? 0 : p.kind == ParamKind::kObjectTranslate ? 2 : 1;
+}
+}  // namespace
+
+void check_fit_parameter(const Parameter& p) {
   if (p.kind != ParamKind::kObjectTranslate && p.kind != ParamKind::kObjectRotate &&
-      p.kind != ParamKind::kObjectScale)
+      p.kind != ParamKind::kObjectScale && p.kind != ParamKind::kHeightControl)
     throw std::runtime_error("parameter '" + p.name +
-                             "': optimize fits object poses only (<object>.translate.*, .rotate.*, .scale)");
+                             "': optimize fits object poses (<object>.translate.*, .rotate.*, .scale) and "
+                             "heightfield controls (<object>.height.*) only");
 }
 
 Scene scene_at(const Scene& base, const std::vector<Parameter>& ps, const std::vector<double>& x) {
   if (ps.size() != x.size()) throw std::invalid_argument("scene_at: one value per parameter");
   SceneState<double> state = lift<double>(base);
-  for (int pass = 0; pass < 2; ++pass)
+  for (int pass = 0; pass < 3; ++pass)
     for (size_t i = 0; i < ps.size(); ++i) {
-      check_pose_parameter(ps[i]);
-      if ((ps[i].kind == ParamKind::kObjectTranslate) == (pass == 1))
-        apply_parameter(base, ps[i], x[i], state);
+      check_fit_parameter(ps[i]);
+      if (stage_of(ps[i]) == pass) apply_parameter(base, ps[i], x[i], state);
     }
   Scene s = base;
   for (size_t m = 0; m < s.meshes.size(); ++m) {

@@ -7,16 +7,16 @@
 
 namespace vg {
 
-/// Throws std::runtime_error naming the parameter unless it is an object's translate, rotate or scale (the
-/// pose parameters optimize fits).
-void check_pose_parameter(const Parameter& p);
+/// Throws std::runtime_error naming the parameter unless optimize can fit it: an object's translate, rotate
+/// or scale, or a heightfield's height control.
+void check_fit_parameter(const Parameter& p);
 
-/// `base` with every parameter ps[i] moved to x[i]: rotations and scales about each object's own centre
-/// first, then translations, so the result is the rigid pose (R, t) whatever the order of ps. The moved
-/// objects' centres (the pivots of the next derivatives) move with their translation, so the derivative of
-/// a parameter about this scene is the derivative of the pose map at x: exactly for translations and one
-/// rotation axis, to first order for rotations about several axes, and (1 + x) times it for a scale (which
-/// fit.cpp divides out).
+/// `base` with every parameter ps[i] moved to x[i]: height controls first (they add up), then rotations and
+/// scales about each object's own centre, then translations, so the result is the rigid pose (R, t) whatever
+/// the order of ps. The moved objects' centres (the pivots of the next derivatives) move with their
+/// translation, so the derivative of a parameter about this scene is the derivative of the pose map at x:
+/// exactly for translations and one rotation axis, to first order for rotations about several axes, and (1 +
+/// x) times it for a scale (which fit.cpp divides out).
 Scene scene_at(const Scene& base, const std::vector<Parameter>& ps, const std::vector<double>& x);
 
 }  // namespace vg

@@ -13,8 +13,9 @@ namespace vg {
 
 template <class T>
 inline T power_heuristic(const T& a, const T& b) {
-  T a2 = a * a, b2 = b * b;
-  return a2 / (a2 + b2);
+  T a2 = a * a, b2 = b * b, sum = a2 + b2;
+  // Both pdfs can underflow (a vMF lobe far from its axis squared): the sample then carries nothing.
+  return value(sum) > 0 ? a2 / sum : T(0.0);
 }
 
 /// C¹ fall-off from 0 (x <= 0) to 1 (x >= 1).

@@ -1,5 +1,6 @@
 #include "scene/parameters.h"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace vg {
@@ -25,6 +26,24 @@ Vec3<T> rotate_about_axis(const Vec3<T>& v, int axis, const T& angle) {
   return r;
 }
 
+// Bilinear hat weight of control node (ci, cj) of an nx × ny grid over the uv square, at uv.
+double control_weight(const HeightControls& hc, int node, const Vec2d& uv) {
+  const int ci = node % hc.nx, cj = node / hc.nx;
+  const double wu = 1 - std::abs(uv.x * (hc.nx - 1) - ci), wv = 1 - std::abs(uv.y * (hc.ny - 1) - cj);
+  return wu > 0 && wv > 0 ? wu * wv : 0.0;
+}
+
+// Area-weighted vertex normals (as the generator's set_smooth_normals), recomputed in T after a height moved.
+template <class T>
+void recompute_smooth_normals(const Mesh& mesh, const std::vector<Vec3<T>>& P, std::vector<Vec3<T>>& N) {
+  for (auto& n : N) n = Vec3<T>();
+  for (const auto& t : mesh.triangles) {
+    const Vec3<T> n = cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]);
+    for (uint32_t i : t) N[i] += n;
+  }
+  for (auto& n : N) n = normalize(n);
+}
+
 }  // namespace
 
 std::vector<Parameter> list_parameters(const Scene& scene) {
@@ -37,6 +56,10 @@ std::vector<Parameter> list_parameters(const Scene& scene) {
     for (int a = 0; a < 3; ++a)
       out.push_back({n + ".rotate." + kAxes[a], ParamKind::kObjectRotate, int(m), a, true, "degrees"});
     out.push_back({n + ".scale", ParamKind::kObjectScale, int(m), 0, true, "relative scale"});
+    const HeightControls& hc = scene.meshes[m].height_controls;
+    for (int k = 0; k < hc.nx * hc.ny; ++k)
+      out.push_back({n + ".height." + std::to_string(k % hc.nx) + "." + std::to_string(k / hc.nx),
+                     ParamKind::kHeightControl, int(m), k, true, "object-space height"});
   }
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     const Material& mat = scene.materials[i];
@@ -108,6 +131,16 @@ void apply_parameter(const Scene& scene, const Parameter& p, const T& theta, Sce
     case ParamKind::kCameraTranslate:
       s.camera.origin += Vec3<T>(unit_axis(p.axis)) * theta;
       break;
+    case ParamKind::kHeightControl: {
+      const Mesh& mesh = scene.meshes[p.target];
+      const Vec3<T> up(mesh.height_controls.up);
+      for (size_t v = 0; v < mesh.positions.size(); ++v)
+        if (const double w = control_weight(mesh.height_controls, p.axis, mesh.uvs[v]); w > 0)
+          s.positions[p.target][v] += up * (theta * w);
+      if (!s.normals[p.target].empty())
+        recompute_smooth_normals(mesh, s.positions[p.target], s.normals[p.target]);
+      break;
+    }
   }
 }
 

@@ -19,13 +19,14 @@ enum class ParamKind {
   kRadiance,          ///< <emitter>.radiance: factor 1 + θ
   kEmitterTranslate,  ///< <emitter>.translate.{x,y,z} (point lights; area lights move with their object)
   kCameraTranslate,   ///< camera.translate.{x,y,z}
+  kHeightControl,     ///< <object>.height.<i>.<j>: heightfields with "controls"; object-space height units
 };
 
 struct Parameter {
   std::string name;
   ParamKind kind;
   int target = -1;  ///< mesh, material or emitter index
-  int axis = 0;     ///< 0, 1, 2 for x, y, z
+  int axis = 0;     ///< 0, 1, 2 for x, y, z; the control node j·nx + i for kHeightControl
   /// True when θ moves a visibility discontinuity (silhouettes, shadows): naive AD misses a term.
   bool moves_discontinuity = false;
   std::string unit;  ///< what one unit of θ is

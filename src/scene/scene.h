@@ -10,6 +10,14 @@
 
 namespace vg {
 
+/// A heightfield's control grid (shape key "controls"): parameter <object>.height.<i>.<j> lifts every vertex
+/// along `up` by θ times the bilinear hat weight of control node (i, j) at the vertex's uv, so the control
+/// values are a piecewise-bilinear height offset over the uv square.
+struct HeightControls {
+  int nx = 0, ny = 0;  ///< control nodes per side (0: no height parameters)
+  Vec3d up;            ///< world-space displacement of one unit of object-space height
+};
+
 struct Mesh {
   std::string name;              ///< the object's name in the scene file
   std::string shape;             ///< generator name, or "mesh" for a file
@@ -20,6 +28,7 @@ struct Mesh {
   int material = -1;  ///< index into Scene::materials; -1: black (an emitter that reflects nothing)
   int emitter = -1;   ///< index into Scene::emitters when the object emits
   Vec3d centre;       ///< centre of the bounding box: the pivot of rotate and scale parameters
+  HeightControls height_controls;  ///< heightfields with "controls" only
 };
 
 enum class MaterialType { kDiffuse, kRoughConductor, kRoughDielectric };

@@ -99,7 +99,9 @@ ShapeData apply_modifiers(const JsonObject& sh, const ShapeModifiers& m, ShapeDa
   return s;
 }
 
-ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uint64_t& hash) {
+// `controls` receives a heightfield's control grid size (its `up` is set by the caller, in world space).
+ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uint64_t& hash,
+                     HeightControls& controls) {
   JsonObject sh = obj.object("shape");
   ShapeData s;
   const bool is_file = sh.has("mesh");
@@ -146,6 +148,15 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
       heights.push_back(v.get<double>());
     }
     s = make_heightfield(nx, ny, heights);
+    if (const json* c = sh.get("controls")) {
+      if (!c->is_array() || c->size() != 2 || !(*c)[0].is_number_integer() || !(*c)[1].is_number_integer() ||
+          (*c)[0].get<int>() < 2 || (*c)[1].get<int>() < 2 || (*c)[0].get<int>() > 64 ||
+          (*c)[1].get<int>() > 64)
+        sh.fail("controls", "expected [cx, cy], control nodes per side, each 2–64");
+      if (modifiers.subdivide > 0 || modifiers.displace)
+        sh.fail("controls", "height controls need the grid's uvs: no \"subdivide\" or \"displace\"");
+      controls.nx = (*c)[0].get<int>(), controls.ny = (*c)[1].get<int>();
+    }
   } else if (gen == "teapot") {
     s = make_teapot(sh.integer("resolution", 8, 2, 256));
   } else if (gen == "tree") {
@@ -348,13 +359,19 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
     if (o.has("shape") && o.require("shape").is_object() && o.require("shape").contains("generator") &&
         o.require("shape")["generator"].is_string())
       shape_name = o.require("shape")["generator"].get<std::string>();
-    ShapeData shape = read_shape(o, base_dir, hash);
+    HeightControls controls;
+    ShapeData shape = read_shape(o, base_dir, hash, controls);
     try {
       validate_shape(shape, path + ": objects." + name + ".shape");
     } catch (const std::exception& e) {
       throw SceneError(e.what());
     }
-    Mesh mesh = to_world(shape, read_transform(o));
+    const Transform transform = read_transform(o);
+    Mesh mesh = to_world(shape, transform);
+    if (controls.nx > 0) {
+      controls.up = rotate_euler(Vec3d(0, 0, 1) * transform.scale, transform.rotate);
+      mesh.height_controls = controls;
+    }
     mesh.name = name;
     mesh.shape = shape_name;
     const int mesh_index = int(scene.meshes.size());

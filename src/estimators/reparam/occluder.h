@@ -122,4 +122,24 @@ std::optional<Vec3<T>> mean_of_occluders(const std::vector<AuxHit<T>>& hits) {
   return sum / T(double(n));
 }
 
+/// Emitter integrals, grazing variant: of the occluded shadow rays (directions dirs[k]), the hit whose
+/// surface is most nearly tangent to its ray (smallest |n · ω|). On a smooth occluder that is the sampled
+/// point nearest the silhouette, whose motion the silhouette's follows even where the object's points move
+/// differently from each other: under a scale or rotation, or when the light is wide enough that points deep
+/// inside the occluder's outline are sampled (the mean of those moves more slowly than the outline under a
+/// scale).
+template <class T>
+std::optional<Vec3<T>> most_grazing_occluder(const std::vector<AuxHit<T>>& hits,
+                                             const std::vector<Vec3d>& dirs) {
+  int best = -1;
+  double best_cos = 2;
+  for (size_t k = 0; k < hits.size(); ++k)
+    if (hits[k].hit) {
+      const double c = std::abs(dot(value(hits[k].n), dirs[k]));
+      if (c < best_cos) best_cos = c, best = int(k);
+    }
+  if (best < 0) return std::nullopt;
+  return hits[best].p;
+}
+
 }  // namespace vg

@@ -12,6 +12,10 @@ struct ReparamOptions {
   /// Reparameterize the pixel integral (§4.1). Off in `hybrid`, where primary edge sampling supplies the
   /// pixel integral's boundary term instead: the camera ray is then a plain detached ray, weight 1.
   bool pixel = true;
+  /// Emitter integrals follow the occluder hit most nearly tangent to its shadow ray (the sampled point
+  /// nearest the occluder's silhouette) instead of the mean of the hits, which the public implementation
+  /// used; see most_grazing_occluder (occluder.h).
+  bool grazing_emitter_occluder = false;
 };
 
 }  // namespace vg

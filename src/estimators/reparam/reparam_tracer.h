@@ -184,7 +184,8 @@ class ReparamTracer {
     return T(choice * d * d / area) / (cos_w * cos_w * cos_w);
   }
 
-  // Next-event estimation with n light samples, reparameterized by the mean of the occluders they hit.
+  // Next-event estimation with n light samples, reparameterized by the mean of the occluders they hit (or the
+  // most grazing of them).
   void emitter_integral(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Bsdf<T>& bsdf,
                         const Detached& at0, const Vec3<T>& beta, const T& W, const SampleRng& own, int depth,
                         PathContributions<T>& out, uint64_t& rays) const {
@@ -203,6 +204,8 @@ class ReparamTracer {
       RayHit rh = trace_aux(o, es.wi, tmax, occluders[k], rays);
       visible[k] = !rh.hit();
     }
+    std::vector<Vec3d> directions(n);
+    for (int k = 0; k < n; ++k) directions[k] = samples[k].wi;
     for (int k = 0; k < n; ++k) {
       const EmitterSample<double>& es = samples[k];
       if (!es.valid) continue;
@@ -211,7 +214,8 @@ class ReparamTracer {
       // their weight, which the other path's control variate needs.
       std::vector<AuxHit<T>> others = occluders;
       others[k] = AuxHit<T>{};
-      const auto p = mean_of_occluders(others);
+      const auto p = opt_.grazing_emitter_occluder ? most_grazing_occluder(others, directions)
+                                                   : mean_of_occluders(others);
       const Rotation<T> R = p ? rotation_following(hit.p, *p) : Rotation<T>::identity();
       const Emitter& e = scene_.emitters[es.emitter];
       const Vec3<T> wi = R.apply(Vec3<T>(es.wi));
