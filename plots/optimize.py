@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Inverse rendering: parameter error and loss against iteration, one line per estimator, for every problem
-under results/optimize/ (visgrad optimize experiments/optimize/NAME.json)."""
+under results/optimize/ (visgrad optimize experiments/optimize/NAME.json); written to plots/optimize_NAME.png
+and to results/optimize/NAME/curves.png."""
 import csv
 import os
 import sys
@@ -36,3 +37,4 @@ for name in problems:
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)
     save(fig, f"optimize_{name.replace('-quick', '')}.png")
+    fig.savefig(os.path.join(folder, "curves.png"), dpi=110, bbox_inches="tight")  # beside the CSVs it charts
