@@ -199,4 +199,43 @@ TEST(Optimize, HeightfieldSpecErrorsNameTheKey) {
             std::string::npos);
 }
 
+// A target given as a file: the image the spec would render gives the same fit (to the file's float
+// rounding); a file of another size is one line on stderr and no output.
+TEST(Optimize, TargetFromAFile) {
+  const auto dir = test::fresh_dir("optimize-target");
+  const std::string scene = test::scene_path("opt_shadow_cube.json");
+  Scene truth = load_scene(scene);
+  truth.camera.width = truth.camera.height = 24;
+  FitProblem render;
+  render.spp = 256;
+  render.seed = 7919;  // what the command renders the target with (seed + 7919)
+  write_exr(render_for_fit(render, truth), (dir / "target.exr").string());
+  truth.camera.width = 12;
+  write_exr(render_for_fit(render, truth), (dir / "small.exr").string());
+  auto run = [&](const std::string& name, const std::string& target) {
+    std::ofstream(dir / (name + ".json"))
+        << R"({"name": ")" << name << R"(", "scene": ")" << scene
+        << R"(", "params": ["occluder.translate.x"], "start": [0.3], "size": [24, 24], "spp": 8,)"
+        << R"( "target_spp": 256, "iterations": 4, "estimators": ["reparam"])" << target << "}";
+    return test::run_visgrad("optimize " + (dir / (name + ".json")).string() + " --quiet --out " +
+                             (dir / name).string());
+  };
+  const auto rendered = run("rendered", ""), from_file = run("file", R"(, "target": "target.exr")");
+  ASSERT_EQ(rendered.exit_code, 0) << rendered.err;
+  ASSERT_EQ(from_file.exit_code, 0) << from_file.err;
+  const auto a = test::read_csv(dir / "rendered" / "reparam" / "iterations.csv"),
+             b = test::read_csv(dir / "file" / "reparam" / "iterations.csv");
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t r = 1; r < a.size(); ++r) {  // the file holds floats: equal up to their rounding
+    EXPECT_NEAR(std::stod(a[r][2]), std::stod(b[r][2]), 1e-5 * std::stod(a[r][2]));  // loss
+    EXPECT_NEAR(std::stod(a[r][4]), std::stod(b[r][4]), 1e-5);                       // x
+  }
+  EXPECT_LT(std::stod(b.back()[3]), 0.5);  // and the fit got somewhere
+  const auto wrong = run("wrong", R"(, "target": "small.exr")");
+  EXPECT_NE(wrong.exit_code, 0);
+  EXPECT_NE(wrong.err.find("12×24"), std::string::npos) << wrong.err;
+  EXPECT_EQ(std::count(wrong.err.begin(), wrong.err.end(), '\n'), 1) << wrong.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "wrong"));
+}
+
 }  // namespace vg

@@ -3,6 +3,7 @@
 // snapshots and a summary.
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -94,11 +95,24 @@ void run_optimize(const OptimizeOptions& o) {
   }
   const std::string out = o.out.empty() ? "results/optimize/" + spec.name + (o.quick ? "-quick" : "") : o.out;
 
-  // The target: the truth rendered with more samples and another seed than the fit's own renders.
-  FitProblem target_render = problem;
-  target_render.spp = spec.target_spp;
-  target_render.seed = spec.seed + 7919;
-  problem.target = render_for_fit(target_render, truth);
+  // The target: an image file, or the truth rendered with more samples and another seed than the fit's own
+  // renders.
+  if (!spec.target.empty()) {
+    problem.target = read_exr(spec.target);
+    if (problem.target.width() != spec.width || problem.target.height() != spec.height)
+      throw std::runtime_error(spec.file + ": target " + spec.target + " is " +
+                               std::to_string(problem.target.width()) + "×" +
+                               std::to_string(problem.target.height()) + ", the spec's size is " +
+                               std::to_string(spec.width) + "×" + std::to_string(spec.height));
+    for (double v : problem.target.values())
+      if (!std::isfinite(v))
+        throw std::runtime_error(spec.file + ": target " + spec.target + " has non-finite pixels");
+  } else {
+    FitProblem target_render = problem;
+    target_render.spp = spec.target_spp;
+    target_render.seed = spec.seed + 7919;
+    problem.target = render_for_fit(target_render, truth);
+  }
 
   std::vector<Outcome> outcomes;
   std::vector<std::pair<std::string, Image>> snapshots;  // written once every fit succeeded
@@ -169,8 +183,9 @@ void run_optimize(const OptimizeOptions& o) {
           : "Parameter error sqrt(mean (x_i / start_i)²): 1 at the start, 0 at the truth.";
   md << "# optimize: " << spec.name << "\n\n"
      << spec.description << "\n\n"
-     << spec.width << "×" << spec.height << ", " << spec.spp << " spp per render, target " << spec.target_spp
-     << " spp, " << spec.solver << ", " << spec.iterations << " iterations at most. " << error_definition
+     << spec.width << "×" << spec.height << ", " << spec.spp << " spp per render, target "
+     << (spec.target.empty() ? std::to_string(spec.target_spp) + " spp" : spec.target) << ", " << spec.solver
+     << ", " << spec.iterations << " iterations at most. " << error_definition
      << " Snapshots are written for the "
      << "iterations a fit reached (Levenberg–Marquardt stops early when it cannot decrease the loss).\n\n"
      << "| estimator | iterations | time (s) | loss start | loss final | parameter error |\n"

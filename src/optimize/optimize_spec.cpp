@@ -68,14 +68,18 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
       read_json_object(path), path, quick,
       {"size", "spp", "target_spp", "iterations", "estimators", "snapshots", "heightfield"});
   JsonObject o(effective, path, "");
-  o.allow_only({"name", "description", "scene", "params", "start", "heightfield", "size", "spp", "target_spp",
-                "iterations", "seed", "solver", "learning_rate", "estimators", "snapshots"});
+  o.allow_only({"name", "description", "scene", "params", "start", "heightfield", "size", "spp", "target",
+                "target_spp", "iterations", "seed", "solver", "learning_rate", "estimators", "snapshots"});
   OptimizeSpec s;
   s.file = path;
   s.name = o.string("name");
   s.description = o.string("description", "");
   s.scene = (std::filesystem::path(path).parent_path() / o.string("scene")).lexically_normal().string();
   if (!std::filesystem::is_regular_file(s.scene)) o.fail("scene", "no such scene: " + s.scene);
+  if (o.has("target")) {
+    s.target = (std::filesystem::path(path).parent_path() / o.string("target")).lexically_normal().string();
+    if (!std::filesystem::is_regular_file(s.target)) o.fail("target", "no such image: " + s.target);
+  }
   if (o.has("heightfield")) {
     if (o.has("params") || o.has("start") || o.has("iterations"))
       o.fail("heightfield",

@@ -23,9 +23,12 @@ struct HeightfieldStages {
 
 struct OptimizeSpec {
   std::string name, description, file, scene;  ///< scene resolved against the spec's folder
-  std::vector<std::string> params;             ///< pose problems
-  std::vector<double> start;      ///< offsets from the truth (the scene as written), each non-zero
-  HeightfieldStages heightfield;  ///< heightfield problems (instead of params and start)
+  /// The target image (an EXR of the spec's size), resolved against the spec's folder; empty: the scene as
+  /// written rendered at target_spp. Either way the scene as written is the truth the parameter error uses.
+  std::string target;
+  std::vector<std::string> params;  ///< pose problems
+  std::vector<double> start;        ///< offsets from the truth (the scene as written), each non-zero
+  HeightfieldStages heightfield;    ///< heightfield problems (instead of params and start)
   int width = 32, height = 32, spp = 16, target_spp = 256;
   int iterations = 15;  ///< at most; a heightfield problem: the sum over its stages
   uint64_t seed = 0;
