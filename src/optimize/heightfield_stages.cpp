@@ -18,8 +18,9 @@ int mesh_of(const Scene& scene, const std::string& object) {
 }
 
 // λ times the discrete Laplacian at every node with four neighbours, over the fitted nodes (the others are
-// 0): the residual λ (n − 1) (Σ neighbours − 4 c) approximates λ ∫|∇²h|² du dv on the uv square whatever the
-// grid, so one weight serves every stage.
+// 0): with residuals λ (n − 1) (Σ neighbours − 4 c), their sum of squares approximates λ² ∫|∇²h|² du dv on
+// the uv square whatever the grid (the Laplacian scales as (n − 1)², a node's area as (n − 1)⁻²), so one
+// weight serves every stage.
 Eigen::MatrixXd smoothness_prior(int n, const std::vector<size_t>& fitted, double lambda) {
   if (!(lambda > 0)) return {};
   std::vector<int> column(size_t(n) * n, -1);
