@@ -65,16 +65,15 @@ std::vector<Parameter> height_parameters(const Scene& scene, const std::string& 
 std::vector<double> refine_controls(const std::vector<double>& coarse, int m, int n) {
   if (m < 2 || n < m || (n - 1) % (m - 1) != 0 || coarse.size() != size_t(m) * m)
     throw std::invalid_argument("refine_controls: an m × m grid refines to n × n only if (n−1) % (m−1) == 0");
-  const int k = (n - 1) / (m - 1);  // fine cells per coarse cell
-  std::vector<double> fine(size_t(n) * n);
+  // Each fine node takes the coarse surface's height there, through the same hat weights the height
+  // parameters move vertices by; on nested grids the fine bilinear surface is then the coarse one.
+  const HeightControls grid{m, m, Vec3d()};
+  std::vector<double> fine(size_t(n) * n, 0.0);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
-      // The coarse cell holding fine node (i, j) and where in it: exact bilinear interpolation.
-      const int ci = std::min(i / k, m - 2), cj = std::min(j / k, m - 2);
-      const double u = double(i - ci * k) / k, v = double(j - cj * k) / k;
-      auto c = [&](int a, int b) { return coarse[size_t(cj + b) * m + (ci + a)]; };
-      fine[size_t(j) * n + i] =
-          (1 - u) * (1 - v) * c(0, 0) + u * (1 - v) * c(1, 0) + (1 - u) * v * c(0, 1) + u * v * c(1, 1);
+      const Vec2d uv{double(i) / (n - 1), double(j) / (n - 1)};
+      for (int node = 0; node < m * m; ++node)
+        fine[size_t(j) * n + i] += coarse[size_t(node)] * control_weight(grid, node, uv);
     }
   return fine;
 }

@@ -26,13 +26,6 @@ Vec3<T> rotate_about_axis(const Vec3<T>& v, int axis, const T& angle) {
   return r;
 }
 
-// Bilinear hat weight of control node (ci, cj) of an nx × ny grid over the uv square, at uv.
-double control_weight(const HeightControls& hc, int node, const Vec2d& uv) {
-  const int ci = node % hc.nx, cj = node / hc.nx;
-  const double wu = 1 - std::abs(uv.x * (hc.nx - 1) - ci), wv = 1 - std::abs(uv.y * (hc.ny - 1) - cj);
-  return wu > 0 && wv > 0 ? wu * wv : 0.0;
-}
-
 // Area-weighted vertex normals (as the generator's set_smooth_normals), recomputed in T after a height moved.
 template <class T>
 void recompute_smooth_normals(const Mesh& mesh, const std::vector<Vec3<T>>& P, std::vector<Vec3<T>>& N) {
@@ -45,6 +38,12 @@ void recompute_smooth_normals(const Mesh& mesh, const std::vector<Vec3<T>>& P, s
 }
 
 }  // namespace
+
+double control_weight(const HeightControls& hc, int node, const Vec2d& uv) {
+  const int ci = node % hc.nx, cj = node / hc.nx;
+  const double wu = 1 - std::abs(uv.x * (hc.nx - 1) - ci), wv = 1 - std::abs(uv.y * (hc.ny - 1) - cj);
+  return wu > 0 && wv > 0 ? wu * wv : 0.0;
+}
 
 std::vector<Parameter> list_parameters(const Scene& scene) {
   std::vector<Parameter> out;

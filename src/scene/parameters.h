@@ -32,6 +32,10 @@ struct Parameter {
   std::string unit;  ///< what one unit of θ is
 };
 
+/// Bilinear hat weight of control node `node` (j · nx + i) of a heightfield's control grid at uv: how far
+/// <object>.height.<i>.<j> lifts a vertex there, per unit of θ.
+double control_weight(const HeightControls& hc, int node, const Vec2d& uv);
+
 /// Every parameter of a scene, in a stable order.
 std::vector<Parameter> list_parameters(const Scene& scene);
 /// The parameter with this name; throws std::runtime_error naming it (and listing similar ones) if absent.

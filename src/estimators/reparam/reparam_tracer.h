@@ -204,8 +204,9 @@ class ReparamTracer {
       RayHit rh = trace_aux(o, es.wi, tmax, occluders[k], rays);
       visible[k] = !rh.hit();
     }
-    std::vector<Vec3d> directions(n);
-    for (int k = 0; k < n; ++k) directions[k] = samples[k].wi;
+    std::vector<Vec3d> directions;  // only the grazing choice looks at them
+    if (opt_.grazing_emitter_occluder)
+      for (int k = 0; k < n; ++k) directions.push_back(samples[k].wi);
     for (int k = 0; k < n; ++k) {
       const EmitterSample<double>& es = samples[k];
       if (!es.valid) continue;
