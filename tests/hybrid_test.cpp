@@ -107,6 +107,26 @@ TEST(Hybrid, MatchesFdOnPrimaryAndSecondaryDiscontinuities) {
   }
 }
 
+// Hybrid's extra noise over naive on a glossy reflection of a diffuse sphere. With the camera ray left alone
+// its hit slides over the sphere as it moves; the convolution of the diffuse integral there once followed the
+// sliding frame (κ-amplified ∂k), and the pair traced two different camera rays, so the control variate could
+// not cancel it. Mean per-pixel std, this test's 8 runs: 1.73× naive's now; 3.34× with the outer direction
+// moving with the frame, 2.39× with the pair's camera rays drawn apart.
+TEST(Hybrid, OnAGlossyReflectionIsNotMuchNoisierThanNaive) {
+  Scene scene = test::small_scene("fig3_glossy.json", 24);
+  const Parameter p = find_parameter(scene, "object.translate.x");
+  auto mean_std = [](const Moments& m) {
+    double sum = 0;
+    for (double v : m.var) sum += std::sqrt(v);
+    return sum / double(m.var.size());
+  };
+  const double hybrid = mean_std(runs_of(scene, "hybrid", p, 16, kRuns, 0));
+  const double naive = mean_std(runs_of(scene, "naive", p, 16, kRuns, 100));
+  std::printf("[ measured ] fig3_glossy: hybrid's noise %.3g, naive's %.3g, ratio %.2f\n", hybrid, naive,
+              hybrid / naive);
+  EXPECT_LT(hybrid / naive, 2.0);
+}
+
 TEST(Hybrid, BitwiseIdenticalForOneAndTwoThreads) {
   Scene scene = test::small_scene("fig3_shadow.json", 12);
   const Parameter p = find_parameter(scene, "object.translate.x");

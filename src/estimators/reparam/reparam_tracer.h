@@ -105,8 +105,12 @@ class ReparamTracer {
     Vec3d dir0;
     double fis_weight = 0;
     for (int k = 0; k < n; ++k) {
-      PixelFilter::Sample fs =
-          filter_.sample(own.get(reparam_dims::kPixel + 2 * k), own.get(reparam_dims::kPixel + 2 * k + 1));
+      // Reparameterized, the camera samples are the pair's own (§5.4); left alone (hybrid), the camera ray
+      // is an ordinary sample, which the pair shares like every other one (and as naive and edge draw it).
+      PixelFilter::Sample fs = opt_.pixel
+                                   ? filter_.sample(own.get(reparam_dims::kPixel + 2 * k),
+                                                    own.get(reparam_dims::kPixel + 2 * k + 1))
+                                   : filter_.sample(shared.get(dims::kFilterX), shared.get(dims::kFilterY));
       const Vec3d d = camera_direction(state_.camera, scene_.camera, px + 0.5 + fs.dx, py + 0.5 + fs.dy);
       RayHit rh = trace_aux(origin, d, 1e30, aux[k], rays);
       if (k == 0) first = rh, dir0 = d, fis_weight = fs.weight;
@@ -293,15 +297,19 @@ class ReparamTracer {
       dir = wi;
       return true;
     }
-    // Large support (Eq. 18, App. D): outer direction ω by the BSDF's own sampling (shared by the pair),
-    // inner direction μ ~ vMF(κ) around it (own), μ reparameterized; weight f(Rμ) k(Rμ, ω) / (C p(ω) k(μ,
-    // ω)).
-    BsdfSample<T> outer = bsdf.sample(sf.wo, shared.get(dims::bounce(depth, dims::kBsdfLobe)),
-                                      shared.get(dims::bounce(depth, dims::kBsdfDirection)),
-                                      shared.get(dims::bounce(depth, dims::kBsdfDirection + 1)));
+    // Large support (Eq. 18, App. D): outer direction ω by the BSDF's own sampling at θ₀ (shared by the
+    // pair), inner direction μ ~ vMF(κ) around it (own), μ reparameterized; weight f(Rμ) k(Rμ, ω) / (C p(ω)
+    // k(μ, ω)). ω and the hemisphere of C are detached: ∫_H0 dω ∫ f(μ, θ) k(μ, ω) / C_H0(μ) dμ is the
+    // integral for every θ, so the outer sample need not move. Moving it with the shading frame (a point
+    // sliding under a fixed ray, a rotating normal) puts κ · (μ − ω) · ∂ω into ∂k, noise the pair's control
+    // variate cancels only where both paths see the same thing.
+    const BsdfSample<double> outer =
+        at0.bsdf.sample(at0.sf.wo, shared.get(dims::bounce(depth, dims::kBsdfLobe)),
+                        shared.get(dims::bounce(depth, dims::kBsdfDirection)),
+                        shared.get(dims::bounce(depth, dims::kBsdfDirection + 1)));
     if (!outer.valid) return false;
-    const Vec3<T> omega = sf.frame.to_world(outer.wi);
-    const Frame<double> kernel_frame(value(omega));
+    const Vec3d omega = at0.sf.frame.to_world(outer.wi);
+    const Frame<double> kernel_frame(omega);
     Vec3d mu0;
     for (int k = 0; k < n; ++k) {
       const Vec3d mu = kernel_frame.to_world(sample_vmf(opt_.kappa, own_dim(k, 0), own_dim(k, 1)));
@@ -312,11 +320,11 @@ class ReparamTracer {
     }
     const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, others(aux))).apply(Vec3<T>(mu0));
     const Vec3<T> wi_local = sf.frame.to_local(wi);
-    const T kernel = pdf_vmf(opt_.kappa, dot(wi, omega));
-    const double kernel0 = pdf_vmf(opt_.kappa, dot(mu0, value(omega)));
+    const T kernel = pdf_vmf(opt_.kappa, dot(wi, Vec3<T>(omega)));
+    const double kernel0 = pdf_vmf(opt_.kappa, dot(mu0, omega));
     W *= kernel / T(kernel0);
     if (!geometry_allows(bsdf, sf.ng, wo_world, wi)) return false;  // the kernel spilled below the surface
-    const T C = correction_(wi_local.z);
+    const T C = correction_(dot(wi, Vec3<T>(at0.sf.frame.n)));
     beta *= bsdf.eval(sf.wo, wi_local) / (C * outer.pdf);
     // MIS falls back to the BSDF's own density, as the paper does (§6): consistent on both strategies.
     prev_bsdf_pdf = bsdf.pdf(sf.wo, wi_local);
