@@ -12,8 +12,12 @@ rows = read_table("convergence")
 if rows is not None:
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
     estimators = list(dict.fromkeys(r["estimator"] for r in rows))
-    fig, axes = plt.subplots(1, len(scenes), figsize=(4.2 * len(scenes), 3.6), squeeze=False)
-    for ax, scene in zip(axes[0], scenes):
+    cols = min(3, len(scenes))
+    nrows = (len(scenes) + cols - 1) // cols
+    fig, axes = plt.subplots(nrows, cols, figsize=(4.2 * cols, 3.6 * nrows), squeeze=False)
+    for ax in axes.flat[len(scenes):]:
+        ax.set_visible(False)
+    for ax, scene in zip(axes.flat, scenes):
         for est in estimators:
             pts = sorted((float(r["time_s"]), float(r["mae_rel"]), int(r["spp"])) for r in rows
                          if r["scene"] == scene and r["estimator"] == est and r["mae_rel"])
@@ -25,7 +29,7 @@ if rows is not None:
         param = next(r["param"] for r in rows if r["scene"] == scene)
         ax.set_title(f"{scene}, {param}", fontsize=9)
         ax.set_xlabel("time per run (s)")
+        ax.set_ylabel("MAE_rel against the fd reference")
         ax.grid(True, which="both", alpha=0.3)
-    axes[0][0].set_ylabel("MAE_rel against the fd reference")
     axes[0][0].legend(fontsize=8)
     save(fig, "convergence.png")

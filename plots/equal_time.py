@@ -1,0 +1,63 @@
+#!/usr/bin/python3
+"""Equal-time comparison from results/convergence/: at the time of each of hybrid's runs, the error edge and
+reparam reach in the same time (log-log interpolation between their own sweep points, never extrapolated).
+Writes results/convergence/equal_time.md: the hybrid issue's question, hybrid against the better of the two.
+"""
+import math
+import os
+
+from common import read_table, results_dir
+
+PAIRS = [("hybrid", "edge", "reparam"), ("hybrid-no-conv", "edge", "reparam-no-conv")]
+
+
+def curve(rows, scene, estimator):
+    pts = sorted((float(r["time_s"]), float(r["mae_rel"])) for r in rows
+                 if r["scene"] == scene and r["estimator"] == estimator and r["mae_rel"])
+    return pts
+
+
+def at_time(pts, t):
+    """MAE at time t on a log-log polyline through pts, or None outside its measured range."""
+    for (t0, e0), (t1, e1) in zip(pts, pts[1:]):
+        if t0 <= t <= t1:
+            if t1 == t0:
+                return min(e0, e1)
+            a = (math.log(t) - math.log(t0)) / (math.log(t1) - math.log(t0))
+            return math.exp((1 - a) * math.log(e0) + a * math.log(e1))
+    return None
+
+
+def fmt(x):
+    return "—" if x is None else f"{x:.4f}"
+
+
+rows = read_table("convergence")
+if rows is not None:
+    scenes = list(dict.fromkeys(r["scene"] for r in rows))
+    estimators = set(r["estimator"] for r in rows)
+    lines = ["# Equal time: hybrid against the better of edge and reparam", "",
+             "From table.csv (`plots/equal_time.py`). At each of hybrid's runs, the MAE_rel edge and reparam "
+             "reach in the same time, interpolated log-log between their own sweep points (— : that time is "
+             "outside their measured range). ratio = hybrid ÷ the better of the two; ≤ 1 meets the goal.", ""]
+    for hybrid, edge, reparam in PAIRS:
+        if not {hybrid, edge, reparam} <= estimators:
+            continue
+        lines += [f"## {hybrid} against {edge} and {reparam}", "",
+                  f"| scene | spp | time (s) | {hybrid} | {edge} then | {reparam} then | ratio |",
+                  "|---|---|---|---|---|---|---|"]
+        for scene in scenes:
+            e_pts, r_pts = curve(rows, scene, edge), curve(rows, scene, reparam)
+            for r in rows:
+                if r["scene"] != scene or r["estimator"] != hybrid or not r["mae_rel"]:
+                    continue
+                t, e = float(r["time_s"]), float(r["mae_rel"])
+                others = [x for x in (at_time(e_pts, t), at_time(r_pts, t)) if x is not None]
+                ratio = f"{e / min(others):.2f}" if others else "—"
+                lines.append(f"| {scene} | {r['spp']} | {t:.3f} | {e:.4f} | {fmt(at_time(e_pts, t))} | "
+                             f"{fmt(at_time(r_pts, t))} | {ratio} |")
+        lines.append("")
+    out = os.path.join(results_dir("convergence"), "equal_time.md")
+    with open(out, "w") as f:
+        f.write("\n".join(lines))
+    print(out)
