@@ -52,8 +52,8 @@ TEST(ReparamIntegration, ShadowOnly) {
 // The bar, MAE_rel < 0.05, on four Fig. 3 scenes for a translation and a rotation or scale each, at
 // 512 spp against committed 16384-spp fd references (eps 0.03; the references of experiments/
 // reparam_accuracy.json, copied from its cells). Naive on the same case must be clearly worse: the ratio is
-// the measured reparam / naive with margin. fig3_glossy needs 4096 spp for the bar (0.031–0.040, measured in
-// results/reparam_accuracy) and shadow.json does not reach it at any spp: both stay out of CI.
+// the measured reparam / naive with margin. fig3_glossy needs 4096 spp for the bar (results/
+// reparam_accuracy) and stays out of CI; shadow.json needs the emitter convolution (below).
 TEST(ReparamIntegration, MeetsTheBarOnTheFig3ScenesAt512Spp) {
   struct Case {
     const char *scene, *param;
@@ -81,6 +81,56 @@ TEST(ReparamIntegration, MeetsTheBarOnTheFig3ScenesAt512Spp) {
     EXPECT_LT(reparam, 0.05) << c.scene << " " << c.param;
     EXPECT_LT(reparam, c.max_ratio * naive) << c.scene << " " << c.param;
   }
+}
+
+// shadow.json: a light 26° wide beside a large occluder, seen without it. Left as light samples, each
+// sample's rotation follows the occluders the others hit, spread over the light's whole solid angle and deep
+// inside the outline, which under a scale moves faster than they do (0.368 at 512 and 4096 spp alike: bias).
+// Convolved over the emitter (--emitter-convolution, emitter_kernel.h) with a ring of search rays, each
+// sample's rotation follows the outline near it. The bar on shadow.json, at 2048 spp against
+// 65536-spp references (a 16384-spp reference's own noise is 0.02–0.04 here: edge scores 0.040 against it).
+TEST(ReparamIntegration, MeetsTheBarOnShadowJsonWithTheEmitterConvolution) {
+  const Scene scene = test::small_scene("shadow.json", 32);
+  for (const char* param : {"occluder.translate.x", "occluder.scale"}) {
+    const Parameter p = find_parameter(scene, param);
+    const Image ref = read_exr(std::string(VISGRAD_SOURCE_DIR) + "/tests/data/reparam_accuracy/shadow__" +
+                               param + "__65536spp.exr");
+    EstimateRequest req;
+    req.scene = &scene;
+    req.param = &p;
+    req.spp = 2048;
+    req.options.reparam.emitter_convolution = true;
+    const double reparam = mae_rel(run_estimator(find_estimator("reparam"), req).gradient, ref);
+    const double naive = mae_rel(test::estimate(scene, "naive", &p, 2048).gradient, ref);
+    std::printf(
+        "[ measured ] shadow.json %s at 2048 spp: naive %.4f, reparam with emitter convolution %.4f\n", param,
+        naive, reparam);
+    EXPECT_LT(reparam, 0.05) << param;  // measured 0.0381 (translate.x), 0.0272 (scale)
+    EXPECT_GT(naive, 0.3) << param;     // 0.429, 0.614
+  }
+}
+
+// What each piece of the emitter convolution contributes, at 512 spp on shadow.json's scale.
+TEST(ReparamIntegration, EmitterConvolutionAndItsSearchRaysRemoveTheWideLightsBias) {
+  const Scene scene = test::small_scene("shadow.json", 32);
+  const Parameter p = find_parameter(scene, "occluder.scale");
+  const Image ref = read_exr(std::string(VISGRAD_SOURCE_DIR) +
+                             "/tests/data/reparam_accuracy/shadow__occluder.scale__65536spp.exr");
+  EstimateRequest req;
+  req.scene = &scene;
+  req.param = &p;
+  req.spp = 512;
+  const double light_samples = mae_rel(run_estimator(find_estimator("reparam"), req).gradient, ref);
+  req.options.reparam.emitter_convolution = true;
+  const double convolved = mae_rel(run_estimator(find_estimator("reparam"), req).gradient, ref);
+  req.options.reparam.emitter_search_rays = 0;
+  const double no_search = mae_rel(run_estimator(find_estimator("reparam"), req).gradient, ref);
+  std::printf(
+      "[ measured ] shadow.json occluder.scale at 512 spp: reparam as light samples %.4f, convolved "
+      "%.4f, convolved without search rays %.4f\n",
+      light_samples, convolved, no_search);
+  EXPECT_LT(convolved, 0.5 * no_search);
+  EXPECT_LT(no_search, 0.6 * light_samples);
 }
 
 // The continuous parameters stay right: radiance enters linearly, so the reference is exact at any eps.

@@ -32,6 +32,14 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
       "--grazing-occluder", o.reparam.grazing_emitter_occluder,
       "reparam: emitter integrals follow the occluder hit most nearly tangent to its shadow ray (the "
       "one nearest the silhouette) instead of the mean of the hits");
+  cmd.add_flag("--emitter-convolution", o.reparam.emitter_convolution,
+               "reparam: convolve each light sample with a Gaussian over the emitter (width from --kappa) so "
+               "that its rotation follows the occluder's outline near it: removes the bias of wide lights' "
+               "shadows, adds variance (rectangle emitters; others are left as they are)");
+  cmd.add_option("--emitter-search-rays", o.reparam.emitter_search_rays,
+                 "reparam, with emitter convolution: shadow rays on a ring around each outer light sample "
+                 "that only look for occluders (default 6)")
+      ->check(CLI::Range(0, 16));
   cmd.add_option("--edge-spp", o.edge.primary_spp, "edge: primary edge samples per pixel (default: --spp)")
       ->check(CLI::Range(1, 1 << 20));
   cmd.add_flag("--no-primary-edges", o.no_primary_edges, "edge: no primary boundary term");

@@ -39,18 +39,28 @@ class PathContributions {
 };
 
 /// Eq. 28: ½ Σ_l [f0 W0 − f1 (W0 − W0(θ₀))] + ½ Σ_l [f1 W1 − f0 (W1 − W1(θ₀))]. The primal is the mean of the
-/// two paths; without control variates the derivative is too.
+/// two paths; without control variates the derivative is too. For next-event slots the control's f is the
+/// other path's mean over its light samples at that depth: as independent of this path's own numbers as
+/// one sample (so the control keeps its zero mean), closer to this slot's expectation (so it cancels more).
 template <class T>
 Vec3<T> combine_pair(const PathContributions<T>& a, const PathContributions<T>& b, bool control_variates) {
   Vec3<T> r;
+  const int per_depth = 1 + a.light_samples();
   for (size_t l = 0; l < a.slots().size(); ++l) {
     const Contribution<T>& c0 = a.slots()[l];
     const Contribution<T>& c1 = b.slots()[l];
     r += c0.f * c0.W + c1.f * c1.W;
-    if (control_variates) {
-      r -= detach(c1.f) * (c0.W - detach(c0.W));
-      r -= detach(c0.f) * (c1.W - detach(c1.W));
+    if (!control_variates) continue;
+    Vec3d f0 = value(c0.f), f1 = value(c1.f);
+    if (l % per_depth != 0) {
+      const size_t first = l - l % per_depth + 1;
+      f0 = f1 = Vec3d(0.0);
+      for (int k = 0; k < a.light_samples(); ++k)
+        f0 += value(a.slots()[first + k].f), f1 += value(b.slots()[first + k].f);
+      f0 = f0 / double(a.light_samples()), f1 = f1 / double(a.light_samples());
     }
+    r -= Vec3<T>(f1) * (c0.W - detach(c0.W));
+    r -= Vec3<T>(f0) * (c1.W - detach(c1.W));
   }
   return r * T(0.5);
 }

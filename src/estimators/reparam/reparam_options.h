@@ -16,6 +16,13 @@ struct ReparamOptions {
   /// nearest the occluder's silhouette) instead of the mean of the hits, which the public implementation
   /// used; see most_grazing_occluder (occluder.h).
   bool grazing_emitter_occluder = false;
+  /// Convolve emitter integrals over the emitter's uv square (emitter_kernel.h; §4.2 as §6 suggests for
+  /// emitters of large solid angle), kernel width 1/√κ radians at the emitter's centre; applies when every
+  /// emitter is a rectangle. Off by default: it removes the bias of a wide light's shadow but its kernel
+  /// weight adds variance, which costs more than that bias at the low sample counts of an optimization.
+  bool emitter_convolution = false;
+  /// With emitter_convolution: shadow rays on a ring around the outer sample that only look for occluders.
+  int emitter_search_rays = 6;
 };
 
 }  // namespace vg

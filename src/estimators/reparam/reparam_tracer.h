@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/rng.h"
+#include "estimators/reparam/emitter_kernel.h"
 #include "estimators/reparam/hemisphere_correction.h"
 #include "estimators/reparam/occluder.h"
 #include "estimators/reparam/path_pair.h"
@@ -26,6 +27,7 @@ constexpr uint32_t kPixel = 0;  // 2 per auxiliary camera ray
 constexpr uint32_t kFirstBounce = 64, kPerBounce = 64;
 constexpr uint32_t kLightSamples = 0;  // 4 per light sample
 constexpr uint32_t kBsdfSamples = 32;  // 3 per BSDF / vMF sample
+constexpr uint32_t kSearchTurn = 56;   // the turn of the emitter convolution's ring of search rays
 inline uint32_t bounce(int depth, uint32_t offset) { return kFirstBounce + depth * kPerBounce + offset; }
 }  // namespace reparam_dims
 
@@ -44,7 +46,20 @@ class ReparamTracer {
         accel_(accel),
         filter_(filter),
         opt_(options),
-        correction_(correction) {}
+        correction_(correction) {
+    // Emitter integrals are convolved when every emitter is a rectangle (the choice of emitter is then the
+    // outer sample's); otherwise they are all left as light samples.
+    if (!opt_.emitter_convolution) return;
+    for (const Emitter& e : scene.emitters) {
+      std::optional<EmitterPlane> plane;
+      if (e.is_area()) plane = EmitterPlane::of(scene.meshes[e.mesh], state0.positions[e.mesh]);
+      if (!plane) {
+        planes_.clear();
+        return;
+      }
+      planes_.push_back(*plane);
+    }
+  }
 
   /// One sample of pixel (px, py): a pair of paths sharing the numbers of `shared`, each with its own stream.
   Vec3<T> sample_pixel(int px, int py, uint64_t seed, uint64_t pixel, int sample, uint64_t& rays) const {
@@ -156,7 +171,7 @@ class ReparamTracer {
       SurfaceHit<double> hit0;
       hit0.p = value(hit.p), hit0.ng = value(hit.ng), hit0.ns = value(hit.ns);
       const Detached at0{bsdf0, shading_frame(bsdf0, hit0, value(wo_world)), value(wo_world)};
-      emitter_integral(hit, sf, bsdf, at0, beta, W, own, depth, out, rays);
+      emitter_integral(hit, sf, bsdf, at0, beta, W, shared, own, depth, out, rays);
       if (!bsdf_integral(hit, sf, bsdf, at0, wo_world, beta, W, prev_bsdf_pdf, origin, dir, rh, shared, own,
                          depth, rays)) {
         out.end_at(depth, n, W);  // W includes the weight of the integral that ended the path, if it had one
@@ -191,8 +206,12 @@ class ReparamTracer {
   // Next-event estimation with n light samples, reparameterized by the mean of the occluders they hit (or the
   // most grazing of them).
   void emitter_integral(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Bsdf<T>& bsdf,
-                        const Detached& at0, const Vec3<T>& beta, const T& W, const SampleRng& own, int depth,
-                        PathContributions<T>& out, uint64_t& rays) const {
+                        const Detached& at0, const Vec3<T>& beta, const T& W, const SampleRng& shared,
+                        const SampleRng& own, int depth, PathContributions<T>& out, uint64_t& rays) const {
+    if (!planes_.empty()) {
+      convolved_emitter_integral(hit, sf, bsdf, at0, beta, W, shared, own, depth, out, rays);
+      return;
+    }
     const int n = opt_.aux_rays;
     std::vector<EmitterSample<double>> samples(n);
     std::vector<AuxHit<T>> occluders(n);
@@ -252,6 +271,106 @@ class ReparamTracer {
       const Vec3<T> f = bsdf.eval(sf.wo, wi_local);
       const T w_mis = power_heuristic(T(double(n)) * light_pdf, bsdf.pdf(sf.wo, wi_local));
       c.f = beta * f * Le * (w_mis / (T(double(n)) * p_fixed));
+    }
+  }
+
+  // The emitter integral convolved over the emitter's uv square (emitter_kernel.h): an outer point u_o,
+  // uniform over the square and shared by the pair, and n inner samples uv' ~ k(· | u_o), each rotated by
+  // the occluders the others found. With u_o uniform (density 1 in uv), the estimate of inner sample ω̂ is
+  // f(Rω̂) k(uv(Rω̂)) / (C(uv(Rω̂)) · p(ω̂)), p = k · |duv/dω| its density at θ₀; split as in
+  // emitter_integral into W = p(Rω̂) / p(ω̂) and f / (C |duv/dω|).
+  void convolved_emitter_integral(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Bsdf<T>& bsdf,
+                                  const Detached& at0, const Vec3<T>& beta, const T& W,
+                                  const SampleRng& shared, const SampleRng& own, int depth,
+                                  PathContributions<T>& out, uint64_t& rays) const {
+    const int n = opt_.aux_rays;
+    const int ne = int(scene_.emitters.size());
+    const int index = std::min(ne - 1, int(shared.get(dims::bounce(depth, dims::kEmitterChoice)) * ne));
+    const Emitter& e = scene_.emitters[index];
+    const EmitterPlane& plane = planes_[index];
+    const double uo = shared.get(dims::bounce(depth, dims::kEmitterPoint));
+    const double vo = shared.get(dims::bounce(depth, dims::kEmitterPoint + 1));
+    const Vec3d x0 = value(hit.p);
+    // σ fixed per shading point (not per u_o, or C would not be the kernel's mass): the paper's κ as an
+    // angle, at the emitter's centre.
+    const UvKernel kernel(plane, length(plane.point(0.5, 0.5) - x0) / std::sqrt(opt_.kappa));
+    const double choice = emitter_choice_probability(scene_);
+    std::vector<Vec3d> dirs(n);
+    std::vector<char> valid(n, 0), visible(n, 0);
+    std::vector<AuxHit<T>> occluders(n);
+    for (int k = 0; k < n; ++k) {
+      const uint32_t d = reparam_dims::bounce(depth, reparam_dims::kLightSamples + 4 * k);
+      double u, v;
+      kernel.sample(uo, vo, own.get(d), own.get(d + 1), u, v);
+      const Vec3d to = plane.point(u, v) - x0;
+      const double dist = length(to);
+      dirs[k] = to / dist;
+      // Off the square the emitter sends nothing, but the ray still looks for occluders.
+      if (!(dot(plane.normal, dirs[k]) < 0) || !geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, dirs[k]))
+        continue;
+      valid[k] = 1;
+      const Vec3<T> o = sf.origin_towards(hit.p, Vec3<T>(dirs[k]));
+      const double tmax = dist * (1 - 1e-4) - sf.offset;
+      if (tmax <= 0) continue;
+      RayHit rh = trace_aux(o, dirs[k], tmax, occluders[k], rays);
+      visible[k] = !rh.hit();
+    }
+    // Search rays: a ring of m shadow rays at 2σ around u_o (randomly turned), never left out. With only the
+    // n − 1 other samples to find the occluder, a kernel whose edge the outline crosses finds it with
+    // probability 1 − (1 − q)^(n−1), q the kernel mass it covers, and the rotation misses the outline's
+    // motion otherwise: for a straight outline, a fraction E[Φ(T)^(n−1)] = 1/n of the boundary term is lost
+    // (measured on shadow.json's scale: MAE_rel 0.31 / 0.16 / 0.085 for n = 2 / 4 / 8). The ring finds any
+    // outline within about 2σ cos(π/m) of u_o; the rotation still does not depend on the sample it turns.
+    const int m = opt_.emitter_search_rays;
+    const double turn = own.get(reparam_dims::bounce(depth, reparam_dims::kSearchTurn));
+    for (int j = 0; j < m; ++j) {
+      const double phi = 2 * M_PI * (j + turn) / m;
+      const Vec3d to =
+          plane.point(uo + 2 * kernel.su * std::cos(phi), vo + 2 * kernel.sv * std::sin(phi)) - x0;
+      const double dist = length(to);
+      const Vec3d d = to / dist;
+      if (!geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, d)) continue;
+      const double tmax = dist * (1 - 1e-4) - sf.offset;
+      if (tmax <= 0) continue;
+      AuxHit<T> h;
+      trace_aux(sf.origin_towards(hit.p, Vec3<T>(d)), d, tmax, h, rays);
+      if (h.hit) occluders.push_back(h), dirs.push_back(d);
+    }
+    // p(w) = P(emitter) k(uv(w) | u_o) |duv/dω|(w), seen from x0 at θ₀; only w carries a derivative.
+    auto density = [&](const Vec3<T>& w, T& C, T& jacobian) {
+      T u, v, t, cos;
+      if (!plane.trace(x0, w, u, v, t, cos)) return T(0.0);
+      C = kernel.mass_over_square(u, v);
+      jacobian = t * t / (cos * T(plane.area));
+      return T(choice) * kernel.density(u, v, uo, vo) * jacobian;
+    };
+    for (int k = 0; k < n; ++k) {
+      if (!valid[k]) continue;
+      std::vector<AuxHit<T>> others = occluders;
+      others[k] = AuxHit<T>{};
+      // The most grazing hit, the one nearest the outline whose motion the rotation must follow (translate.x
+      // on shadow.json at 2048 spp: 0.044, against 0.059 following the mean of the hits).
+      const auto p = most_grazing_occluder(others, dirs);
+      const Rotation<T> R = p ? rotation_following(hit.p, *p) : Rotation<T>::identity();
+      const Vec3<T> wi = R.apply(Vec3<T>(dirs[k]));
+      T C0, J0, C, J;
+      const T p0 = density(Vec3<T>(dirs[k]), C0, J0);
+      if (!(value(p0) > 0)) continue;
+      const T p_fixed = density(wi, C, J);
+      Contribution<T>& c = out.light_sample(depth, k);
+      c.W = W * p_fixed / detach(p0);
+      if (!visible[k]) continue;
+      // The integrand at the rotated direction, in T: the emitter's plane re-intersected along it (its uv
+      // extends affinely past the triangle, and the profile is zero off the square).
+      SurfaceHit<T> y = reintersect(scene_, state_, e.mesh, 0, hit.p, wi);
+      const T cos_light = -dot(y.ng, wi);
+      if (!(value(cos_light) > 0) || !(value(y.t) > 0)) continue;
+      if (!(value(y.u) > 0 && value(y.u) < 1 && value(y.v) > 0 && value(y.v) < 1)) continue;
+      const Vec3<T> Le = state_.emitters[index].radiance * falloff_profile(e, y.u, y.v);
+      const T light_pdf = T(choice) * y.t * y.t / (cos_light * T(e.total_area));
+      const Vec3<T> wi_local = sf.frame.to_local(wi);
+      const T w_mis = power_heuristic(T(double(n)) * light_pdf, bsdf.pdf(sf.wo, wi_local));
+      c.f = beta * bsdf.eval(sf.wo, wi_local) * Le * (w_mis / (T(double(n) * choice) * C * J));
     }
   }
 
@@ -340,6 +459,7 @@ class ReparamTracer {
   const PixelFilter& filter_;
   const ReparamOptions& opt_;
   const HemisphereCorrection& correction_;
+  std::vector<EmitterPlane> planes_;  ///< per emitter when emitter integrals are convolved, else empty
 };
 
 }  // namespace vg
