@@ -8,7 +8,8 @@ import os
 
 from common import read_table, results_dir
 
-PAIRS = [("hybrid", "edge", "reparam"), ("hybrid-no-conv", "edge", "reparam-no-conv")]
+PAIRS = [("hybrid", "edge", "reparam"), ("hybrid-no-conv", "edge", "reparam-no-conv"),
+         ("hybrid-econv", "edge", "reparam-econv")]
 
 
 def curve(rows, scene, estimator):
@@ -18,18 +19,24 @@ def curve(rows, scene, estimator):
 
 
 def at_time(pts, t):
-    """MAE at time t on a log-log polyline through pts, or None outside its measured range."""
+    """(MAE at time t on a log-log polyline through pts, exact?) or None. Past its slowest run an estimator's
+    error at t is at most its last one (error falls with time): that bound is returned with exact False. Before
+    its fastest run it has no result at t: None."""
     for (t0, e0), (t1, e1) in zip(pts, pts[1:]):
         if t0 <= t <= t1:
             if t1 == t0:
-                return min(e0, e1)
+                return min(e0, e1), True
             a = (math.log(t) - math.log(t0)) / (math.log(t1) - math.log(t0))
-            return math.exp((1 - a) * math.log(e0) + a * math.log(e1))
+            return math.exp((1 - a) * math.log(e0) + a * math.log(e1)), True
+    if pts and t > pts[-1][0]:
+        return min(e for _, e in pts), False
     return None
 
 
 def fmt(x):
-    return "—" if x is None else f"{x:.4f}"
+    if x is None:
+        return "—"
+    return f"{x[0]:.4f}" if x[1] else f"≤ {x[0]:.4f}"
 
 
 rows = read_table("convergence")
@@ -38,8 +45,9 @@ if rows is not None:
     estimators = set(r["estimator"] for r in rows)
     lines = ["# Equal time: hybrid against the better of edge and reparam", "",
              "From table.csv (`plots/equal_time.py`). At each of hybrid's runs, the MAE_rel edge and reparam "
-             "reach in the same time, interpolated log-log between their own sweep points (— : that time is "
-             "outside their measured range). ratio = hybrid ÷ the better of the two; ≤ 1 meets the goal.", ""]
+             "reach in the same time, interpolated log-log between their own sweep points; past an estimator's "
+             "slowest run, its last error bounds it (≤); before its fastest, it has none (—). ratio = hybrid ÷ "
+             "the better of the two (≥ when that is a bound); ≤ 1 meets the goal.", ""]
     for hybrid, edge, reparam in PAIRS:
         if not {hybrid, edge, reparam} <= estimators:
             continue
@@ -53,7 +61,10 @@ if rows is not None:
                     continue
                 t, e = float(r["time_s"]), float(r["mae_rel"])
                 others = [x for x in (at_time(e_pts, t), at_time(r_pts, t)) if x is not None]
-                ratio = f"{e / min(others):.2f}" if others else "—"
+                ratio = "—"
+                if others:
+                    best = min(others)
+                    ratio = f"{e / best[0]:.2f}" if best[1] else f"≥ {e / best[0]:.2f}"
                 lines.append(f"| {scene} | {r['spp']} | {t:.3f} | {e:.4f} | {fmt(at_time(e_pts, t))} | "
                              f"{fmt(at_time(r_pts, t))} | {ratio} |")
         lines.append("")
