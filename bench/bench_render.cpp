@@ -46,6 +46,7 @@ void render(benchmark::State& state, const char* scene_name, const char* param_n
 const Tweak none;
 const Tweak no_cv = [](vg::EstimatorOptions& o) { o.reparam.control_variates = false; };
 const Tweak no_convolution = [](vg::EstimatorOptions& o) { o.reparam.convolution = false; };
+const Tweak emitter_convolution = [](vg::EstimatorOptions& o) { o.reparam.emitter_convolution = true; };
 const Tweak primary_only = [](vg::EstimatorOptions& o) { o.edge.secondary = false; };
 const Tweak secondary_only = [](vg::EstimatorOptions& o) { o.edge.primary = false; };
 
@@ -62,6 +63,8 @@ RENDER(shadow_fd, "shadow.json", "occluder.translate.x", "fd", none);
 RENDER(shadow_reparam, "shadow.json", "occluder.translate.x", "reparam", none);
 RENDER(shadow_reparam_no_cv, "shadow.json", "occluder.translate.x", "reparam", no_cv);
 RENDER(shadow_reparam_no_convolution, "shadow.json", "occluder.translate.x", "reparam", no_convolution);
+RENDER(shadow_reparam_emitter_convolution, "shadow.json", "occluder.translate.x", "reparam",
+       emitter_convolution);
 RENDER(shadow_edge, "shadow.json", "occluder.translate.x", "edge", none);
 RENDER(shadow_edge_primary, "shadow.json", "occluder.translate.x", "edge", primary_only);
 RENDER(shadow_edge_secondary, "shadow.json", "occluder.translate.x", "edge", secondary_only);
