@@ -275,8 +275,8 @@ class ReparamTracer {
   }
 
   // The emitter integral convolved over the emitter's uv square (emitter_kernel.h): an outer point u_o,
-  // uniform over the square and shared by the pair, and n inner samples uv' ~ k(· | u_o), each rotated by
-  // the occluders the others found. With u_o uniform (density 1 in uv), the estimate of inner sample ω̂ is
+  // uniform over the square and shared by the pair, and n inner samples uv' ~ k(· | u_o), each rotated to
+  // follow the most grazing hit among the other samples' and the search rays'. With u_o uniform (density 1 in uv), the estimate of inner sample ω̂ is
   // f(Rω̂) k(uv(Rω̂)) / (C(uv(Rω̂)) · p(ω̂)), p = k · |duv/dω| its density at θ₀; split as in
   // emitter_integral into W = p(Rω̂) / p(ω̂) and f / (C |duv/dω|).
   void convolved_emitter_integral(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Bsdf<T>& bsdf,
