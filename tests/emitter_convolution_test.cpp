@@ -29,13 +29,9 @@ Mesh mesh_of(const ShapeData& s, const Vec3d& scale, double angle, const Vec3d& 
 }
 
 Estimate reparam_estimate(const Scene& scene, const Parameter& p, int spp, uint64_t seed, bool convolve) {
-  EstimateRequest req;
-  req.scene = &scene;
-  req.param = &p;
-  req.spp = spp;
-  req.seed = seed;
-  req.options.reparam.emitter_convolution = convolve;
-  return run_estimator(find_estimator("reparam"), req);
+  EstimatorOptions options;
+  options.reparam.emitter_convolution = convolve;
+  return test::estimate(scene, "reparam", &p, spp, seed, options);
 }
 
 }  // namespace

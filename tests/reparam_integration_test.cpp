@@ -29,6 +29,11 @@ Errors errors(const char* scene_name, const char* param_name, int spp) {
   return e;
 }
 
+// A committed reference of tests/data/reparam_accuracy/ (fd, eps 0.03, 32×32).
+Image committed_reference(const std::string& name) {
+  return read_exr(std::string(VISGRAD_SOURCE_DIR) + "/tests/data/reparam_accuracy/" + name + ".exr");
+}
+
 }  // namespace
 
 TEST(ReparamIntegration, PrimarySilhouettesOfASharpObject) {
@@ -72,8 +77,7 @@ TEST(ReparamIntegration, MeetsTheBarOnTheFig3ScenesAt512Spp) {
   for (const Case& c : cases) {
     const Scene scene = test::small_scene(std::string(c.scene) + ".json", 32);
     const Parameter p = find_parameter(scene, c.param);
-    const Image ref = read_exr(std::string(VISGRAD_SOURCE_DIR) + "/tests/data/reparam_accuracy/" + c.scene +
-                               "__" + c.param + ".exr");
+    const Image ref = committed_reference(std::string(c.scene) + "__" + c.param);
     const double naive = mae_rel(test::estimate(scene, "naive", &p, 512).gradient, ref);
     const double reparam = mae_rel(test::estimate(scene, "reparam", &p, 512).gradient, ref);
     std::printf("[ measured ] %s %s at 512 spp: naive MAE_rel %.4f, reparam %.4f\n", c.scene, c.param, naive,
@@ -93,14 +97,10 @@ TEST(ReparamIntegration, MeetsTheBarOnShadowJsonWithTheEmitterConvolution) {
   const Scene scene = test::small_scene("shadow.json", 32);
   for (const char* param : {"occluder.translate.x", "occluder.scale"}) {
     const Parameter p = find_parameter(scene, param);
-    const Image ref = read_exr(std::string(VISGRAD_SOURCE_DIR) + "/tests/data/reparam_accuracy/shadow__" +
-                               param + "__65536spp.exr");
-    EstimateRequest req;
-    req.scene = &scene;
-    req.param = &p;
-    req.spp = 2048;
-    req.options.reparam.emitter_convolution = true;
-    const double reparam = mae_rel(run_estimator(find_estimator("reparam"), req).gradient, ref);
+    const Image ref = committed_reference(std::string("shadow__") + param + "__65536spp");
+    EstimatorOptions options;
+    options.reparam.emitter_convolution = true;
+    const double reparam = mae_rel(test::estimate(scene, "reparam", &p, 2048, 0, options).gradient, ref);
     const double naive = mae_rel(test::estimate(scene, "naive", &p, 2048).gradient, ref);
     std::printf(
         "[ measured ] shadow.json %s at 2048 spp: naive %.4f, reparam with emitter convolution %.4f\n", param,
@@ -114,17 +114,14 @@ TEST(ReparamIntegration, MeetsTheBarOnShadowJsonWithTheEmitterConvolution) {
 TEST(ReparamIntegration, EmitterConvolutionAndItsSearchRaysRemoveTheWideLightsBias) {
   const Scene scene = test::small_scene("shadow.json", 32);
   const Parameter p = find_parameter(scene, "occluder.scale");
-  const Image ref = read_exr(std::string(VISGRAD_SOURCE_DIR) +
-                             "/tests/data/reparam_accuracy/shadow__occluder.scale__65536spp.exr");
-  EstimateRequest req;
-  req.scene = &scene;
-  req.param = &p;
-  req.spp = 512;
-  const double light_samples = mae_rel(run_estimator(find_estimator("reparam"), req).gradient, ref);
-  req.options.reparam.emitter_convolution = true;
-  const double convolved = mae_rel(run_estimator(find_estimator("reparam"), req).gradient, ref);
-  req.options.reparam.emitter_search_rays = 0;
-  const double no_search = mae_rel(run_estimator(find_estimator("reparam"), req).gradient, ref);
+  const Image ref = committed_reference("shadow__occluder.scale__65536spp");
+  EstimatorOptions options;
+  auto error = [&] { return mae_rel(test::estimate(scene, "reparam", &p, 512, 0, options).gradient, ref); };
+  const double light_samples = error();
+  options.reparam.emitter_convolution = true;
+  const double convolved = error();
+  options.reparam.emitter_search_rays = 0;
+  const double no_search = error();
   std::printf(
       "[ measured ] shadow.json occluder.scale at 512 spp: reparam as light samples %.4f, convolved "
       "%.4f, convolved without search rays %.4f\n",
@@ -150,13 +147,9 @@ TEST(ReparamIntegration, ControlVariatesReduceVariance) {
   for (int cv = 0; cv < 2; ++cv) {
     std::vector<Image> runs;
     for (int k = 0; k < 8; ++k) {
-      EstimateRequest req;
-      req.scene = &scene;
-      req.param = &p;
-      req.spp = 16;
-      req.seed = uint64_t(k);
-      req.options.reparam.control_variates = cv == 1;
-      runs.push_back(run_estimator(find_estimator("reparam"), req).gradient);
+      EstimatorOptions options;
+      options.reparam.control_variates = cv == 1;
+      runs.push_back(test::estimate(scene, "reparam", &p, 16, uint64_t(k), options).gradient);
     }
     stdev[cv] = run_statistics(runs, ref).std_rel;
   }

@@ -34,6 +34,18 @@ inline Estimate estimate(const Scene& scene, const std::string& estimator, const
   return run_estimator(find_estimator(estimator), req);
 }
 
+/// The same with estimator options (reparam's, edge's) other than the defaults.
+inline Estimate estimate(const Scene& scene, const std::string& estimator, const Parameter* param, int spp,
+                         uint64_t seed, const EstimatorOptions& options) {
+  EstimateRequest req;
+  req.scene = &scene;
+  req.param = param;
+  req.spp = spp;
+  req.seed = seed;
+  req.options = options;
+  return run_estimator(find_estimator(estimator), req);
+}
+
 /// An fd reference gradient rendered here (no cache), with the seed the compare command uses.
 Image fd_reference_image(const Scene& scene, const Parameter& p, int spp, double eps);
 

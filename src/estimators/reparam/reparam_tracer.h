@@ -97,6 +97,15 @@ class ReparamTracer {
     return std::vector<AuxHit<T>>(aux.begin() + 1, aux.end());
   }
 
+  // Whether nothing blocks dir from the shading point to just short of `distance` away (infinite: the
+  // environment); a blocking hit is recorded in aux. A point nearer than the ray offset counts as blocked.
+  bool shadow_ray(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Vec3d& dir, double distance,
+                  AuxHit<T>& aux, uint64_t& rays) const {
+    const double tmax = std::isfinite(distance) ? distance * (1 - 1e-4) - sf.offset : 1e30;
+    if (tmax <= 0) return false;
+    return !trace_aux(sf.origin_towards(hit.p, Vec3<T>(dir)), dir, tmax, aux, rays).hit();
+  }
+
   static Rotation<T> follow(const Vec3<T>& x, const OccluderChoice<T>& c) {
     return c.which == OccluderCase::kNone ? Rotation<T>::identity() : rotation_following(x, c.p);
   }
@@ -221,11 +230,7 @@ class ReparamTracer {
                                   reparam_dims::bounce(depth, reparam_dims::kLightSamples + 4 * k));
       const EmitterSample<double>& es = samples[k];
       if (!es.valid || !geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, es.wi)) continue;
-      const Vec3<T> o = sf.origin_towards(hit.p, Vec3<T>(es.wi));
-      const double tmax = std::isfinite(es.distance) ? es.distance * (1 - 1e-4) - sf.offset : 1e30;
-      if (tmax <= 0) continue;
-      RayHit rh = trace_aux(o, es.wi, tmax, occluders[k], rays);
-      visible[k] = !rh.hit();
+      visible[k] = shadow_ray(hit, sf, es.wi, es.distance, occluders[k], rays);
     }
     std::vector<Vec3d> directions;  // only the grazing choice looks at them
     if (opt_.grazing_emitter_occluder)
@@ -276,9 +281,9 @@ class ReparamTracer {
 
   // The emitter integral convolved over the emitter's uv square (emitter_kernel.h): an outer point u_o,
   // uniform over the square and shared by the pair, and n inner samples uv' ~ k(· | u_o), each rotated to
-  // follow the most grazing hit among the other samples' and the search rays'. With u_o uniform (density 1 in uv), the estimate of inner sample ω̂ is
-  // f(Rω̂) k(uv(Rω̂)) / (C(uv(Rω̂)) · p(ω̂)), p = k · |duv/dω| its density at θ₀; split as in
-  // emitter_integral into W = p(Rω̂) / p(ω̂) and f / (C |duv/dω|).
+  // follow the most grazing hit among the other samples' and the search rays'. With u_o uniform (density 1 in
+  // uv), the estimate of inner sample ω̂ is f(Rω̂) k(uv(Rω̂)) / (C(uv(Rω̂)) · p(ω̂)), p = k · |duv/dω| its density
+  // at θ₀; split as in emitter_integral into W = p(Rω̂) / p(ω̂) and f / (C |duv/dω|).
   void convolved_emitter_integral(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Bsdf<T>& bsdf,
                                   const Detached& at0, const Vec3<T>& beta, const T& W,
                                   const SampleRng& shared, const SampleRng& own, int depth,
@@ -309,11 +314,7 @@ class ReparamTracer {
       if (!(dot(plane.normal, dirs[k]) < 0) || !geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, dirs[k]))
         continue;
       valid[k] = 1;
-      const Vec3<T> o = sf.origin_towards(hit.p, Vec3<T>(dirs[k]));
-      const double tmax = dist * (1 - 1e-4) - sf.offset;
-      if (tmax <= 0) continue;
-      RayHit rh = trace_aux(o, dirs[k], tmax, occluders[k], rays);
-      visible[k] = !rh.hit();
+      visible[k] = shadow_ray(hit, sf, dirs[k], dist, occluders[k], rays);
     }
     // Search rays: a ring of m shadow rays at 2σ around u_o (randomly turned), never left out. With only the
     // n − 1 other samples to find the occluder, a kernel whose edge the outline crosses finds it with
@@ -330,10 +331,8 @@ class ReparamTracer {
       const double dist = length(to);
       const Vec3d d = to / dist;
       if (!geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, d)) continue;
-      const double tmax = dist * (1 - 1e-4) - sf.offset;
-      if (tmax <= 0) continue;
       AuxHit<T> h;
-      trace_aux(sf.origin_towards(hit.p, Vec3<T>(d)), d, tmax, h, rays);
+      shadow_ray(hit, sf, d, dist, h, rays);
       if (h.hit) occluders.push_back(h), dirs.push_back(d);
     }
     // p(w) = P(emitter) k(uv(w) | u_o) |duv/dω|(w), seen from x0 at θ₀; only w carries a derivative.
@@ -367,7 +366,7 @@ class ReparamTracer {
       if (!(value(cos_light) > 0) || !(value(y.t) > 0)) continue;
       if (!(value(y.u) > 0 && value(y.u) < 1 && value(y.v) > 0 && value(y.v) < 1)) continue;
       const Vec3<T> Le = state_.emitters[index].radiance * falloff_profile(e, y.u, y.v);
-      const T light_pdf = T(choice) * y.t * y.t / (cos_light * T(e.total_area));
+      const T light_pdf = area_emitter_pdf(scene_, e, y, y.t * y.t, cos_light);
       const Vec3<T> wi_local = sf.frame.to_local(wi);
       const T w_mis = power_heuristic(T(double(n)) * light_pdf, bsdf.pdf(sf.wo, wi_local));
       c.f = beta * bsdf.eval(sf.wo, wi_local) * Le * (w_mis / (T(double(n) * choice) * C * J));
