@@ -22,6 +22,7 @@ find_package(benchmark REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(Boost REQUIRED)  # header-only: boost::container::small_vector
 
 file(GLOB_RECURSE VISGRAD_CORE_SOURCES CONFIGURE_DEPENDS
   src/core/*.cpp src/scene/*.cpp src/render/*.cpp src/estimators/*.cpp src/metrics/*.cpp
@@ -41,7 +42,7 @@ target_include_directories(visgrad_core PUBLIC src)
 target_compile_options(visgrad_core PUBLIC -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(visgrad_core PUBLIC
   embree OpenMeshCore CGAL::CGAL OpenEXR::OpenEXR Ceres::ceres Eigen3::Eigen TBB::tbb
-  nlohmann_json::nlohmann_json PNG::PNG)
+  nlohmann_json::nlohmann_json PNG::PNG Boost::headers)
 
 file(GLOB VISGRAD_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(visgrad ${VISGRAD_CLI_SOURCES})

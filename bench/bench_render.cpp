@@ -2,11 +2,13 @@
 // variates or convolution, edge with only one boundary pass) on the benchmark scenes at 64×64, 4 spp, 1 and
 // 2 threads, with the rays each traced per second (compare with bench_embree.cpp's raw throughput).
 #include <benchmark/benchmark.h>
+#include <tbb/task_arena.h>
 
 #include <functional>
 #include <map>
 
 #include "estimators/estimator.h"
+#include "render/render_image.h"
 #include "scene/scene_loader.h"
 
 namespace {
@@ -42,6 +44,59 @@ void render(benchmark::State& state, const char* scene_name, const char* param_n
   state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
   state.counters["rays_per_sample"] = double(rays) / double(state.iterations()) / (64.0 * 64 * req.spp);
 }
+
+// The primal path tracer alone, with the scene's state and BVH built once outside the timing loop (as
+// bench_embree.cpp's raw casts are): its rays/s is what the ≥ 50 %-of-raw target compares. render/*_primal
+// times the whole estimator call, BVH build and image set-up included.
+void tracing(benchmark::State& state, const char* scene_name) {
+  const vg::Scene& scene = bench_scene(scene_name);
+  const vg::SceneState<double> scene_state = vg::lift<double>(scene);
+  const vg::Accel accel(scene, vg::base_positions(scene));
+  vg::TileOptions tiles;
+  tiles.threads = int(state.range(0));
+  uint64_t rays = 0;
+  for (auto _ : state) {
+    vg::RenderOutput out = vg::render_image(scene, scene_state, accel, 4, 0, tiles);
+    rays += out.stats.rays;
+    benchmark::DoNotOptimize(out.primal.values().data());
+  }
+  state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
+}
+
+// The fixed cost every render pays before its tiles start: the Embree BVH of the scene at θ₀.
+void accel_build(benchmark::State& state, const char* scene_name) {
+  const vg::Scene& scene = bench_scene(scene_name);
+  tbb::task_arena arena(int(state.range(0)));
+  for (auto _ : state) {
+    arena.execute([&] {
+      vg::Accel accel(scene, vg::base_positions(scene));
+      benchmark::DoNotOptimize(&accel);
+    });
+  }
+}
+
+BENCHMARK_CAPTURE(tracing, shadow_primal, "shadow.json")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(tracing, glossy_primal, "fig3_glossy.json")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(tracing, teapot1m_primal, "fig10_teapot_1m.json")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(accel_build, shadow, "shadow.json")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(accel_build, glossy, "fig3_glossy.json")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(accel_build, teapot1m, "fig10_teapot_1m.json")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 const Tweak none;
 const Tweak no_cv = [](vg::EstimatorOptions& o) { o.reparam.control_variates = false; };

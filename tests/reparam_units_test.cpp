@@ -86,29 +86,31 @@ TEST(ReparamHemisphereCorrection, MatchesMonteCarloAndLimits) {
 
 TEST(ReparamOccluder, SelectsAsFigure13) {
   using H = AuxHit<double>;
+  using Hits = std::vector<H>;
+  using Dirs = std::vector<Vec3d>;
   const Vec3d x(0, 0, 0);
   // No hit: no reparameterization.
-  EXPECT_EQ(choose_occluder<double>(x, {H{}, H{}}).which, OccluderCase::kNone);
+  EXPECT_EQ(choose_occluder<double>(x, Hits{H{}, H{}}).which, OccluderCase::kNone);
   // One object only (others miss): its point, even if ray 0 missed.
-  auto single = choose_occluder<double>(x, {H{}, H{true, 2, {0, 0, 3}, {0, 0, -1}}});
+  auto single = choose_occluder<double>(x, Hits{H{}, H{true, 2, {0, 0, 3}, {0, 0, -1}}});
   EXPECT_EQ(single.which, OccluderCase::kSingleObject);
   EXPECT_DOUBLE_EQ(single.p.z, 3);
   // (a) a near plane facing x masks a far point behind it: the near point is the occluder.
   const H near_hit{true, 0, {0, 0, 1}, {0, 0, -1}}, far_hit{true, 1, {0.5, 0, 4}, {0, 0, -1}};
-  auto a = choose_occluder<double>(x, {far_hit, near_hit});
+  auto a = choose_occluder<double>(x, Hits{far_hit, near_hit});
   EXPECT_EQ(a.which, OccluderCase::kSecondMasksFirst);
   EXPECT_DOUBLE_EQ(a.p.z, 1);
-  auto b = choose_occluder<double>(x, {near_hit, far_hit});
+  auto b = choose_occluder<double>(x, Hits{near_hit, far_hit});
   EXPECT_EQ(b.which, OccluderCase::kFirstMasksSecond);
   EXPECT_DOUBLE_EQ(b.p.z, 1);
   // Coplanar neighbours (two objects tiling one plane): nothing masks, the normals are parallel: first point.
   const H step_low{true, 0, {1, 0, 2}, {0, 0, -1}}, step_high{true, 1, {-1, 0, 2.0}, {0, 0, -1}};
-  EXPECT_EQ(choose_occluder<double>(x, {step_low, step_high}).which, OccluderCase::kParallel);
+  EXPECT_EQ(choose_occluder<double>(x, Hits{step_low, step_high}).which, OccluderCase::kParallel);
   // (c, d) interpenetrating objects: two tilted planes meeting in a crease; P lies on both planes and in the
   // plane through x, p0, p1.
   const Vec3d n0 = normalize(Vec3d(1, 0, -1)), n1 = normalize(Vec3d(-1, 0, -1));
   const H left{true, 0, {-0.5, 0.1, 2.5}, n0}, right{true, 1, {0.5, -0.1, 2.5}, n1};
-  auto c = choose_occluder<double>(x, {left, right});
+  auto c = choose_occluder<double>(x, Hits{left, right});
   ASSERT_EQ(c.which, OccluderCase::kPlaneIntersection);
   EXPECT_NEAR(dot(n0, c.p - left.p), 0, 1e-12);
   EXPECT_NEAR(dot(n1, c.p - right.p), 0, 1e-12);
@@ -118,23 +120,32 @@ TEST(ReparamOccluder, SelectsAsFigure13) {
   // A ridge towards x: each plane hides the other point; the nearer surface is the occluder.
   const H ridge_left{true, 0, {-0.5, 0.1, 2.5}, normalize(Vec3d(-1, 0, -1))},
       ridge_right{true, 1, {0.5, -0.1, 2.6}, normalize(Vec3d(1, 0, -1))};
-  auto ridge = choose_occluder<double>(x, {ridge_right, ridge_left});
+  auto ridge = choose_occluder<double>(x, Hits{ridge_right, ridge_left});
   EXPECT_EQ(ridge.which, OccluderCase::kSecondMasksFirst);
   EXPECT_DOUBLE_EQ(ridge.p.z, 2.5);
   // Emitter integrals: the mean of the occluded hits.
-  auto m = mean_of_occluders<double>({H{}, H{true, 0, {1, 0, 0}, {}}, H{true, 0, {3, 2, 0}, {}}});
+  auto m = mean_of_occluders<double>(Hits{H{}, H{true, 0, {1, 0, 0}, {}}, H{true, 0, {3, 2, 0}, {}}});
   ASSERT_TRUE(m.has_value());
   EXPECT_DOUBLE_EQ(m->x, 2);
   EXPECT_DOUBLE_EQ(m->y, 1);
-  EXPECT_FALSE(mean_of_occluders<double>({H{}, H{}}).has_value());
+  EXPECT_FALSE(mean_of_occluders<double>(Hits{H{}, H{}}).has_value());
+  // Leave-one-out: the skipped hit does not count.
+  const Hits three{H{true, 0, {1, 0, 0}, {}}, H{true, 0, {3, 2, 0}, {}}, H{true, 0, {8, 0, 0}, {}}};
+  EXPECT_DOUBLE_EQ(mean_of_occluders<double>(three, 2)->x, 2);
+  EXPECT_DOUBLE_EQ(mean_of_occluders<double>(three, 0)->x, 5.5);
+  EXPECT_FALSE(mean_of_occluders<double>(Hits{H{}, H{true, 0, {1, 0, 0}, {}}}, 1).has_value());
   // The grazing variant: of the hits, the one whose normal is most nearly perpendicular to its own ray.
   const std::vector<Vec3d> up3(3, Vec3d(0, 0, 1));
-  auto g = most_grazing_occluder<double>({H{true, 0, {1, 0, 0}, normalize(Vec3d(0, 0.2, -1))},
-                                          H{true, 0, {3, 2, 0}, normalize(Vec3d(1, 0, -0.1))}, H{}},
+  auto g = most_grazing_occluder<double>(Hits{H{true, 0, {1, 0, 0}, normalize(Vec3d(0, 0.2, -1))},
+                                              H{true, 0, {3, 2, 0}, normalize(Vec3d(1, 0, -0.1))}, H{}},
                                          up3);
   ASSERT_TRUE(g.has_value());
   EXPECT_DOUBLE_EQ(g->x, 3);
-  EXPECT_FALSE(most_grazing_occluder<double>({H{}, H{}}, {Vec3d(0, 0, 1), Vec3d(0, 0, 1)}).has_value());
+  const Hits grazing{H{true, 0, {1, 0, 0}, normalize(Vec3d(0, 0.2, -1))},
+                     H{true, 0, {3, 2, 0}, normalize(Vec3d(1, 0, -0.1))}, H{}};
+  EXPECT_DOUBLE_EQ(most_grazing_occluder<double>(grazing, up3, 1)->x, 1);  // the best one left out
+  EXPECT_FALSE(
+      most_grazing_occluder<double>(Hits{H{}, H{}}, Dirs{Vec3d(0, 0, 1), Vec3d(0, 0, 1)}).has_value());
 }
 
 // App. A on a 1-D mixture: I(θ) = p(θ) A + (1 − p(θ)) B with A = ∫ fA, B = ∫ fB sampled separately. Deciding

@@ -13,8 +13,8 @@
 
 namespace vg {
 
-void for_each_pixel_parallel(int width, int height, const TileOptions& options,
-                             const std::function<void(int, int)>& pixel_fn) {
+void for_each_tile_parallel(int width, int height, const TileOptions& options,
+                            const std::function<void(const Tile&)>& tile_fn) {
   const int ts = options.tile_size;
   const int tiles_x = (width + ts - 1) / ts, tiles_y = (height + ts - 1) / ts;
   const int tile_count = tiles_x * tiles_y;
@@ -23,8 +23,7 @@ void for_each_pixel_parallel(int width, int height, const TileOptions& options,
   auto last_print = std::chrono::steady_clock::now();
   auto render_tile = [&](int tile) {
     const int x0 = (tile % tiles_x) * ts, y0 = (tile / tiles_x) * ts;
-    for (int y = y0; y < std::min(y0 + ts, height); ++y)
-      for (int x = x0; x < std::min(x0 + ts, width); ++x) pixel_fn(x, y);
+    tile_fn(Tile{x0, y0, std::min(x0 + ts, width), std::min(y0 + ts, height)});
     int finished = ++done;
     if (options.progress) {
       std::lock_guard<std::mutex> lock(print_mutex);
@@ -43,6 +42,19 @@ void for_each_pixel_parallel(int width, int height, const TileOptions& options,
       for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
     });
   });
+}
+
+void for_each_pixel_parallel(int width, int height, const TileOptions& options,
+                             const std::function<void(int, int)>& pixel_fn) {
+  for_each_tile_parallel(width, height, options, [&](const Tile& t) {
+    for (int y = t.y0; y < t.y1; ++y)
+      for (int x = t.x0; x < t.x1; ++x) pixel_fn(x, y);
+  });
+}
+
+void with_thread_limit(int threads, const std::function<void()>& fn) {
+  tbb::task_arena arena(threads > 0 ? threads : int(tbb::task_arena::automatic));
+  arena.execute(fn);
 }
 
 double peak_rss_mb() {

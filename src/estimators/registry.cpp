@@ -36,8 +36,7 @@ const Estimator& find_estimator(const std::string& name) {
 
 void refuse_point_lights(const Scene& scene, const std::string& estimator, const std::string& why) {
   for (const auto& e : scene.emitters)
-    if (e.is_delta())
-      throw Unsupported(estimator + ": emitter '" + e.name + "' is a point light; " + why);
+    if (e.is_delta()) throw Unsupported(estimator + ": emitter '" + e.name + "' is a point light; " + why);
 }
 
 Estimate estimate_from(RenderOutput&& out) {
@@ -54,7 +53,8 @@ Estimate run_estimator(const Estimator& estimator, const EstimateRequest& reques
     throw std::runtime_error("estimator '" + estimator.name() + "' needs --param");
   estimator.check_supported(*request.scene, request.param);
   auto start = std::chrono::steady_clock::now();
-  Estimate e = estimator.run(request);
+  Estimate e;
+  with_thread_limit(request.tiles.threads, [&] { e = estimator.run(request); });
   e.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return e;
 }

@@ -6,10 +6,13 @@
 namespace vg {
 
 PixelFilter::PixelFilter(double stddev, double radius, int bins) : stddev_(stddev), radius_(radius) {
+  inv_two_var_ = 1 / (2 * stddev_ * stddev_);
+  g_radius_ = std::exp(-radius_ * radius_ * inv_two_var_);
   // The sampling density interpolates the profile linearly between bins+1 nodes. The profile itself falls
   // linearly to zero at ±r, so f/p stays close to 1 up to the border, where a piecewise-constant table would
   // swing between 0 and 2.
   const double width = 2 * radius_ / bins;
+  width_ = width;
   node_.assign(bins + 1, 0.0);
   for (int j = 0; j <= bins; ++j) node_[j] = eval_1d(-radius_ + j * width);
   cdf_.assign(bins + 1, 0.0);
@@ -20,8 +23,16 @@ PixelFilter::PixelFilter(double stddev, double radius, int bins) : stddev_(stdde
     integral_ += width / 6 * (eval_1d(a) + 4 * eval_1d((a + b) / 2) + eval_1d(b));  // Simpson: ∫ f
   }
   table_integral_ = cdf_.back();
+  inv_integral2_ = 1 / (integral_ * integral_);
   for (double& c : cdf_) c /= table_integral_;
   cdf_.back() = 1.0;
+  inv_mass_.assign(bins, 0.0);
+  inv_slope_.assign(bins, 0.0);
+  for (int i = 0; i < bins; ++i) {
+    inv_mass_[i] = 1 / std::max(cdf_[i + 1] - cdf_[i], 1e-300);
+    const double a = node_[i], b = node_[i + 1];
+    if (std::abs(b - a) > 1e-12 * (a + b)) inv_slope_[i] = 1 / (b - a);
+  }
   // Guide table: for u in [j/G, (j+1)/G) the bin search starts at guide_[j] (a few steps instead of a
   // bisection).
   const int G = 4 * bins;
@@ -35,8 +46,7 @@ PixelFilter::PixelFilter(double stddev, double radius, int bins) : stddev_(stdde
 
 double PixelFilter::eval_1d(double x) const {
   if (std::abs(x) >= radius_) return 0.0;
-  auto g = [&](double t) { return std::exp(-t * t / (2 * stddev_ * stddev_)); };
-  return std::max(0.0, g(x) - g(radius_));
+  return std::max(0.0, std::exp(-x * x * inv_two_var_) - g_radius_);
 }
 
 double PixelFilter::pdf_1d(double x) const {
@@ -53,16 +63,14 @@ double PixelFilter::sample_1d(double u, double& pdf) const {
   int i = guide_[std::min(int(guide_.size()) - 1, int(u * (guide_.size() - 1)))];
   while (i < bins - 1 && cdf_[i + 1] <= u) ++i;
   while (i < bins - 1 && cdf_[i + 1] - cdf_[i] <= 0) ++i;
-  const double m = std::clamp((u - cdf_[i]) / std::max(cdf_[i + 1] - cdf_[i], 1e-300), 0.0, 1.0);
+  const double m = std::clamp((u - cdf_[i]) * inv_mass_[i], 0.0, 1.0);
   // Invert the mass of a linear density a (1 - t) + b t on [0, 1]: (b - a) t² / 2 + a t = m (a + b) / 2.
   const double a = node_[i], b = node_[i + 1];
   double t = m;
-  if (std::abs(b - a) > 1e-12 * (a + b))
-    t = (-a + std::sqrt(std::max(0.0, a * a + (b - a) * m * (a + b)))) / (b - a);
+  if (inv_slope_[i] != 0) t = (-a + std::sqrt(std::max(0.0, a * a + (b - a) * m * (a + b)))) * inv_slope_[i];
   t = std::clamp(t, 0.0, 1.0);
   pdf = ((1 - t) * a + t * b) / table_integral_;
-  const double width = 2 * radius_ / bins;
-  return -radius_ + (i + t) * width;
+  return -radius_ + (i + t) * width_;
 }
 
 PixelFilter::Sample PixelFilter::sample(double u1, double u2) const {

@@ -21,17 +21,14 @@ class PixelFilter {
   template <class T>
   T eval_1d(const T& x) const {
     if (std::abs(value(x)) >= radius_) return T(0.0);
-    return exp(-x * x * T(1.0 / (2 * stddev_ * stddev_))) -
-           T(std::exp(-radius_ * radius_ / (2 * stddev_ * stddev_)));
+    return exp(-x * x * T(inv_two_var_)) - T(g_radius_);
   }
   template <class T>
   T eval_normalized(const T& dx, const T& dy) const {
-    return eval_1d(dx) * eval_1d(dy) * T(1.0 / (integral_ * integral_));
+    return eval_1d(dx) * eval_1d(dy) * T(inv_integral2_);
   }
   /// The 2-D filter normalised to integrate to 1.
-  double eval_normalized(double dx, double dy) const {
-    return eval_1d(dx) * eval_1d(dy) / (integral_ * integral_);
-  }
+  double eval_normalized(double dx, double dy) const { return eval_1d(dx) * eval_1d(dy) * inv_integral2_; }
 
   struct Sample {
     double dx, dy;  ///< offset from the pixel centre, in pixels
@@ -44,10 +41,14 @@ class PixelFilter {
  private:
   double sample_1d(double u, double& pdf) const;
   double stddev_, radius_, integral_ = 0;
-  double table_integral_ = 0;
+  double inv_two_var_ = 0, g_radius_ = 0, inv_integral2_ = 0;  // 1/(2σ²), g(r), 1/(∫f)²
+  double table_integral_ = 0, width_ = 0;
   // eval_1d at bins + 1 nodes over [-r, r], the CDF of its linear interpolation, and a guide into the CDF.
   std::vector<double> node_, cdf_;
   std::vector<int> guide_;
+  // Per bin, what inverting its linear mass needs without a division: 1 / its mass, 1 / (b - a) (0 where
+  // the bin is flat, so the inversion is linear).
+  std::vector<double> inv_mass_, inv_slope_;
 };
 
 }  // namespace vg

@@ -38,25 +38,28 @@ RenderOutput render_samples(const Scene& scene, int spp, const TileOptions& tile
   out.primal = Image(w, h);
   out.derivatives.assign(N, Image(w, h));
   std::atomic<uint64_t> rays{0}, nonfinite{0};
-  for_each_pixel_parallel(w, h, tiles, [&](int x, int y) {
-    const uint64_t pixel = uint64_t(y) * w + x;
-    Vec3<T> sum;
-    uint64_t pixel_rays = 0, pixel_nonfinite = 0;
-    for (int s = 0; s < spp; ++s) {
-      Vec3<T> c = sample(x, y, pixel, s, pixel_rays);
-      if (!all_finite(c)) {
-        ++pixel_nonfinite;
-        continue;
+  for_each_tile_parallel(w, h, tiles, [&](const Tile& tile) {
+    uint64_t tile_rays = 0, tile_nonfinite = 0;
+    for (int y = tile.y0; y < tile.y1; ++y)
+      for (int x = tile.x0; x < tile.x1; ++x) {
+        const uint64_t pixel = uint64_t(y) * w + x;
+        Vec3<T> sum;
+        for (int s = 0; s < spp; ++s) {
+          Vec3<T> c = sample(x, y, pixel, s, tile_rays);
+          if (!all_finite(c)) {
+            ++tile_nonfinite;
+            continue;
+          }
+          sum += c;
+        }
+        const double inv = 1.0 / spp;
+        out.primal.set(x, y, value(sum) * inv);
+        for (int k = 0; k < N; ++k)
+          out.derivatives[k].set(
+              x, y, Color(derivative(sum.x, k), derivative(sum.y, k), derivative(sum.z, k)) * inv);
       }
-      sum += c;
-    }
-    const double inv = 1.0 / spp;
-    out.primal.set(x, y, value(sum) * inv);
-    for (int k = 0; k < N; ++k)
-      out.derivatives[k].set(x, y,
-                             Color(derivative(sum.x, k), derivative(sum.y, k), derivative(sum.z, k)) * inv);
-    rays += pixel_rays;
-    nonfinite += pixel_nonfinite;
+    rays += tile_rays;
+    nonfinite += tile_nonfinite;
   });
   out.stats.rays = rays;
   out.stats.nonfinite = nonfinite;

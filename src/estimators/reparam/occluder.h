@@ -2,7 +2,8 @@
 // Choosing the point whose motion the reparameterization follows (paper App. C, Fig. 13): among the hits of
 // the auxiliary rays of one integral, a point that likely lies on the occluding object.
 #include <optional>
-#include <vector>
+#include <span>
+#include <type_traits>
 
 #include "core/vec3.h"
 
@@ -45,7 +46,7 @@ struct OccluderChoice {
 /// nearly parallel planes keep the first point; otherwise the objects interpenetrate and P is where the two
 /// planes meet the plane through x and both points (an implicit edge).
 template <class T>
-OccluderChoice<T> choose_occluder(const Vec3<T>& x, const std::vector<AuxHit<T>>& hits) {
+OccluderChoice<T> choose_occluder(const Vec3<T>& x, std::span<const AuxHit<std::type_identity_t<T>>> hits) {
   OccluderChoice<T> out;
   const AuxHit<T>* first = nullptr;
   const AuxHit<T>* second = nullptr;
@@ -110,31 +111,33 @@ OccluderChoice<T> choose_occluder(const Vec3<T>& x, const std::vector<AuxHit<T>>
   return out;
 }
 
-/// Emitter integrals: the mean of the occluded shadow-ray hits (what the public implementation did); the
-/// light itself needs no tracking since smooth emitters have no discontinuity of their own (paper §6).
+/// Emitter integrals: the mean of the occluded shadow-ray hits but hits[skip] (what the public implementation
+/// did); the light itself needs no tracking since smooth emitters have no discontinuity of their own (paper
+/// §6).
 template <class T>
-std::optional<Vec3<T>> mean_of_occluders(const std::vector<AuxHit<T>>& hits) {
+std::optional<Vec3<T>> mean_of_occluders(std::span<const AuxHit<std::type_identity_t<T>>> hits,
+                                         int skip = -1) {
   Vec3<T> sum;
   int n = 0;
-  for (const auto& h : hits)
-    if (h.hit) sum += h.p, ++n;
+  for (int k = 0; k < int(hits.size()); ++k)
+    if (k != skip && hits[k].hit) sum += hits[k].p, ++n;
   if (n == 0) return std::nullopt;
   return sum / T(double(n));
 }
 
-/// Emitter integrals, grazing variant: of the occluded shadow rays (directions dirs[k]), the hit whose
-/// surface is most nearly tangent to its ray (smallest |n · ω|). On a smooth occluder that is the sampled
-/// point nearest the silhouette, whose motion the silhouette's follows even where the object's points move
-/// differently from each other: under a scale or rotation, or when the light is wide enough that points deep
-/// inside the occluder's outline are sampled (the mean of those moves more slowly than the outline under a
-/// scale).
+/// Emitter integrals, grazing variant: of the occluded shadow rays but hits[skip] (directions dirs[k]), the
+/// hit whose surface is most nearly tangent to its ray (smallest |n · ω|). On a smooth occluder that is the
+/// sampled point nearest the silhouette, whose motion the silhouette's follows even where the object's points
+/// move differently from each other: under a scale or rotation, or when the light is wide enough that points
+/// deep inside the occluder's outline are sampled (the mean of those moves more slowly than the outline under
+/// a scale).
 template <class T>
-std::optional<Vec3<T>> most_grazing_occluder(const std::vector<AuxHit<T>>& hits,
-                                             const std::vector<Vec3d>& dirs) {
+std::optional<Vec3<T>> most_grazing_occluder(std::span<const AuxHit<std::type_identity_t<T>>> hits,
+                                             std::span<const Vec3d> dirs, int skip = -1) {
   int best = -1;
   double best_cos = 2;
-  for (size_t k = 0; k < hits.size(); ++k)
-    if (hits[k].hit) {
+  for (int k = 0; k < int(hits.size()); ++k)
+    if (k != skip && hits[k].hit) {
       const double c = std::abs(dot(value(hits[k].n), dirs[k]));
       if (c < best_cos) best_cos = c, best = int(k);
     }

@@ -4,7 +4,8 @@
 // auxiliary rays (§4.1, §4.3); large-support BSDF integrals are first convolved with a vMF kernel (§4.2, App.
 // D); each sample is a pair of correlated paths combined with control variates (§5.3–5.4). Sampling decisions
 // are all made at θ₀ (detached); only the rotations and the weights carry derivatives.
-#include <vector>
+#include <boost/container/small_vector.hpp>
+#include <span>
 
 #include "core/rng.h"
 #include "estimators/reparam/emitter_kernel.h"
@@ -32,6 +33,17 @@ inline uint32_t bounce(int depth, uint32_t offset) { return kFirstBounce + depth
 }  // namespace reparam_dims
 
 constexpr int kMaxAuxRays = 8;
+constexpr int kMaxEmitterSearchRays = 16;
+
+/// Per-integral arrays (the auxiliary rays' hits, light samples): on the stack up to the most any option
+/// allows. As std::vector they cost a dozen heap allocations per sample, 2–3 % of a reparam render.
+template <class V>
+using Scratch = boost::container::small_vector<V, kMaxAuxRays + kMaxEmitterSearchRays>;
+/// A Scratch as a span (its iterators are not std::contiguous_iterator, so the conversion is spelled out).
+template <class V>
+std::span<const V> view(const Scratch<V>& s) {
+  return {s.data(), s.size()};
+}
 
 template <class T>
 class ReparamTracer {
@@ -92,9 +104,8 @@ class ReparamTracer {
   // The rays that choose the occluder for sample 0: all but sample 0 itself (when there are others). A
   // rotation that depends on where the sample it rotates landed breaks E[∂W/∂θ] = 0, which biases both the
   // estimate and its control variate; the reference implementation likewise kept its own samples apart.
-  static std::vector<AuxHit<T>> others(const std::vector<AuxHit<T>>& aux) {
-    if (aux.size() < 2) return aux;
-    return std::vector<AuxHit<T>>(aux.begin() + 1, aux.end());
+  static std::span<const AuxHit<T>> others(std::span<const AuxHit<T>> aux) {
+    return aux.size() < 2 ? aux : aux.subspan(1);
   }
 
   // Whether nothing blocks dir from the shading point to just short of `distance` away (infinite: the
@@ -124,7 +135,7 @@ class ReparamTracer {
     // pixel reparameterization only ray 0 is traced.
     const int n = opt_.pixel ? opt_.aux_rays : 1;
     const Vec3<T> origin = state_.camera.origin;
-    std::vector<AuxHit<T>> aux(n);
+    Scratch<AuxHit<T>> aux(n);
     RayHit first;
     Vec3d dir0;
     double fis_weight = 0;
@@ -143,7 +154,7 @@ class ReparamTracer {
       path(origin, Vec3<T>(dir0), first, Vec3<T>(T(fis_weight)), T(1.0), shared, own, out, rays);
       return;
     }
-    const Vec3<T> dir = follow(origin, choose_occluder(origin, others(aux))).apply(Vec3<T>(dir0));
+    const Vec3<T> dir = follow(origin, choose_occluder(origin, others(view(aux)))).apply(Vec3<T>(dir0));
     // Eq. 15 with the filter as kernel: weight = density(Rω, θ) / density(ω, θ₀).
     const T density0 = pixel_density(Vec3<T>(dir0), px, py);
     T W = value(density0) > 0 ? pixel_density(dir, px, py) / detach(density0) : T(1.0);
@@ -222,9 +233,9 @@ class ReparamTracer {
       return;
     }
     const int n = opt_.aux_rays;
-    std::vector<EmitterSample<double>> samples(n);
-    std::vector<AuxHit<T>> occluders(n);
-    std::vector<char> visible(n, 0);
+    Scratch<EmitterSample<double>> samples(n);
+    Scratch<AuxHit<T>> occluders(n);
+    Scratch<char> visible(n, 0);
     for (int k = 0; k < n; ++k) {
       samples[k] = sample_emitter(scene_, state0_, value(hit.p), own,
                                   reparam_dims::bounce(depth, reparam_dims::kLightSamples + 4 * k));
@@ -232,7 +243,7 @@ class ReparamTracer {
       if (!es.valid || !geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, es.wi)) continue;
       visible[k] = shadow_ray(hit, sf, es.wi, es.distance, occluders[k], rays);
     }
-    std::vector<Vec3d> directions;  // only the grazing choice looks at them
+    Scratch<Vec3d> directions;  // only the grazing choice looks at them
     if (opt_.grazing_emitter_occluder)
       for (int k = 0; k < n; ++k) directions.push_back(samples[k].wi);
     for (int k = 0; k < n; ++k) {
@@ -241,10 +252,9 @@ class ReparamTracer {
       // Leave-one-out: sample k is rotated by the occluders the other samples found, so its rotation does not
       // depend on where it landed and E[∂W_k/∂θ] = 0 holds. Occluded samples contribute nothing but keep
       // their weight, which the other path's control variate needs.
-      std::vector<AuxHit<T>> others = occluders;
-      others[k] = AuxHit<T>{};
-      const auto p = opt_.grazing_emitter_occluder ? most_grazing_occluder(others, directions)
-                                                   : mean_of_occluders(others);
+      const auto p = opt_.grazing_emitter_occluder
+                         ? most_grazing_occluder<T>(view(occluders), view(directions), k)
+                         : mean_of_occluders<T>(view(occluders), k);
       const Rotation<T> R = p ? rotation_following(hit.p, *p) : Rotation<T>::identity();
       const Emitter& e = scene_.emitters[es.emitter];
       const Vec3<T> wi = R.apply(Vec3<T>(es.wi));
@@ -300,9 +310,9 @@ class ReparamTracer {
     // angle, at the emitter's centre.
     const UvKernel kernel(plane, length(plane.point(0.5, 0.5) - x0) / std::sqrt(opt_.kappa));
     const double choice = emitter_choice_probability(scene_);
-    std::vector<Vec3d> dirs(n);
-    std::vector<char> valid(n, 0), visible(n, 0);
-    std::vector<AuxHit<T>> occluders(n);
+    Scratch<Vec3d> dirs(n);
+    Scratch<char> valid(n, 0), visible(n, 0);
+    Scratch<AuxHit<T>> occluders(n);
     for (int k = 0; k < n; ++k) {
       const uint32_t d = reparam_dims::bounce(depth, reparam_dims::kLightSamples + 4 * k);
       double u, v;
@@ -345,11 +355,9 @@ class ReparamTracer {
     };
     for (int k = 0; k < n; ++k) {
       if (!valid[k]) continue;
-      std::vector<AuxHit<T>> others = occluders;
-      others[k] = AuxHit<T>{};
-      // The most grazing hit, the one nearest the outline whose motion the rotation must follow (translate.x
-      // on shadow.json at 2048 spp: 0.044, against 0.059 following the mean of the hits).
-      const auto p = most_grazing_occluder(others, dirs);
+      // The most grazing hit but sample k's own, the one nearest the outline whose motion the rotation must
+      // follow (translate.x on shadow.json at 2048 spp: 0.044, against 0.059 following the mean of the hits).
+      const auto p = most_grazing_occluder<T>(view(occluders), view(dirs), k);
       const Rotation<T> R = p ? rotation_following(hit.p, *p) : Rotation<T>::identity();
       const Vec3<T> wi = R.apply(Vec3<T>(dirs[k]));
       T C0, J0, C, J;
@@ -385,7 +393,7 @@ class ReparamTracer {
     auto own_dim = [&](int k, int i) {
       return own.get(reparam_dims::bounce(depth, reparam_dims::kBsdfSamples + 3 * k + i));
     };
-    std::vector<AuxHit<T>> aux(n);
+    Scratch<AuxHit<T>> aux(n);
     if (!convolve) {
       // Small support: n samples of the lobe itself; sample 0 continues the path.
       Vec3d dir0;
@@ -403,7 +411,7 @@ class ReparamTracer {
         RayHit rh = trace_aux(sf.origin_towards(hit.p, Vec3<T>(w)), w, 1e30, aux[k], rays);
         if (k == 0) next = rh, dir0 = w;
       }
-      const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, others(aux))).apply(Vec3<T>(dir0));
+      const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, others(view(aux)))).apply(Vec3<T>(dir0));
       const Vec3<T> wi_local = sf.frame.to_local(wi);
       const T pdf = bsdf.pdf(sf.wo, wi_local);
       if (!(value(pdf) > 0)) return false;
@@ -436,7 +444,7 @@ class ReparamTracer {
       RayHit rh = trace_aux(sf.origin_towards(hit.p, Vec3<T>(mu)), mu, 1e30, aux[k], rays);
       if (k == 0) next = rh;
     }
-    const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, others(aux))).apply(Vec3<T>(mu0));
+    const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, others(view(aux)))).apply(Vec3<T>(mu0));
     const Vec3<T> wi_local = sf.frame.to_local(wi);
     const T kernel = pdf_vmf(opt_.kappa, dot(wi, Vec3<T>(omega)));
     const double kernel0 = pdf_vmf(opt_.kappa, dot(mu0, omega));
