@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/rng.h"
 #include "render/render_image.h"
 #include "scene/accel.h"
 #include "scene/parameters.h"
@@ -25,6 +26,46 @@ void compare(Checked& c, const Dual& jet, double plus, double minus, double h) {
 }
 void compare(Checked& c, const Vec3<Dual>& jet, const Vec3d& plus, const Vec3d& minus, double h) {
   for (int k = 0; k < 3; ++k) compare(c, jet[k], plus[k], minus[k], h);
+}
+
+// The packet query answers what four single queries answer (the reparam tracer traces its auxiliary rays
+// as packets): same triangle, same distance and barycentrics to float precision, misses and short tmax too.
+TEST(Accel, PacketsOfFourFindTheHitsOfSingleRays) {
+  Scene scene = load_scene(test::scene_path("shadow.json"));
+  const Accel accel(scene, base_positions(scene));
+  const CameraState<double> cam = camera_basis(scene.camera);
+  SampleRng rng(11, 0, 0);
+  int hits = 0, misses = 0, compared = 0;
+  for (int packet = 0; packet < 2000; ++packet) {
+    const int count = 1 + packet % 4;
+    Ray rays[4];
+    for (int k = 0; k < count; ++k) {
+      const uint32_t d = 8 * (4 * packet + k);
+      const Vec3d o = packet % 2 ? cam.origin : Vec3d(4 * rng.get(d) - 2, 4 * rng.get(d + 1) - 2, 0.01);
+      const double z = 2 * rng.get(d + 2) - 1, phi = 2 * kPi * rng.get(d + 3), r = std::sqrt(1 - z * z);
+      rays[k] = Ray{o, Vec3d(r * std::cos(phi), r * std::sin(phi), z), 0, rng.get(d + 4) < 0.3 ? 2.0 : 1e30};
+    }
+    RayHit out[4];
+    accel.intersect4(rays, count, out);
+    for (int k = 0; k < count; ++k) {
+      const RayHit single = accel.intersect(rays[k].o, rays[k].d, rays[k].tmin, rays[k].tmax);
+      ++compared;
+      ASSERT_EQ(out[k].hit(), single.hit()) << "packet " << packet << " ray " << k;
+      if (!single.hit()) {
+        ++misses;
+        continue;
+      }
+      ++hits;
+      EXPECT_EQ(out[k].mesh, single.mesh);
+      EXPECT_EQ(out[k].triangle, single.triangle);
+      EXPECT_NEAR(out[k].t, single.t, 1e-5 * single.t);
+      EXPECT_NEAR(out[k].b1, single.b1, 1e-5);
+      EXPECT_NEAR(out[k].b2, single.b2, 1e-5);
+    }
+  }
+  EXPECT_EQ(compared, 5000);
+  EXPECT_GT(hits, 1000);  // both outcomes are exercised
+  EXPECT_GT(misses, 500);
 }
 
 }  // namespace

@@ -75,6 +75,37 @@ RayHit Accel::intersect(const Vec3d& o, const Vec3d& d, double tmin, double tmax
   return out;
 }
 
+void Accel::intersect4(const Ray* rays, int count, RayHit* out) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  alignas(16) RTCRayHit4 rh;
+  alignas(16) int valid[4];
+  for (int k = 0; k < 4; ++k) {
+    valid[k] = k < count ? -1 : 0;
+    const Ray& r = rays[k < count ? k : 0];
+    rh.ray.org_x[k] = float(r.o.x), rh.ray.org_y[k] = float(r.o.y), rh.ray.org_z[k] = float(r.o.z);
+    rh.ray.dir_x[k] = float(r.d.x), rh.ray.dir_y[k] = float(r.d.y), rh.ray.dir_z[k] = float(r.d.z);
+    rh.ray.tnear[k] = float(r.tmin);
+    rh.ray.tfar[k] = r.tmax > 3e38 ? std::numeric_limits<float>::infinity() : float(r.tmax);
+    rh.ray.mask[k] = 0xffffffffu;
+    rh.ray.flags[k] = 0;
+    rh.ray.time[k] = 0;
+    rh.ray.id[k] = unsigned(k);
+    rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+  }
+  rtcIntersect4(valid, scene_, &ctx, &rh);
+  for (int k = 0; k < count; ++k) {
+    out[k] = RayHit{};
+    if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+    out[k].mesh = int(rh.hit.geomID[k]);
+    out[k].triangle = int(rh.hit.primID[k]);
+    out[k].t = rh.ray.tfar[k];
+    out[k].b1 = rh.hit.u[k];
+    out[k].b2 = rh.hit.v[k];
+  }
+}
+
 bool Accel::occluded(const Vec3d& o, const Vec3d& d, double tmin, double tmax) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);

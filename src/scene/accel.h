@@ -19,6 +19,12 @@ struct RayHit {
   bool hit() const { return mesh >= 0; }
 };
 
+/// A ray o + t d, t in (tmin, tmax).
+struct Ray {
+  Vec3d o, d;
+  double tmin = 0, tmax = 1e30;
+};
+
 class Accel {
  public:
   /// Builds over the meshes of scene with vertex positions `positions` (per mesh; the θ₀ positions or an fd
@@ -30,6 +36,9 @@ class Accel {
 
   /// Closest hit along o + t d, t in (tmin, tmax).
   RayHit intersect(const Vec3d& o, const Vec3d& d, double tmin = 0, double tmax = 1e30) const;
+  /// Closest hits of rays[0 … count) (count ≤ 4) as one Embree packet (rtcIntersect4): the auxiliary rays
+  /// of one integral leave one point in nearby directions, and cost less together than one by one.
+  void intersect4(const Ray* rays, int count, RayHit* out) const;
   /// True if anything is hit along o + t d with t in (tmin, tmax).
   bool occluded(const Vec3d& o, const Vec3d& d, double tmin, double tmax) const;
   /// The Embree scene itself, for the benchmark of raw ray throughput (bench/bench_embree.cpp).

@@ -48,6 +48,17 @@ inline CameraState<double> camera_basis(const Camera& c) {
   return s;
 }
 
+/// Per mesh, whether any vertex carries a derivative (the meshes the parameter moves).
+template <class T>
+std::vector<char> moving_meshes(const SceneState<T>& s) {
+  std::vector<char> moves(s.positions.size(), 0);
+  for (size_t m = 0; m < s.positions.size(); ++m)
+    for (const Vec3<T>& p : s.positions[m])
+      for (int k = 0; k < derivative_count<T>::value && !moves[m]; ++k)
+        moves[m] = derivative(p.x, k) != 0 || derivative(p.y, k) != 0 || derivative(p.z, k) != 0;
+  return moves;
+}
+
 /// The scene at θ₀ in scalar type T (no derivatives yet).
 template <class T>
 SceneState<T> lift(const Scene& scene) {

@@ -4,7 +4,9 @@
 // auxiliary rays (§4.1, §4.3); large-support BSDF integrals are first convolved with a vMF kernel (§4.2, App.
 // D); each sample is a pair of correlated paths combined with control variates (§5.3–5.4). Sampling decisions
 // are all made at θ₀ (detached); only the rotations and the weights carry derivatives.
+#include <algorithm>
 #include <boost/container/small_vector.hpp>
+#include <optional>
 #include <span>
 
 #include "core/rng.h"
@@ -58,7 +60,8 @@ class ReparamTracer {
         accel_(accel),
         filter_(filter),
         opt_(options),
-        correction_(correction) {
+        correction_(correction),
+        moves_(moving_meshes(state)) {
     // Emitter integrals are convolved when every emitter is a rectangle (the choice of emitter is then the
     // outer sample's); otherwise they are all left as light samples.
     if (!opt_.emitter_convolution) return;
@@ -93,12 +96,58 @@ class ReparamTracer {
                    uint64_t& rays) const {
     ++rays;
     RayHit rh = accel_.intersect(value(origin), dir, 0, tmax);
-    if (rh.hit()) {
-      aux.hit = true;
-      aux.object = rh.mesh;
-      surface_position(scene_, state_, rh.mesh, rh.triangle, rh.b1, rh.b2, aux.p, aux.n);
-    }
+    record(rh, aux);
     return rh;
+  }
+
+  void record(const RayHit& rh, AuxHit<T>& aux) const {
+    if (!rh.hit()) return;
+    aux.hit = true;
+    aux.object = rh.mesh;
+    if (moves_[rh.mesh]) {
+      surface_position(scene_, state_, rh.mesh, rh.triangle, rh.b1, rh.b2, aux.p, aux.n);
+    } else {  // a still mesh: the same point in double, without the Jet arithmetic
+      Vec3d p, n;
+      surface_position(scene_, state0_, rh.mesh, rh.triangle, rh.b1, rh.b2, p, n);
+      aux.p = Vec3<T>(p), aux.n = Vec3<T>(n);
+    }
+  }
+
+  // One auxiliary ray of an integral, for slot `slot` of its arrays.
+  struct AuxRay {
+    Ray ray;
+    int slot;
+  };
+
+  // The auxiliary rays of one integral, all known before any is traced, as packets of four (they leave one
+  // point in nearby directions): ray i's hit goes to hits[slot] and, recorded, to aux[slot].
+  void trace_aux_rays(const Scratch<AuxRay>& batch, Scratch<AuxHit<T>>& aux, Scratch<RayHit>& hits,
+                      uint64_t& rays) const {
+    for (size_t i = 0; i < batch.size(); i += 4) {
+      const int count = int(std::min<size_t>(4, batch.size() - i));
+      Ray packet[4];
+      RayHit found[4];
+      for (int k = 0; k < count; ++k) packet[k] = batch[i + k].ray;
+      if (count == 1)
+        found[0] = accel_.intersect(packet[0].o, packet[0].d, packet[0].tmin, packet[0].tmax);
+      else
+        accel_.intersect4(packet, count, found);
+      rays += count;
+      for (int k = 0; k < count; ++k) {
+        const int slot = batch[i + k].slot;
+        hits[slot] = found[k];
+        record(found[k], aux[slot]);
+      }
+    }
+  }
+
+  // The shadow ray towards dir, ending just short of `distance` away (infinite: the environment); none when
+  // the point is nearer than the ray offset (it counts as blocked).
+  std::optional<Ray> shadow_ray_towards(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Vec3d& dir,
+                                        double distance) const {
+    const double tmax = std::isfinite(distance) ? distance * (1 - 1e-4) - sf.offset : 1e30;
+    if (tmax <= 0) return std::nullopt;
+    return Ray{value(sf.origin_towards(hit.p, Vec3<T>(dir))), dir, 0, tmax};
   }
 
   // The rays that choose the occluder for sample 0: all but sample 0 itself (when there are others). A
@@ -112,9 +161,8 @@ class ReparamTracer {
   // environment); a blocking hit is recorded in aux. A point nearer than the ray offset counts as blocked.
   bool shadow_ray(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Vec3d& dir, double distance,
                   AuxHit<T>& aux, uint64_t& rays) const {
-    const double tmax = std::isfinite(distance) ? distance * (1 - 1e-4) - sf.offset : 1e30;
-    if (tmax <= 0) return false;
-    return !trace_aux(sf.origin_towards(hit.p, Vec3<T>(dir)), dir, tmax, aux, rays).hit();
+    const std::optional<Ray> r = shadow_ray_towards(hit, sf, dir, distance);
+    return r && !trace_aux(Vec3<T>(r->o), dir, r->tmax, aux, rays).hit();
   }
 
   static Rotation<T> follow(const Vec3<T>& x, const OccluderChoice<T>& c) {
@@ -136,7 +184,7 @@ class ReparamTracer {
     const int n = opt_.pixel ? opt_.aux_rays : 1;
     const Vec3<T> origin = state_.camera.origin;
     Scratch<AuxHit<T>> aux(n);
-    RayHit first;
+    Scratch<AuxRay> batch;
     Vec3d dir0;
     double fis_weight = 0;
     for (int k = 0; k < n; ++k) {
@@ -147,9 +195,12 @@ class ReparamTracer {
                                                     own.get(reparam_dims::kPixel + 2 * k + 1))
                                    : filter_.sample(shared.get(dims::kFilterX), shared.get(dims::kFilterY));
       const Vec3d d = camera_direction(state_.camera, scene_.camera, px + 0.5 + fs.dx, py + 0.5 + fs.dy);
-      RayHit rh = trace_aux(origin, d, 1e30, aux[k], rays);
-      if (k == 0) first = rh, dir0 = d, fis_weight = fs.weight;
+      batch.push_back({Ray{value(origin), d}, k});
+      if (k == 0) dir0 = d, fis_weight = fs.weight;
     }
+    Scratch<RayHit> hits(n);
+    trace_aux_rays(batch, aux, hits, rays);
+    const RayHit first = hits[0];
     if (!opt_.pixel) {
       path(origin, Vec3<T>(dir0), first, Vec3<T>(T(fis_weight)), T(1.0), shared, own, out, rays);
       return;
@@ -236,13 +287,18 @@ class ReparamTracer {
     Scratch<EmitterSample<double>> samples(n);
     Scratch<AuxHit<T>> occluders(n);
     Scratch<char> visible(n, 0);
+    Scratch<AuxRay> batch;
     for (int k = 0; k < n; ++k) {
       samples[k] = sample_emitter(scene_, state0_, value(hit.p), own,
                                   reparam_dims::bounce(depth, reparam_dims::kLightSamples + 4 * k));
       const EmitterSample<double>& es = samples[k];
       if (!es.valid || !geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, es.wi)) continue;
-      visible[k] = shadow_ray(hit, sf, es.wi, es.distance, occluders[k], rays);
+      if (const std::optional<Ray> r = shadow_ray_towards(hit, sf, es.wi, es.distance))
+        batch.push_back({*r, k});
     }
+    Scratch<RayHit> hits(n);
+    trace_aux_rays(batch, occluders, hits, rays);
+    for (const AuxRay& r : batch) visible[r.slot] = !hits[r.slot].hit();
     Scratch<Vec3d> directions;  // only the grazing choice looks at them
     if (opt_.grazing_emitter_occluder)
       for (int k = 0; k < n; ++k) directions.push_back(samples[k].wi);
@@ -394,6 +450,8 @@ class ReparamTracer {
       return own.get(reparam_dims::bounce(depth, reparam_dims::kBsdfSamples + 3 * k + i));
     };
     Scratch<AuxHit<T>> aux(n);
+    Scratch<AuxRay> batch;
+    Scratch<RayHit> hits(n);
     if (!convolve) {
       // Small support: n samples of the lobe itself; sample 0 continues the path.
       Vec3d dir0;
@@ -408,9 +466,11 @@ class ReparamTracer {
           if (k == 0) return false;
           continue;
         }
-        RayHit rh = trace_aux(sf.origin_towards(hit.p, Vec3<T>(w)), w, 1e30, aux[k], rays);
-        if (k == 0) next = rh, dir0 = w;
+        batch.push_back({Ray{value(sf.origin_towards(hit.p, Vec3<T>(w))), w}, k});
+        if (k == 0) dir0 = w;
       }
+      trace_aux_rays(batch, aux, hits, rays);
+      next = hits[0];
       const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, others(view(aux)))).apply(Vec3<T>(dir0));
       const Vec3<T> wi_local = sf.frame.to_local(wi);
       const T pdf = bsdf.pdf(sf.wo, wi_local);
@@ -441,15 +501,18 @@ class ReparamTracer {
       const Vec3d mu = kernel_frame.to_world(sample_vmf(opt_.kappa, own_dim(k, 0), own_dim(k, 1)));
       if (k == 0) mu0 = mu;
       if (!geometry_allows(bsdf, sf.ng, wo_world, Vec3<T>(mu))) continue;  // no surface behind: no hit to use
-      RayHit rh = trace_aux(sf.origin_towards(hit.p, Vec3<T>(mu)), mu, 1e30, aux[k], rays);
-      if (k == 0) next = rh;
+      batch.push_back({Ray{value(sf.origin_towards(hit.p, Vec3<T>(mu))), mu}, k});
     }
+    trace_aux_rays(batch, aux, hits, rays);
+    // μ0 below the surface traces nothing: the path ends there (below, whatever the rotation does to it).
+    const bool traced0 = !batch.empty() && batch[0].slot == 0;
+    next = hits[0];
     const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, others(view(aux)))).apply(Vec3<T>(mu0));
     const Vec3<T> wi_local = sf.frame.to_local(wi);
     const T kernel = pdf_vmf(opt_.kappa, dot(wi, Vec3<T>(omega)));
     const double kernel0 = pdf_vmf(opt_.kappa, dot(mu0, omega));
     W *= kernel / T(kernel0);
-    if (!geometry_allows(bsdf, sf.ng, wo_world, wi)) return false;  // the kernel spilled below the surface
+    if (!traced0 || !geometry_allows(bsdf, sf.ng, wo_world, wi)) return false;  // the kernel spilled below
     const T C = correction_(dot(wi, Vec3<T>(at0.sf.frame.n)));
     beta *= bsdf.eval(sf.wo, wi_local) / (C * outer.pdf);
     // MIS falls back to the BSDF's own density, as the paper does (§6): consistent on both strategies.
@@ -467,6 +530,7 @@ class ReparamTracer {
   const ReparamOptions& opt_;
   const HemisphereCorrection& correction_;
   std::vector<EmitterPlane> planes_;  ///< per emitter when emitter integrals are convolved, else empty
+  std::vector<char> moves_;           ///< per mesh: whether the parameter moves it (moving_meshes)
 };
 
 }  // namespace vg
