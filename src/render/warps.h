@@ -39,7 +39,10 @@ inline Vec2d sample_uniform_triangle(double u1, double u2) {
 /// von Mises–Fisher distribution around +z with concentration κ: pdf = κ e^{κ (cos θ - 1)} / (2π (1 -
 /// e^{-2κ})). Sampling by inversion in the numerically stable form of Jakob 2012.
 inline Vec3d sample_vmf(double kappa, double u1, double u2) {
-  double w = 1 + std::log(u1 + (1 - u1) * std::exp(-2 * kappa)) / kappa;
+  // e^{-2κ} underflows for κ > 372 (the default κ is 1000): libm's slow underflow path then cost 2 % of a
+  // reparam render, for a term below 1e-300.
+  const double tail = kappa > 350 ? 0.0 : std::exp(-2 * kappa);
+  double w = 1 + std::log(u1 + (1 - u1) * tail) / kappa;
   w = std::clamp(w, -1.0, 1.0);
   double r = std::sqrt(std::max(0.0, 1 - w * w)), phi = 2 * kPi * u2;
   return {r * std::cos(phi), r * std::sin(phi), w};
