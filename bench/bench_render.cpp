@@ -90,8 +90,16 @@ BENCHMARK_CAPTURE(tracing, teapot1m_primal, "fig10_teapot_1m.json")
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(accel_build, shadow, "shadow.json")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK_CAPTURE(accel_build, glossy, "fig3_glossy.json")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(accel_build, shadow, "shadow.json")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(accel_build, glossy, "fig3_glossy.json")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(accel_build, teapot1m, "fig10_teapot_1m.json")
     ->Arg(1)
     ->Arg(2)
