@@ -14,7 +14,9 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
       ->check(CLI::Range(1, 1 << 20));
   cmd.add_option("--seed", o.seed, "random seed (runs of compare use seed, seed+1, ...)");
   cmd.add_option("--size", o.size, "image size WxH (default: the scene's camera.size)");
-  cmd.add_option("--threads", o.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd.add_option("--threads", o.threads,
+                 "threads for the whole render, BVH build included (default: all cores)")
+      ->check(CLI::Range(1, 1024));
   cmd.add_option("--fd-eps", o.fd_eps, "finite-difference step h, in the parameter's unit (default 1e-3)")
       ->check(CLI::PositiveNumber);
   cmd.add_option("--aux-rays", o.reparam.aux_rays, "reparam: auxiliary rays per integral (default 4)")

@@ -234,7 +234,8 @@ void add_optimize_command(CLI::App& app) {
       ->delimiter(',');
   cmd->add_flag("--quick", o.quick, "the spec's reduced version (its \"quick\" settings)");
   cmd->add_option("--out", o.out, "output folder (default results/optimize/NAME)");
-  cmd->add_option("--threads", o.threads, "worker threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_option("--threads", o.threads, "threads for each render, BVH build included (default: all cores)")
+      ->check(CLI::Range(1, 1024));
   cmd->add_flag("--quiet", o.quiet, "no progress on stderr");
   cmd->callback([] { run_optimize(o); });
 }
