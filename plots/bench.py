@@ -18,7 +18,9 @@ if not os.path.exists(path):
           file=sys.stderr)
 else:
     with open(path) as f:
-        runs = [b for b in json.load(f)["benchmarks"] if b.get("run_type", "iteration") == "iteration"]
+        # Only what traces rays (not the edge hierarchy's or the BVH build's timings).
+        runs = [b for b in json.load(f)["benchmarks"]
+                if b.get("run_type", "iteration") == "iteration" and "rays_per_s" in b]
     names = list(dict.fromkeys(b["name"].rsplit("/", 2)[0] for b in runs))
     rate = {(b["name"].rsplit("/", 2)[0], b["name"].split("/")[2]): b.get("rays_per_s", 0) for b in runs}
     fig, ax = plt.subplots(figsize=(8, 0.28 * len(names) + 1))
@@ -26,7 +28,8 @@ else:
         ax.barh([i + 0.2 * (2 * k - 1) for i in range(len(names))],
                 [rate.get((n, threads), 0) / 1e6 for n in names], 0.4, label=f"{threads} thread(s)")
     ax.set_yticks(range(len(names)))
-    ax.set_yticklabels([n.replace("render/", "").replace("raw/", "embree: ") for n in names], fontsize=7)
+    ax.set_yticklabels([n.replace("render/", "").replace("raw/", "embree: ").replace("tracing/", "tracing only: ")
+                        for n in names], fontsize=7)
     ax.invert_yaxis()
     ax.set_xscale("log")
     ax.set_xlabel("million rays per second")
