@@ -19,7 +19,7 @@ struct Tile {
 };
 
 /// Calls tile_fn once for every tile of a width×height image. Work that every pixel would otherwise share
-/// (counters) belongs here: per-pixel atomics on one cache line cost a tenth of a short two-thread render.
+/// (counters) belongs here: per-pixel atomics on one cache line cost about 15 % of a short two-thread render.
 void for_each_tile_parallel(int width, int height, const TileOptions& options,
                             const std::function<void(const Tile&)>& tile_fn);
 

@@ -53,9 +53,11 @@ template <class T>
 std::vector<char> moving_meshes(const SceneState<T>& s) {
   std::vector<char> moves(s.positions.size(), 0);
   for (size_t m = 0; m < s.positions.size(); ++m)
-    for (const Vec3<T>& p : s.positions[m])
-      for (int k = 0; k < derivative_count<T>::value && !moves[m]; ++k)
+    for (size_t i = 0; i < s.positions[m].size() && !moves[m]; ++i)
+      for (int k = 0; k < derivative_count<T>::value && !moves[m]; ++k) {
+        const Vec3<T>& p = s.positions[m][i];
         moves[m] = derivative(p.x, k) != 0 || derivative(p.y, k) != 0 || derivative(p.z, k) != 0;
+      }
   return moves;
 }
 
