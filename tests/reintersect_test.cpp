@@ -37,7 +37,8 @@ TEST(SceneState, MovingMeshesAreTheOnesTheParameterMoves) {
     const std::vector<char> moves = moving_meshes(scene_state_at<Dual>(scene, &p, Dual(0.0, 0)));
     ASSERT_EQ(moves.size(), scene.meshes.size());
     for (size_t m = 0; m < scene.meshes.size(); ++m)
-      EXPECT_EQ(bool(moves[m]), scene.meshes[m].name == object) << object << ": mesh " << scene.meshes[m].name;
+      EXPECT_EQ(bool(moves[m]), scene.meshes[m].name == object)
+          << object << ": mesh " << scene.meshes[m].name;
   }
   EXPECT_EQ(moving_meshes(lift<double>(scene)), std::vector<char>(scene.meshes.size(), 0));
 }

@@ -84,5 +84,4 @@ SceneState<T> lift(const Scene& scene) {
   return s;
 }
 
-
 }  // namespace vg
