@@ -75,36 +75,15 @@ void accel_build(benchmark::State& state, const char* scene_name) {
   }
 }
 
-BENCHMARK_CAPTURE(tracing, shadow_primal, "shadow.json")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(tracing, glossy_primal, "fig3_glossy.json")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(tracing, teapot1m_primal, "fig10_teapot_1m.json")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(accel_build, shadow, "shadow.json")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(accel_build, glossy, "fig3_glossy.json")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
-BENCHMARK_CAPTURE(accel_build, teapot1m, "fig10_teapot_1m.json")
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+#define ONE_AND_TWO_THREADS(fn, tag, scene) \
+  BENCHMARK_CAPTURE(fn, tag, scene)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()
+
+ONE_AND_TWO_THREADS(tracing, shadow_primal, "shadow.json");
+ONE_AND_TWO_THREADS(tracing, glossy_primal, "fig3_glossy.json");
+ONE_AND_TWO_THREADS(tracing, teapot1m_primal, "fig10_teapot_1m.json");
+ONE_AND_TWO_THREADS(accel_build, shadow, "shadow.json");
+ONE_AND_TWO_THREADS(accel_build, glossy, "fig3_glossy.json");
+ONE_AND_TWO_THREADS(accel_build, teapot1m, "fig10_teapot_1m.json");
 
 const Tweak none;
 const Tweak no_cv = [](vg::EstimatorOptions& o) { o.reparam.control_variates = false; };
