@@ -89,17 +89,8 @@ class ReparamTracer {
   }
 
  private:
-  // Intersects a detached direction; on a hit, records the hit as a point attached to the surface (fixed
-  // barycentrics, vertices in T), so that it moves with the object as P(θ) must (§4.3), unlike a point
-  // sliding along the ray.
-  RayHit trace_aux(const Vec3<T>& origin, const Vec3d& dir, double tmax, AuxHit<T>& aux,
-                   uint64_t& rays) const {
-    ++rays;
-    RayHit rh = accel_.intersect(value(origin), dir, 0, tmax);
-    record(rh, aux);
-    return rh;
-  }
-
+  // Records a hit of a detached direction as a point attached to the surface (fixed barycentrics, vertices
+  // in T), so that it moves with the object as P(θ) must (§4.3), unlike a point sliding along the ray.
   void record(const RayHit& rh, AuxHit<T>& aux) const {
     if (!rh.hit()) return;
     aux.hit = true;
@@ -155,14 +146,6 @@ class ReparamTracer {
   // estimate and its control variate; the reference implementation likewise kept its own samples apart.
   static std::span<const AuxHit<T>> others(std::span<const AuxHit<T>> aux) {
     return aux.size() < 2 ? aux : aux.subspan(1);
-  }
-
-  // Whether nothing blocks dir from the shading point to just short of `distance` away (infinite: the
-  // environment); a blocking hit is recorded in aux. A point nearer than the ray offset counts as blocked.
-  bool shadow_ray(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Vec3d& dir, double distance,
-                  AuxHit<T>& aux, uint64_t& rays) const {
-    const std::optional<Ray> r = shadow_ray_towards(hit, sf, dir, distance);
-    return r && !trace_aux(Vec3<T>(r->o), dir, r->tmax, aux, rays).hit();
   }
 
   static Rotation<T> follow(const Vec3<T>& x, const OccluderChoice<T>& c) {
@@ -366,9 +349,12 @@ class ReparamTracer {
     // angle, at the emitter's centre.
     const UvKernel kernel(plane, length(plane.point(0.5, 0.5) - x0) / std::sqrt(opt_.kappa));
     const double choice = emitter_choice_probability(scene_);
-    Scratch<Vec3d> dirs(n);
+    const int m = opt_.emitter_search_rays;
+    // Slots 0 … n − 1 are the inner samples, n … n + m − 1 the search rays below; all traced as one batch.
+    Scratch<Vec3d> dirs(n + m);
     Scratch<char> valid(n, 0), visible(n, 0);
-    Scratch<AuxHit<T>> occluders(n);
+    Scratch<AuxHit<T>> occluders(n + m);
+    Scratch<AuxRay> batch;
     for (int k = 0; k < n; ++k) {
       const uint32_t d = reparam_dims::bounce(depth, reparam_dims::kLightSamples + 4 * k);
       double u, v;
@@ -380,7 +366,7 @@ class ReparamTracer {
       if (!(dot(plane.normal, dirs[k]) < 0) || !geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, dirs[k]))
         continue;
       valid[k] = 1;
-      visible[k] = shadow_ray(hit, sf, dirs[k], dist, occluders[k], rays);
+      if (const std::optional<Ray> r = shadow_ray_towards(hit, sf, dirs[k], dist)) batch.push_back({*r, k});
     }
     // Search rays: a ring of m shadow rays at 2σ around u_o (randomly turned), never left out. With only the
     // n − 1 other samples to find the occluder, a kernel whose edge the outline crosses finds it with
@@ -388,19 +374,21 @@ class ReparamTracer {
     // motion otherwise: for a straight outline, a fraction E[Φ(T)^(n−1)] = 1/n of the boundary term is lost
     // (measured on shadow.json's scale: MAE_rel 0.31 / 0.16 / 0.085 for n = 2 / 4 / 8). The ring finds any
     // outline within about 2σ cos(π/m) of u_o; the rotation still does not depend on the sample it turns.
-    const int m = opt_.emitter_search_rays;
     const double turn = own.get(reparam_dims::bounce(depth, reparam_dims::kSearchTurn));
     for (int j = 0; j < m; ++j) {
       const double phi = 2 * M_PI * (j + turn) / m;
       const Vec3d to =
           plane.point(uo + 2 * kernel.su * std::cos(phi), vo + 2 * kernel.sv * std::sin(phi)) - x0;
       const double dist = length(to);
-      const Vec3d d = to / dist;
-      if (!geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, d)) continue;
-      AuxHit<T> h;
-      shadow_ray(hit, sf, d, dist, h, rays);
-      if (h.hit) occluders.push_back(h), dirs.push_back(d);
+      dirs[n + j] = to / dist;
+      if (!geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, dirs[n + j])) continue;
+      if (const std::optional<Ray> r = shadow_ray_towards(hit, sf, dirs[n + j], dist))
+        batch.push_back({*r, n + j});
     }
+    Scratch<RayHit> hits(n + m);
+    trace_aux_rays(batch, occluders, hits, rays);
+    for (const AuxRay& r : batch)
+      if (r.slot < n) visible[r.slot] = !hits[r.slot].hit();
     // p(w) = P(emitter) k(uv(w) | u_o) |duv/dω|(w), seen from x0 at θ₀; only w carries a derivative.
     auto density = [&](const Vec3<T>& w, T& C, T& jacobian) {
       T u, v, t, cos;
