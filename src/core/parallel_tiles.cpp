@@ -36,8 +36,7 @@ void for_each_tile_parallel(int width, int height, const TileOptions& options,
       }
     }
   };
-  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
-  arena.execute([&] {
+  with_thread_limit(options.threads, [&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, tile_count, 1), [&](const tbb::blocked_range<int>& r) {
       for (int t = r.begin(); t != r.end(); ++t) render_tile(t);
     });

@@ -1,7 +1,6 @@
 #include "estimators/edge/primary_edges.h"
 
 #include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <atomic>
@@ -157,21 +156,20 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
     rays += local_rays;
     nonfinite += local_nonfinite;
   };
-  tbb::task_arena arena(tiles.threads > 0 ? tiles.threads : tbb::task_arena::automatic);
-  for (uint64_t first = 0; first < chunks; first += wave) {
-    const uint64_t count = std::min(wave, chunks - first);
-    arena.execute([&] {
+  with_thread_limit(tiles.threads, [&] {
+    for (uint64_t first = 0; first < chunks; first += wave) {
+      const uint64_t count = std::min(wave, chunks - first);
       tbb::parallel_for(uint64_t(0), count, [&](uint64_t i) {
         splats[i].clear();
         run_chunk(first + i, splats[i]);
       });
-    });
-    for (uint64_t i = 0; i < count; ++i)
-      for (const Splat& sp : splats[i]) {
-        const int px = int(sp.pixel % cam.width), py = int(sp.pixel / cam.width);
-        gradient.set(px, py, gradient.get(px, py) + sp.value);
-      }
-  }
+      for (uint64_t i = 0; i < count; ++i)
+        for (const Splat& sp : splats[i]) {
+          const int px = int(sp.pixel % cam.width), py = int(sp.pixel / cam.width);
+          gradient.set(px, py, gradient.get(px, py) + sp.value);
+        }
+    }
+  });
   stats.rays += rays;
   stats.nonfinite += nonfinite;
 }
