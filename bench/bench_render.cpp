@@ -75,8 +75,8 @@ void accel_build(benchmark::State& state, const char* scene_name) {
   }
 }
 
-#define ONE_AND_TWO_THREADS(fn, tag, scene) \
-  BENCHMARK_CAPTURE(fn, tag, scene)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()
+#define ONE_AND_TWO_THREADS(fn, tag, ...) \
+  BENCHMARK_CAPTURE(fn, tag, __VA_ARGS__)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()
 
 ONE_AND_TWO_THREADS(tracing, shadow_primal, "shadow.json");
 ONE_AND_TWO_THREADS(tracing, glossy_primal, "fig3_glossy.json");
@@ -92,12 +92,8 @@ const Tweak emitter_convolution = [](vg::EstimatorOptions& o) { o.reparam.emitte
 const Tweak primary_only = [](vg::EstimatorOptions& o) { o.edge.secondary = false; };
 const Tweak secondary_only = [](vg::EstimatorOptions& o) { o.edge.primary = false; };
 
-#define RENDER(tag, scene, param, estimator, tweak)              \
-  BENCHMARK_CAPTURE(render, tag, scene, param, estimator, tweak) \
-      ->Arg(1)                                                   \
-      ->Arg(2)                                                   \
-      ->Unit(benchmark::kMillisecond)                            \
-      ->UseRealTime()
+#define RENDER(tag, scene, param, estimator, tweak) \
+  ONE_AND_TWO_THREADS(render, tag, scene, param, estimator, tweak)
 
 RENDER(shadow_primal, "shadow.json", "occluder.translate.x", "none", none);
 RENDER(shadow_naive, "shadow.json", "occluder.translate.x", "naive", none);
