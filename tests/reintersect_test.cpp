@@ -45,7 +45,7 @@ TEST(SceneState, MovingMeshesAreTheOnesTheParameterMoves) {
 
 // The packet query answers what four single queries answer (the reparam tracer traces its auxiliary rays
 // as packets): same triangle, same distance and barycentrics to float precision, misses and short tmax too.
-TEST(Accel, PacketsOfFourFindTheHitsOfSingleRays) {
+TEST(Accel, PacketsOfFourFindTheHitsAndOcclusionOfSingleRays) {
   Scene scene = load_scene(test::scene_path("shadow.json"));
   const Accel accel(scene, base_positions(scene));
   const CameraState<double> cam = camera_basis(scene.camera);
@@ -62,9 +62,14 @@ TEST(Accel, PacketsOfFourFindTheHitsOfSingleRays) {
     }
     RayHit out[4];
     accel.intersect4(rays, count, out);
+    bool occluded[4];
+    accel.occluded4(rays, count, occluded);
     for (int k = 0; k < count; ++k) {
       const RayHit single = accel.intersect(rays[k].o, rays[k].d, rays[k].tmin, rays[k].tmax);
       ++compared;
+      ASSERT_EQ(occluded[k], accel.occluded(rays[k].o, rays[k].d, rays[k].tmin, rays[k].tmax))
+          << "packet " << packet << " ray " << k;
+      ASSERT_EQ(occluded[k], single.hit()) << "packet " << packet << " ray " << k;
       ASSERT_EQ(out[k].hit(), single.hit()) << "packet " << packet << " ray " << k;
       if (!single.hit()) {
         ++misses;

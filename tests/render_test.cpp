@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "metrics/error_metrics.h"
+#include "render/path_tracer.h"
 #include "test_util.h"
 
 namespace vg {
@@ -33,6 +34,48 @@ TEST(Render, BitwiseIdenticalForOneAndTwoThreads) {
     Estimate other = test::estimate(scene, "naive", &p, 4, 8, 2);
     EXPECT_FALSE(bitwise_equal(one.primal, other.primal));
   }
+}
+
+// The path tracer advances the samples of a pixel together (packets of Embree rays): each sample must come
+// out as it does traced alone, up to a packet and a single ray disagreeing on a triangle edge.
+template <class T>
+void expect_batches_equal_single_paths(const char* name, const char* param, double min_exact) {
+  SCOPED_TRACE(name);
+  Scene scene = test::small_scene(name, 24);
+  const Parameter p = find_parameter(scene, param);
+  const Accel accel(scene, base_positions(scene));
+  const SceneState<T> state = scene_state_at<T>(scene, &p, T(0.0));
+  const PixelFilter filter(scene.camera.filter_stddev, scene.camera.filter_radius);
+  const PathTracer<T> tracer(scene, state, accel, filter);
+  int exact = 0, samples = 0, nonzero = 0;
+  uint64_t rays_batch = 0, rays_single = 0;
+  for (int y = 0; y < 24; ++y)
+    for (int x = 0; x < 24; ++x) {
+      const uint64_t pixel = uint64_t(y) * 24 + x;
+      const SampleRng rngs[4] = {SampleRng(9, pixel, 0), SampleRng(9, pixel, 1), SampleRng(9, pixel, 2),
+                                 SampleRng(9, pixel, 3)};
+      Vec3<T> batch[4];
+      tracer.sample_pixel(x, y, rngs, 4, batch, rays_batch);
+      for (int k = 0; k < 4; ++k) {
+        const Vec3<T> single = tracer.sample_pixel(x, y, rngs[k], rays_single);
+        ++samples;
+        if (value(single.y) != 0) ++nonzero;
+        const Vec3d a = value(single), b = value(batch[k]);
+        bool same = a.x == b.x && a.y == b.y && a.z == b.z;
+        for (int d = 0; d < derivative_count<T>::value; ++d)
+          same = same && derivative(single.y, d) == derivative(batch[k].y, d);
+        if (same) ++exact;
+      }
+    }
+  EXPECT_GE(exact, min_exact * samples) << exact << " of " << samples << " samples equal";
+  EXPECT_GT(nonzero, samples / 4);  // the scene is lit where it is sampled
+  EXPECT_EQ(rays_batch, rays_single);
+}
+
+TEST(Render, PathsTracedTogetherEqualPathsTracedAlone) {
+  expect_batches_equal_single_paths<double>("shadow.json", "occluder.translate.x", 0.999);
+  expect_batches_equal_single_paths<Dual>("shadow.json", "occluder.translate.x", 0.999);
+  expect_batches_equal_single_paths<Dual>("fig3_glossy.json", "object.translate.x", 0.999);
 }
 
 TEST(Render, NaivePrimalEqualsThePlainPathTracer) {

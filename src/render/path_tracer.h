@@ -2,6 +2,12 @@
 // The path tracer, written once and templated on the scalar type T (DESIGN.md). Next-event estimation and
 // BSDF sampling combined with multiple importance sampling (power heuristic); every pdf and MIS weight is
 // computed in T on the same path so the weights sum to one at every θ, not only at θ₀.
+//
+// Up to kBatch paths (samples of one pixel) advance together, one segment at a time, so that each segment's
+// rays and shadow rays are one Embree packet (Accel::intersect / occluded on arrays): four incoherent rays
+// in a packet cost about as much as 2.7 single ones (bench_embree.cpp). Each path reads only its own random
+// numbers and is shaded exactly as it would be alone.
+#include <boost/container/static_vector.hpp>
 #include <cmath>
 
 #include "render/camera.h"
@@ -15,81 +21,145 @@ namespace vg {
 template <class T>
 class PathTracer {
  public:
+  static constexpr int kBatch = 4;
+
   PathTracer(const Scene& scene, const SceneState<T>& state, const Accel& accel, const PixelFilter& filter)
       : scene_(scene), state_(state), accel_(accel), filter_(filter) {}
 
-  /// One sample of pixel (px, py): radiance times the filter importance-sampling weight.
-  Vec3<T> sample_pixel(int px, int py, const SampleRng& rng, uint64_t& rays) const {
+  /// count ≤ kBatch samples of pixel (px, py), one per rng: radiance times the filter importance-sampling
+  /// weight, in out[0 … count).
+  void sample_pixel(int px, int py, const SampleRng* rngs, int count, Vec3<T>* out, uint64_t& rays) const {
     const Camera& cam = scene_.camera;
-    PixelFilter::Sample fs = filter_.sample(rng.get(dims::kFilterX), rng.get(dims::kFilterY));
-    const Vec3d dir = camera_direction(state_.camera, cam, px + 0.5 + fs.dx, py + 0.5 + fs.dy);
-    return radiance(state_.camera.origin, Vec3<T>(dir), rng, rays) * T(fs.weight);
+    Vec3<T> origin[kBatch], dir[kBatch];
+    double weight[kBatch];
+    for (int k = 0; k < count; ++k) {
+      const PixelFilter::Sample fs = filter_.sample(rngs[k].get(dims::kFilterX), rngs[k].get(dims::kFilterY));
+      origin[k] = state_.camera.origin;
+      dir[k] = Vec3<T>(camera_direction(state_.camera, cam, px + 0.5 + fs.dx, py + 0.5 + fs.dy));
+      weight[k] = fs.weight;
+    }
+    radiance(origin, dir, rngs, count, out, rays);
+    for (int k = 0; k < count; ++k) out[k] *= T(weight[k]);
+  }
+
+  /// One sample of pixel (px, py).
+  Vec3<T> sample_pixel(int px, int py, const SampleRng& rng, uint64_t& rays) const {
+    Vec3<T> out;
+    sample_pixel(px, py, &rng, 1, &out, rays);
+    return out;
   }
 
   /// Radiance arriving at origin from direction -dir (dir unit). first_depth is the number of path segments
   /// already used before this ray (0 for camera rays): it counts against max_depth, and the emission found by
   /// this first ray is taken whole (no MIS), as for a camera ray.
-  Vec3<T> radiance(Vec3<T> origin, Vec3<T> dir, const SampleRng& rng, uint64_t& rays,
+  Vec3<T> radiance(const Vec3<T>& origin, const Vec3<T>& dir, const SampleRng& rng, uint64_t& rays,
                    int first_depth = 0) const {
+    Vec3<T> out;
+    radiance(&origin, &dir, &rng, 1, &out, rays, first_depth);
+    return out;
+  }
+
+  /// radiance() of count ≤ kBatch paths at once, path k from origins[k] along dirs[k] with rngs[k].
+  void radiance(const Vec3<T>* origins, const Vec3<T>* dirs, const SampleRng* rngs, int count, Vec3<T>* L,
+                uint64_t& rays, int first_depth = 0) const {
     const int max_depth = scene_.render.max_depth;
-    Vec3<T> L, beta(T(1.0));
-    T prev_bsdf_pdf(0.0);
-    double tmin = 0;
-    for (int depth = first_depth;; ++depth) {
+    Vec3<T> origin[kBatch], dir[kBatch], beta[kBatch];
+    T prev_bsdf_pdf[kBatch];
+    int live[kBatch], n_live = count;  // the paths still going, in order
+    for (int k = 0; k < count; ++k) {
+      origin[k] = origins[k], dir[k] = dirs[k], beta[k] = Vec3<T>(T(1.0)), prev_bsdf_pdf[k] = T(0.0);
+      L[k] = Vec3<T>();
+      live[k] = k;
+    }
+    for (int depth = first_depth; n_live > 0; ++depth) {
       const bool mis = depth > first_depth;
-      ++rays;
-      RayHit rh = accel_.intersect(value(origin), value(dir), tmin);
-      if (!rh.hit()) {
-        L += beta * environment_radiance_mis(scene_, state_, dir, mis, prev_bsdf_pdf, 1);
-        break;
-      }
-      SurfaceHit<T> hit = reintersect(scene_, state_, rh.mesh, rh.triangle, origin, dir);
-      const Mesh& mesh = scene_.meshes[rh.mesh];
-      const Vec3<T> wo_world = -dir;
-      L += beta * area_emission_mis(scene_, state_, hit, wo_world, mis, prev_bsdf_pdf, 1);
-      // Path length in segments so far is depth + 1; one more vertex would make depth + 2.
-      if (depth + 2 > max_depth || mesh.material < 0) break;
+      Ray ray[kBatch];
+      RayHit rh[kBatch];
+      for (int i = 0; i < n_live; ++i) ray[i] = Ray{value(origin[live[i]]), value(dir[live[i]])};
+      accel_.intersect(ray, n_live, rh);
+      rays += n_live;
 
-      const Bsdf<T> bsdf(scene_.materials[mesh.material].type, state_.materials[mesh.material]);
-      const ShadingFrame<T> sf = shading_frame(bsdf, hit, wo_world);
-      const Vec3<T>& ng = sf.ng;
-      const Frame<T>& frame = sf.frame;
-      const Vec3<T>& wo = sf.wo;
-      const double offset = sf.offset;
-
-      // Next-event estimation.
-      EmitterSample<T> es = sample_emitter(scene_, state_, hit.p, rng, dims::bounce(depth, 0));
-      if (es.valid && geometry_allows(bsdf, ng, wo_world, es.wi)) {
-        const double side = value(dot(ng, es.wi)) > 0 ? 1.0 : -1.0;
-        Vec3d shadow_origin = value(hit.p) + value(ng) * (offset * side);
-        double tmax = std::isfinite(value(es.distance)) ? value(es.distance) * (1 - 1e-4) - offset : 1e30;
-        ++rays;
-        if (tmax > 0 && !accel_.occluded(shadow_origin, value(es.wi), 0, tmax)) {
-          const Vec3<T> wi = frame.to_local(es.wi);
-          Vec3<T> f = bsdf.eval(wo, wi);
-          T w(1.0);
-          if (!es.delta) w = power_heuristic(es.pdf, bsdf.pdf(wo, wi));
-          L += beta * f * es.radiance * (w / es.pdf);
+      // Emission found by this segment, and the next-event estimation rays of the paths that go on.
+      boost::container::static_vector<Vertex, kBatch> v;  // only the vertices made are constructed
+      Ray shadow[kBatch];
+      int shadow_of[kBatch], n_shadow = 0;
+      for (int i = 0; i < n_live; ++i) {
+        const int k = live[i];
+        if (!rh[i].hit()) {
+          L[k] += beta[k] * environment_radiance_mis(scene_, state_, dir[k], mis, prev_bsdf_pdf[k], 1);
+          continue;
         }
+        const SurfaceHit<T> hit = reintersect(scene_, state_, rh[i].mesh, rh[i].triangle, origin[k], dir[k]);
+        const Vec3<T> wo_world = -dir[k];
+        L[k] += beta[k] * area_emission_mis(scene_, state_, hit, wo_world, mis, prev_bsdf_pdf[k], 1);
+        // Path length in segments so far is depth + 1; one more vertex would make depth + 2.
+        const int material = scene_.meshes[rh[i].mesh].material;
+        if (depth + 2 > max_depth || material < 0) continue;
+        const Vertex& x = v.emplace_back(*this, k, material, hit, wo_world, rngs[k], depth);
+        if (!x.es.valid || !geometry_allows(bsdf_of(material), x.sf.ng, wo_world, x.es.wi)) continue;
+        ++rays;
+        const double side = value(dot(x.sf.ng, x.es.wi)) > 0 ? 1.0 : -1.0;
+        const double tmax =
+            std::isfinite(value(x.es.distance)) ? value(x.es.distance) * (1 - 1e-4) - x.sf.offset : 1e30;
+        if (tmax <= 0) continue;
+        shadow[n_shadow] =
+            Ray{value(x.hit.p) + value(x.sf.ng) * (x.sf.offset * side), value(x.es.wi), 0, tmax};
+        shadow_of[n_shadow++] = int(v.size()) - 1;
+      }
+      bool occluded[kBatch];
+      accel_.occluded(shadow, n_shadow, occluded);
+      for (int j = 0; j < n_shadow; ++j) {
+        if (occluded[j]) continue;
+        const Vertex& x = v[shadow_of[j]];
+        const Bsdf<T> bsdf = bsdf_of(x.material);
+        const Vec3<T> wi = x.sf.frame.to_local(x.es.wi);
+        const Vec3<T> f = bsdf.eval(x.sf.wo, wi);
+        T w(1.0);
+        if (!x.es.delta) w = power_heuristic(x.es.pdf, bsdf.pdf(x.sf.wo, wi));
+        L[x.path] += beta[x.path] * f * x.es.radiance * (w / x.es.pdf);
       }
 
       // BSDF sampling: the next segment.
-      BsdfSample<T> bs = bsdf.sample(wo, rng.get(dims::bounce(depth, dims::kBsdfLobe)),
-                                     rng.get(dims::bounce(depth, dims::kBsdfDirection)),
-                                     rng.get(dims::bounce(depth, dims::kBsdfDirection + 1)));
-      if (!bs.valid) break;
-      const Vec3<T> wi_world = frame.to_world(bs.wi);
-      if (!geometry_allows(bsdf, ng, wo_world, wi_world)) break;
-      beta *= bs.weight;
-      prev_bsdf_pdf = bs.pdf;
-      origin = sf.origin_towards(hit.p, wi_world);
-      dir = wi_world;
-      tmin = 0;
+      n_live = 0;
+      for (const Vertex& x : v) {
+        const int k = x.path;
+        const SampleRng& rng = rngs[k];
+        const Bsdf<T> bsdf = bsdf_of(x.material);
+        BsdfSample<T> bs = bsdf.sample(x.sf.wo, rng.get(dims::bounce(depth, dims::kBsdfLobe)),
+                                       rng.get(dims::bounce(depth, dims::kBsdfDirection)),
+                                       rng.get(dims::bounce(depth, dims::kBsdfDirection + 1)));
+        if (!bs.valid) continue;
+        const Vec3<T> wi_world = x.sf.frame.to_world(bs.wi);
+        if (!geometry_allows(bsdf, x.sf.ng, -dir[k], wi_world)) continue;
+        beta[k] *= bs.weight;
+        prev_bsdf_pdf[k] = bs.pdf;
+        origin[k] = x.sf.origin_towards(x.hit.p, wi_world);
+        dir[k] = wi_world;
+        live[n_live++] = k;
+      }
     }
-    return L;
   }
 
  private:
+  // A path's vertex between its segment's packet and the next: the hit, its frame and its light sample.
+  struct Vertex {
+    Vertex(const PathTracer& tracer, int path, int material, const SurfaceHit<T>& hit,
+           const Vec3<T>& wo_world, const SampleRng& rng, int depth)
+        : path(path),
+          material(material),
+          hit(hit),
+          sf(shading_frame(tracer.bsdf_of(material), hit, wo_world)),
+          es(sample_emitter(tracer.scene_, tracer.state_, hit.p, rng, dims::bounce(depth, 0))) {}
+    int path, material;
+    SurfaceHit<T> hit;
+    ShadingFrame<T> sf;
+    EmitterSample<T> es;
+  };
+
+  Bsdf<T> bsdf_of(int material) const {
+    return Bsdf<T>(scene_.materials[material].type, state_.materials[material]);
+  }
+
   const Scene& scene_;
   const SceneState<T>& state_;
   const Accel& accel_;

@@ -24,6 +24,7 @@ PixelFilter::PixelFilter(double stddev, double radius, int bins) : stddev_(stdde
   }
   table_integral_ = cdf_.back();
   inv_integral2_ = 1 / (integral_ * integral_);
+  weight_scale_ = table_integral_ * table_integral_ * inv_integral2_;
   for (double& c : cdf_) c /= table_integral_;
   cdf_.back() = 1.0;
   inv_mass_.assign(bins, 0.0);
@@ -33,9 +34,9 @@ PixelFilter::PixelFilter(double stddev, double radius, int bins) : stddev_(stdde
     const double a = node_[i], b = node_[i + 1];
     if (std::abs(b - a) > 1e-12 * (a + b)) inv_slope_[i] = 1 / (b - a);
   }
-  // Guide table: for u in [j/G, (j+1)/G) the bin search starts at guide_[j] (a few steps instead of a
-  // bisection).
-  const int G = 4 * bins;
+  // Guide table: for u in [j/G, (j+1)/G) the bin search starts at guide_[j]. With 16 entries per bin the
+  // search rarely steps at all, so its branch is rarely mispredicted (it was the filter's largest cost).
+  const int G = 16 * bins;
   guide_.assign(G + 1, 0);
   int i = 0;
   for (int j = 0; j <= G; ++j) {
@@ -58,7 +59,7 @@ double PixelFilter::pdf_1d(double x) const {
   return ((1 - t) * node_[i] + t * node_[i + 1]) / table_integral_;
 }
 
-double PixelFilter::sample_1d(double u, double& pdf) const {
+double PixelFilter::sample_1d(double u, double& density) const {
   const int bins = int(node_.size()) - 1;
   int i = guide_[std::min(int(guide_.size()) - 1, int(u * (guide_.size() - 1)))];
   while (i < bins - 1 && cdf_[i + 1] <= u) ++i;
@@ -69,16 +70,17 @@ double PixelFilter::sample_1d(double u, double& pdf) const {
   double t = m;
   if (inv_slope_[i] != 0) t = (-a + std::sqrt(std::max(0.0, a * a + (b - a) * m * (a + b)))) * inv_slope_[i];
   t = std::clamp(t, 0.0, 1.0);
-  pdf = ((1 - t) * a + t * b) / table_integral_;
+  density = (1 - t) * a + t * b;  // the pdf times table_integral_
   return -radius_ + (i + t) * width_;
 }
 
 PixelFilter::Sample PixelFilter::sample(double u1, double u2) const {
-  double px, py;
+  double dens_x, dens_y;
   Sample s;
-  s.dx = sample_1d(u1, px);
-  s.dy = sample_1d(u2, py);
-  s.weight = eval_normalized(s.dx, s.dy) / (px * py);
+  s.dx = sample_1d(u1, dens_x);
+  s.dy = sample_1d(u2, dens_y);
+  // f(dx) f(dy) / (∫f)² over pdf(dx) pdf(dy), with one division.
+  s.weight = eval_1d(s.dx) * eval_1d(s.dy) * weight_scale_ / (dens_x * dens_y);
   return s;
 }
 

@@ -39,10 +39,12 @@ class PixelFilter {
   double pdf_1d(double x) const;
 
  private:
-  double sample_1d(double u, double& pdf) const;
+  /// One axis' offset for u, and the sampling density there times table_integral_.
+  double sample_1d(double u, double& density) const;
   double stddev_, radius_, integral_ = 0;
   double inv_two_var_ = 0, g_radius_ = 0, inv_integral2_ = 0;  // 1/(2σ²), g(r), 1/(∫f)²
   double table_integral_ = 0, width_ = 0;
+  double weight_scale_ = 0;  // table_integral_² / (∫f)²
   // eval_1d at bins + 1 nodes over [-r, r], the CDF of its linear interpolation, and a guide into the CDF.
   std::vector<double> node_, cdf_;
   std::vector<int> guide_;

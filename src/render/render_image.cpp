@@ -1,5 +1,7 @@
 #include "render/render_image.h"
 
+#include <boost/container/static_vector.hpp>
+
 #include "render/path_tracer.h"
 
 namespace vg {
@@ -15,9 +17,13 @@ RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const 
                           uint64_t seed, const TileOptions& tiles) {
   const PixelFilter filter(scene.camera.filter_stddev, scene.camera.filter_radius);
   const PathTracer<T> tracer(scene, state, accel, filter);
-  return render_samples<T>(scene, spp, tiles, [&](int x, int y, uint64_t pixel, int s, uint64_t& rays) {
-    return tracer.sample_pixel(x, y, SampleRng(seed, pixel, s), rays);
-  });
+  constexpr int B = PathTracer<T>::kBatch;
+  return render_sample_batches<T, B>(
+      scene, spp, tiles, [&](int x, int y, uint64_t pixel, int s0, int count, Vec3<T>* out, uint64_t& rays) {
+        boost::container::static_vector<SampleRng, B> rngs;
+        for (int k = 0; k < count; ++k) rngs.emplace_back(seed, pixel, s0 + k);
+        tracer.sample_pixel(x, y, rngs.data(), count, out, rays);
+      });
 }
 
 template RenderOutput render_image<double>(const Scene&, const SceneState<double>&, const Accel&, int,

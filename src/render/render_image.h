@@ -1,5 +1,6 @@
 #pragma once
 // Renders a whole image with the path tracer in T: the primal and, for T = Jet<N>, N derivative images.
+#include <algorithm>
 #include <atomic>
 #include <vector>
 
@@ -27,11 +28,12 @@ template <class T>
 RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const Accel& accel, int spp,
                           uint64_t seed, const TileOptions& tiles);
 
-/// The pixel loop shared by every integrator: sample(x, y, pixel_index, sample_index, rays) returns one
-/// sample's Vec3<T> contribution. Sums in sample order (deterministic for any thread count); a sample whose
-/// value or derivative is not finite is dropped here, and only here, and counted.
-template <class T, class SampleFn>
-RenderOutput render_samples(const Scene& scene, int spp, const TileOptions& tiles, const SampleFn& sample) {
+/// render_samples (below) for integrators that compute up to Batch samples of a pixel at once:
+/// sample(x, y, pixel_index, first_sample, count, out, rays) fills out[0 … count) with samples
+/// first_sample … first_sample + count − 1.
+template <class T, int Batch, class BatchFn>
+RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOptions& tiles,
+                                   const BatchFn& sample) {
   constexpr int N = derivative_count<T>::value;
   const int w = scene.camera.width, h = scene.camera.height;
   RenderOutput out;
@@ -43,14 +45,17 @@ RenderOutput render_samples(const Scene& scene, int spp, const TileOptions& tile
     for (int y = tile.y0; y < tile.y1; ++y)
       for (int x = tile.x0; x < tile.x1; ++x) {
         const uint64_t pixel = uint64_t(y) * w + x;
-        Vec3<T> sum;
-        for (int s = 0; s < spp; ++s) {
-          Vec3<T> c = sample(x, y, pixel, s, tile_rays);
-          if (!all_finite(c)) {
-            ++tile_nonfinite;
-            continue;
+        Vec3<T> sum, c[Batch];
+        for (int s0 = 0; s0 < spp; s0 += Batch) {
+          const int count = std::min(Batch, spp - s0);
+          sample(x, y, pixel, s0, count, c, tile_rays);
+          for (int k = 0; k < count; ++k) {
+            if (!all_finite(c[k])) {
+              ++tile_nonfinite;
+              continue;
+            }
+            sum += c[k];
           }
-          sum += c;
         }
         const double inv = 1.0 / spp;
         out.primal.set(x, y, value(sum) * inv);
@@ -64,6 +69,17 @@ RenderOutput render_samples(const Scene& scene, int spp, const TileOptions& tile
   out.stats.rays = rays;
   out.stats.nonfinite = nonfinite;
   return out;
+}
+
+/// The pixel loop shared by every integrator: sample(x, y, pixel_index, sample_index, rays) returns one
+/// sample's Vec3<T> contribution. Sums in sample order (deterministic for any thread count); a sample whose
+/// value or derivative is not finite is dropped here, and only here, and counted.
+template <class T, class SampleFn>
+RenderOutput render_samples(const Scene& scene, int spp, const TileOptions& tiles, const SampleFn& sample) {
+  return render_sample_batches<T, 1>(
+      scene, spp, tiles, [&](int x, int y, uint64_t pixel, int s, int, Vec3<T>* out, uint64_t& rays) {
+        out[0] = sample(x, y, pixel, s, rays);
+      });
 }
 
 /// Vertex positions of the θ₀ scene, per mesh (what Accel is built from for AD renders).

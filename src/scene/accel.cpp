@@ -106,6 +106,37 @@ void Accel::intersect4(const Ray* rays, int count, RayHit* out) const {
   }
 }
 
+void Accel::occluded4(const Ray* rays, int count, bool* out) const {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  alignas(16) RTCRay4 ray;
+  alignas(16) int valid[4];
+  for (int k = 0; k < 4; ++k) {
+    valid[k] = k < count ? -1 : 0;
+    const Ray& r = rays[k < count ? k : 0];
+    ray.org_x[k] = float(r.o.x), ray.org_y[k] = float(r.o.y), ray.org_z[k] = float(r.o.z);
+    ray.dir_x[k] = float(r.d.x), ray.dir_y[k] = float(r.d.y), ray.dir_z[k] = float(r.d.z);
+    ray.tnear[k] = float(r.tmin);
+    ray.tfar[k] = r.tmax > 3e38 ? std::numeric_limits<float>::infinity() : float(r.tmax);
+    ray.mask[k] = 0xffffffffu;
+    ray.flags[k] = 0;
+    ray.time[k] = 0;
+    ray.id[k] = unsigned(k);
+  }
+  rtcOccluded4(valid, scene_, &ctx, &ray);
+  for (int k = 0; k < count; ++k) out[k] = ray.tfar[k] < 0;
+}
+
+void Accel::intersect(const Ray* rays, int count, RayHit* out) const {
+  if (count >= kMinPacket) return intersect4(rays, count, out);
+  for (int k = 0; k < count; ++k) out[k] = intersect(rays[k].o, rays[k].d, rays[k].tmin, rays[k].tmax);
+}
+
+void Accel::occluded(const Ray* rays, int count, bool* out) const {
+  if (count >= kMinPacket) return occluded4(rays, count, out);
+  for (int k = 0; k < count; ++k) out[k] = occluded(rays[k].o, rays[k].d, rays[k].tmin, rays[k].tmax);
+}
+
 bool Accel::occluded(const Vec3d& o, const Vec3d& d, double tmin, double tmax) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);

@@ -41,6 +41,16 @@ class Accel {
   void intersect4(const Ray* rays, int count, RayHit* out) const;
   /// True if anything is hit along o + t d with t in (tmin, tmax).
   bool occluded(const Vec3d& o, const Vec3d& d, double tmin, double tmax) const;
+  /// occluded() of rays[0 … count) (count ≤ 4) as one Embree packet (rtcOccluded4).
+  void occluded4(const Ray* rays, int count, bool* out) const;
+
+  /// Closest hits (or occlusion) of rays[0 … count), count ≤ 4: one packet where that is cheaper than
+  /// single rays (kMinPacket or more rays), single rays otherwise.
+  void intersect(const Ray* rays, int count, RayHit* out) const;
+  void occluded(const Ray* rays, int count, bool* out) const;
+  /// One rtcIntersect4 of four rays costs about 2.7 rtcIntersect1 calls (bench_embree.cpp); the path
+  /// tracer's paths were as fast or faster with packets from two rays up as from three (bench/compare.py).
+  static constexpr int kMinPacket = 2;
   /// The Embree scene itself, for the benchmark of raw ray throughput (bench/bench_embree.cpp).
   RTCScene embree_scene() const { return scene_; }
 
