@@ -27,6 +27,8 @@ class PixelFilter {
   T eval_normalized(const T& dx, const T& dy) const {
     return eval_1d(dx) * eval_1d(dy) * T(inv_integral2_);
   }
+  /// 1 / (∫f)²: eval_normalized(dx, dy) = eval_1d(dx) · eval_1d(dy) · inv_integral2().
+  double inv_integral2() const { return inv_integral2_; }
   /// The 2-D filter normalised to integrate to 1.
   double eval_normalized(double dx, double dy) const { return eval_1d(dx) * eval_1d(dy) * inv_integral2_; }
 

@@ -46,6 +46,8 @@ bool clip(Vec2d& a, Vec2d& b, double x0, double y0, double x1, double y1) {
 }
 
 constexpr double kNearPlane = 1e-4;
+// Columns of a sample's filter footprint: at most 2r + 2, and the scene loader keeps the radius r ≤ 16.
+constexpr int kMaxFootprint = 34;
 
 // Parameter α of the point of segment v0 → v1 that lies on the camera ray through direction d (closest points
 // of two lines).
@@ -102,18 +104,36 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
   const PixelFilter filter(cam.filter_stddev, cam.filter_radius);
   const PathTracer<double> tracer(scene, state0, accel, filter);
   const uint64_t total = uint64_t(samples_per_pixel) * cam.width * cam.height;
-  // Fixed chunks of samples, each splatting into its own list; lists are applied in chunk order, a wave of
-  // chunks at a time (bounded memory): the image is identical for any thread count.
+  // Fixed chunks of samples, each splatting into its own lists, one per band of image rows; a wave of chunks
+  // at a time (bounded memory), the bands are then applied in parallel, each in chunk order: every pixel
+  // receives its splats in the same order for any thread count, so the image is identical.
   const uint64_t chunk = 1024, chunks = (total + chunk - 1) / chunk, wave = 64;
+  const int band_rows = 8, bands = (cam.height + band_rows - 1) / band_rows;
   struct Splat {
-    uint32_t pixel;
-    Color value;
+    Vec2d x;     // film position of the edge sample
+    Color jump;  // (L_A − L_B) v_n / (pdf N)
   };
-  std::vector<std::vector<Splat>> splats(wave);
+  using ChunkSplats = std::vector<std::vector<Splat>>;  // per band
+  std::vector<ChunkSplats> splats(wave, ChunkSplats(bands));
   std::atomic<uint64_t> rays{0}, nonfinite{0};
   const double r = cam.filter_radius;
   const double weight = sampler.total_length / double(total);  // 1 / (pdf · N)
-  auto run_chunk = [&](uint64_t k, std::vector<Splat>& out) {
+  // Adds a sample's jump times the filter to the pixels of rows row0 … row1 − 1 it reaches. The filter is
+  // separable: its 1-D profile once per column and per row of the footprint.
+  auto splat = [&](const Splat& sp, int row0, int row1) {
+    const int px0 = std::max(0, int(std::floor(sp.x.x - r))), px1 = std::min(cam.width - 1, int(sp.x.x + r));
+    const int py0 = std::max(row0, int(std::floor(sp.x.y - r))), py1 = std::min(row1 - 1, int(sp.x.y + r));
+    double fcol[kMaxFootprint];
+    for (int px = px0; px <= px1; ++px) fcol[px - px0] = filter.eval_1d(sp.x.x - (px + 0.5));
+    for (int py = py0; py <= py1; ++py) {
+      const double frow = filter.eval_1d(sp.x.y - (py + 0.5));
+      for (int px = px0; px <= px1; ++px) {
+        const double f = frow * fcol[px - px0] * filter.inv_integral2();
+        if (f > 0) gradient.set(px, py, gradient.get(px, py) + sp.jump * f);
+      }
+    }
+  };
+  auto run_chunk = [&](uint64_t k, ChunkSplats& out) {
     uint64_t local_rays = 0, local_nonfinite = 0;
     for (uint64_t s = k * chunk; s < std::min(total, (k + 1) * chunk); ++s) {
       const SampleRng rng(seed, s, 0, Stream::kEdge);
@@ -123,14 +143,18 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
       const Vec2d x{pe.a.x + t * (pe.b.x - pe.a.x), pe.a.y + t * (pe.b.y - pe.a.y)};
       // Unit image-space normal of the edge; side A is x − δn, side B is x + δn.
       const Vec2d n{-(pe.b.y - pe.a.y) / pe.length, (pe.b.x - pe.a.x) / pe.length};
-      const double delta = 1e-4;                            // pixels
-      const SampleRng path_rng(seed, s, 1, Stream::kEdge);  // the same numbers on both sides
-      Color L[2];
+      const double delta = 1e-4;  // pixels
+      // Both sides with the same random numbers, traced together.
+      const SampleRng path_rng[2] = {SampleRng(seed, s, 1, Stream::kEdge),
+                                     SampleRng(seed, s, 1, Stream::kEdge)};
+      Vec3d origin[2], dir[2];
       for (int side = 0; side < 2; ++side) {
         const double sign = side == 0 ? -1.0 : 1.0;
-        const Vec3d d = camera_direction(c0, cam, x.x + sign * delta * n.x, x.y + sign * delta * n.y);
-        L[side] = tracer.radiance(c0.origin, d, path_rng, local_rays);
+        origin[side] = c0.origin;
+        dir[side] = camera_direction(c0, cam, x.x + sign * delta * n.x, x.y + sign * delta * n.y);
       }
+      Color L[2];
+      tracer.radiance(origin, dir, path_rng, 2, L, local_rays);
       // Image-space velocity of the edge point, from the Jet positions of its endpoints.
       const Mesh& mesh = scene.meshes[e.mesh];
       const double alpha = segment_parameter_on_ray(c0.origin, camera_direction(c0, cam, x.x, x.y),
@@ -146,12 +170,9 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
         ++local_nonfinite;
         continue;
       }
-      for (int py = std::max(0, int(std::floor(x.y - r))); py <= std::min(cam.height - 1, int(x.y + r)); ++py)
-        for (int px = std::max(0, int(std::floor(x.x - r))); px <= std::min(cam.width - 1, int(x.x + r));
-             ++px) {
-          const double f = filter.eval_normalized(x.x - (px + 0.5), x.y - (py + 0.5));
-          if (f > 0) out.push_back({uint32_t(py * cam.width + px), jump * f});
-        }
+      // One record per band of rows the filter footprint reaches; the pass over bands splats it.
+      const int py0 = std::max(0, int(std::floor(x.y - r))), py1 = std::min(cam.height - 1, int(x.y + r));
+      for (int band = py0 / band_rows; band <= py1 / band_rows; ++band) out[band].push_back({x, jump});
     }
     rays += local_rays;
     nonfinite += local_nonfinite;
@@ -160,14 +181,14 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
     for (uint64_t first = 0; first < chunks; first += wave) {
       const uint64_t count = std::min(wave, chunks - first);
       tbb::parallel_for(uint64_t(0), count, [&](uint64_t i) {
-        splats[i].clear();
+        for (auto& band : splats[i]) band.clear();
         run_chunk(first + i, splats[i]);
       });
-      for (uint64_t i = 0; i < count; ++i)
-        for (const Splat& sp : splats[i]) {
-          const int px = int(sp.pixel % cam.width), py = int(sp.pixel / cam.width);
-          gradient.set(px, py, gradient.get(px, py) + sp.value);
-        }
+      tbb::parallel_for(0, bands, [&](int b) {
+        const int row0 = b * band_rows, row1 = std::min(cam.height, row0 + band_rows);
+        for (uint64_t i = 0; i < count; ++i)
+          for (const Splat& sp : splats[i][b]) splat(sp, row0, row1);
+      });
     }
   });
   stats.rays += rays;
