@@ -19,11 +19,26 @@ double angle_between(const Vec3d& a, const Vec3d& b) { return std::acos(std::cla
 
 // A diffuse surface weighs what it sees by cos θ about its normal: an upper bound of cos θ over a ball seen
 // from x (the cone from x around it), kept at least 0.05 so that a loose bound cannot make a pdf tiny.
+// cos max(θ − β, 0) for θ the angle to the centre and β = asin(radius / d), expanded as
+// cos θ cos β + sin θ sin β: the sampling loop evaluates it for every node it visits, and acos, asin and cos
+// were a third of the secondary-edge pass.
 double cosine_weight(const Vec3d& normal, const Vec3d& x, const Vec3d& centre, double radius) {
   const double d = length(centre - x);
   if (d <= radius) return 1;
-  const double a = angle_between(normal, (centre - x) / d) - std::asin(radius / d);
-  return std::max(std::cos(std::max(a, 0.0)), 0.05);
+  const double cos_t = std::clamp(dot(normal, centre - x) / d, -1.0, 1.0);
+  const double sin_b = radius / d, cos_b = std::sqrt(1 - sin_b * sin_b);
+  if (cos_t >= cos_b) return 1;  // θ ≤ β
+  return std::max(cos_t * cos_b + std::sqrt(1 - cos_t * cos_t) * sin_b, 0.05);
+}
+
+// cos min(α + h, π) and cos max(α − h, 0) from cos α and h's cosine and sine (α, h in [0, π]).
+double cos_sum_clamped(double cos_a, double sin_a, double cos_h, double sin_h) {
+  if (cos_a <= -cos_h) return -1;  // α + h ≥ π
+  return cos_a * cos_h - sin_a * sin_h;
+}
+double cos_difference_clamped(double cos_a, double sin_a, double cos_h, double sin_h) {
+  if (cos_a >= cos_h) return 1;  // α ≤ h
+  return cos_a * cos_h + sin_a * sin_h;
 }
 
 }  // namespace
@@ -89,6 +104,7 @@ void EdgeTree::bound(Node& node, int begin, int end) const {
       node.offset_hi = std::max(node.offset_hi, dot(n, v));
     }
   }
+  node.cos_half = std::cos(node.half_angle), node.sin_half = std::sin(node.half_angle);
 }
 
 int EdgeTree::build(int begin, int end, int parent, int level) {
@@ -148,9 +164,11 @@ double EdgeTree::importance(const Node& n, const Vec3d& x, const Vec3d* above, b
   if (n.half_angle < kPi) {
     const Vec3d to_x = x - box_centre(n);
     const double d = length(to_x);
-    const double alpha = d > 0 ? angle_between(n.axis, to_x / d) : kPi / 2;
-    const double least = d * std::cos(std::min(alpha + n.half_angle, kPi)) - n.offset_hi;
-    const double most = d * std::cos(std::max(alpha - n.half_angle, 0.0)) - n.offset_lo;
+    // α is the angle between the axis and x − o (π/2 when x is at o).
+    const double cos_a = d > 0 ? std::clamp(dot(n.axis, to_x) / d, -1.0, 1.0) : 0.0;
+    const double sin_a = std::sqrt(1 - cos_a * cos_a);
+    const double least = d * cos_sum_clamped(cos_a, sin_a, n.cos_half, n.sin_half) - n.offset_hi;
+    const double most = d * cos_difference_clamped(cos_a, sin_a, n.cos_half, n.sin_half) - n.offset_lo;
     const double tolerance = 1e-9 * (1 + d + length(hi - lo));
     const bool all_front = least > tolerance, all_back = most < -tolerance;
     if (all_back || (all_front && !n.has_crease)) return 0;

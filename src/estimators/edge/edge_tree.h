@@ -37,6 +37,7 @@ class EdgeTree {
     CGAL::Bbox_3 box;
     Vec3d axis;                           ///< normal cone: unit axis …
     double half_angle = 0;                ///< … and half-angle (radians); ≥ π: any direction
+    double cos_half = 1, sin_half = 0;    ///< of half_angle (importance() bounds without trigonometry)
     double offset_lo = 0, offset_hi = 0;  ///< range of n · (v − box centre) over the faces' planes
     double length = 0;                    ///< Σ edge lengths
     int edges = 0;                        ///< how many edges lie below
