@@ -9,6 +9,7 @@
 // numbers and is shaded exactly as it would be alone.
 #include <boost/container/static_vector.hpp>
 #include <cmath>
+#include <stdexcept>
 
 #include "render/camera.h"
 #include "render/emitters.h"
@@ -62,6 +63,7 @@ class PathTracer {
   /// radiance() of count ≤ kBatch paths at once, path k from origins[k] along dirs[k] with rngs[k].
   void radiance(const Vec3<T>* origins, const Vec3<T>* dirs, const SampleRng* rngs, int count, Vec3<T>* L,
                 uint64_t& rays, int first_depth = 0) const {
+    if (count > kBatch) throw std::logic_error("PathTracer::radiance: more paths than one batch holds");
     const int max_depth = scene_.render.max_depth;
     Vec3<T> origin[kBatch], dir[kBatch], beta[kBatch];
     T prev_bsdf_pdf[kBatch];
