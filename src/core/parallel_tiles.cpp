@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
+#include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -52,6 +53,10 @@ void for_each_pixel_parallel(int width, int height, const TileOptions& options,
 }
 
 void with_thread_limit(int threads, const std::function<void()>& fn) {
+  // Already inside an arena of that size (the tile loop within an estimator's run): a nested arena would
+  // only add its start-up and the hand-over of the work to its threads.
+  const int wanted = threads > 0 ? threads : tbb::info::default_concurrency();
+  if (tbb::this_task_arena::max_concurrency() == wanted) return fn();
   tbb::task_arena arena(threads > 0 ? threads : int(tbb::task_arena::automatic));
   arena.execute(fn);
 }
