@@ -48,7 +48,7 @@ class Accel {
   /// single rays (kMinPacket or more rays), single rays otherwise.
   void intersect(const Ray* rays, int count, RayHit* out) const;
   void occluded(const Ray* rays, int count, bool* out) const;
-  /// One rtcIntersect4 of four rays costs about 2.7 rtcIntersect1 calls (bench_embree.cpp); the path
+  /// One rtcIntersect4 of four rays costs what 2.7–3.3 rtcIntersect1 calls do (bench_embree.cpp); the path
   /// tracer's paths were as fast or faster with packets from two rays up as from three (bench/compare.py).
   static constexpr int kMinPacket = 2;
   /// The Embree scene itself, for the benchmark of raw ray throughput (bench/bench_embree.cpp).
