@@ -9,6 +9,7 @@
 // numbers and is shaded exactly as it would be alone.
 #include <boost/container/static_vector.hpp>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "render/camera.h"
@@ -100,12 +101,9 @@ class PathTracer {
         const Vertex& x = v.emplace_back(*this, k, material, hit, wo_world, rngs[k], depth);
         if (!x.es.valid || !geometry_allows(bsdf_of(material), x.sf.ng, wo_world, x.es.wi)) continue;
         ++rays;
-        const double side = value(dot(x.sf.ng, x.es.wi)) > 0 ? 1.0 : -1.0;
-        const double tmax =
-            std::isfinite(value(x.es.distance)) ? value(x.es.distance) * (1 - 1e-4) - x.sf.offset : 1e30;
-        if (tmax <= 0) continue;
-        shadow[n_shadow] =
-            Ray{value(x.hit.p) + value(x.sf.ng) * (x.sf.offset * side), value(x.es.wi), 0, tmax};
+        const std::optional<Ray> r = shadow_ray_towards(x.hit, x.sf, value(x.es.wi), value(x.es.distance));
+        if (!r) continue;
+        shadow[n_shadow] = *r;
         shadow_of[n_shadow++] = int(v.size()) - 1;
       }
       bool occluded[kBatch];

@@ -3,8 +3,10 @@
 // orient the frame, keep light on the right side of the geometric normal, offset rays, weight strategies.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "render/bsdf.h"
+#include "scene/accel.h"
 #include "scene/reintersect.h"
 
 namespace vg {
@@ -39,6 +41,16 @@ ShadingFrame<T> shading_frame(const Bsdf<T>& bsdf, const SurfaceHit<T>& hit, con
   s.wo = s.frame.to_local(wo_world);
   s.offset = ray_offset(value(hit.p));
   return s;
+}
+
+/// The shadow ray from the hit towards unit dir, ending just short of `distance` away (infinite: the
+/// environment); none when the point is nearer than the ray offset (it then counts as blocked).
+template <class T>
+std::optional<Ray> shadow_ray_towards(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Vec3d& dir,
+                                      double distance) {
+  const double tmax = std::isfinite(distance) ? distance * (1 - 1e-4) - sf.offset : 1e30;
+  if (tmax <= 0) return std::nullopt;
+  return Ray{value(sf.origin_towards(hit.p, Vec3<T>(dir))), dir, 0, tmax};
 }
 
 /// Reflection must stay on the side of the geometric normal it came from, transmission must cross it:

@@ -9,6 +9,37 @@ namespace vg {
 
 namespace {
 
+// Embree's far limit for tmax (1e30 and beyond: unbounded).
+float embree_tfar(double tmax) { return tmax > 3e38 ? std::numeric_limits<float>::infinity() : float(tmax); }
+
+// One Embree ray from o + t d, t in (tmin, tmax).
+void fill_ray(RTCRay& ray, const Vec3d& o, const Vec3d& d, double tmin, double tmax) {
+  ray.org_x = float(o.x), ray.org_y = float(o.y), ray.org_z = float(o.z);
+  ray.dir_x = float(d.x), ray.dir_y = float(d.y), ray.dir_z = float(d.z);
+  ray.tnear = float(tmin);
+  ray.tfar = embree_tfar(tmax);
+  ray.mask = 0xffffffffu;
+  ray.flags = 0;
+  ray.time = 0;
+  ray.id = 0;
+}
+
+// A packet of rays[0 … count) (count ≤ 4); the unused lanes are invalid copies of ray 0.
+void fill_packet(RTCRay4& ray, int* valid, const Ray* rays, int count) {
+  for (int k = 0; k < 4; ++k) {
+    valid[k] = k < count ? -1 : 0;
+    const Ray& r = rays[k < count ? k : 0];
+    ray.org_x[k] = float(r.o.x), ray.org_y[k] = float(r.o.y), ray.org_z[k] = float(r.o.z);
+    ray.dir_x[k] = float(r.d.x), ray.dir_y[k] = float(r.d.y), ray.dir_z[k] = float(r.d.z);
+    ray.tnear[k] = float(r.tmin);
+    ray.tfar[k] = embree_tfar(r.tmax);
+    ray.mask[k] = 0xffffffffu;
+    ray.flags[k] = 0;
+    ray.time[k] = 0;
+    ray.id[k] = unsigned(k);
+  }
+}
+
 RTCDevice shared_device() {
   static RTCDevice device = [] {
     RTCDevice d = rtcNewDevice(nullptr);
@@ -54,13 +85,7 @@ RayHit Accel::intersect(const Vec3d& o, const Vec3d& d, double tmin, double tmax
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRayHit rh;
-  rh.ray.org_x = float(o.x), rh.ray.org_y = float(o.y), rh.ray.org_z = float(o.z);
-  rh.ray.dir_x = float(d.x), rh.ray.dir_y = float(d.y), rh.ray.dir_z = float(d.z);
-  rh.ray.tnear = float(tmin);
-  rh.ray.tfar = tmax > 3e38 ? std::numeric_limits<float>::infinity() : float(tmax);
-  rh.ray.mask = 0xffffffffu;
-  rh.ray.flags = 0;
-  rh.ray.time = 0;
+  fill_ray(rh.ray, o, d, tmin, tmax);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(scene_, &ctx, &rh);
@@ -80,17 +105,8 @@ void Accel::intersect4(const Ray* rays, int count, RayHit* out) const {
   rtcInitIntersectContext(&ctx);
   alignas(16) RTCRayHit4 rh;
   alignas(16) int valid[4];
+  fill_packet(rh.ray, valid, rays, count);
   for (int k = 0; k < 4; ++k) {
-    valid[k] = k < count ? -1 : 0;
-    const Ray& r = rays[k < count ? k : 0];
-    rh.ray.org_x[k] = float(r.o.x), rh.ray.org_y[k] = float(r.o.y), rh.ray.org_z[k] = float(r.o.z);
-    rh.ray.dir_x[k] = float(r.d.x), rh.ray.dir_y[k] = float(r.d.y), rh.ray.dir_z[k] = float(r.d.z);
-    rh.ray.tnear[k] = float(r.tmin);
-    rh.ray.tfar[k] = r.tmax > 3e38 ? std::numeric_limits<float>::infinity() : float(r.tmax);
-    rh.ray.mask[k] = 0xffffffffu;
-    rh.ray.flags[k] = 0;
-    rh.ray.time[k] = 0;
-    rh.ray.id[k] = unsigned(k);
     rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
   }
@@ -111,18 +127,7 @@ void Accel::occluded4(const Ray* rays, int count, bool* out) const {
   rtcInitIntersectContext(&ctx);
   alignas(16) RTCRay4 ray;
   alignas(16) int valid[4];
-  for (int k = 0; k < 4; ++k) {
-    valid[k] = k < count ? -1 : 0;
-    const Ray& r = rays[k < count ? k : 0];
-    ray.org_x[k] = float(r.o.x), ray.org_y[k] = float(r.o.y), ray.org_z[k] = float(r.o.z);
-    ray.dir_x[k] = float(r.d.x), ray.dir_y[k] = float(r.d.y), ray.dir_z[k] = float(r.d.z);
-    ray.tnear[k] = float(r.tmin);
-    ray.tfar[k] = r.tmax > 3e38 ? std::numeric_limits<float>::infinity() : float(r.tmax);
-    ray.mask[k] = 0xffffffffu;
-    ray.flags[k] = 0;
-    ray.time[k] = 0;
-    ray.id[k] = unsigned(k);
-  }
+  fill_packet(ray, valid, rays, count);
   rtcOccluded4(valid, scene_, &ctx, &ray);
   for (int k = 0; k < count; ++k) out[k] = ray.tfar[k] < 0;
 }
@@ -141,13 +146,7 @@ bool Accel::occluded(const Vec3d& o, const Vec3d& d, double tmin, double tmax) c
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRay ray;
-  ray.org_x = float(o.x), ray.org_y = float(o.y), ray.org_z = float(o.z);
-  ray.dir_x = float(d.x), ray.dir_y = float(d.y), ray.dir_z = float(d.z);
-  ray.tnear = float(tmin);
-  ray.tfar = tmax > 3e38 ? std::numeric_limits<float>::infinity() : float(tmax);
-  ray.mask = 0xffffffffu;
-  ray.flags = 0;
-  ray.time = 0;
+  fill_ray(ray, o, d, tmin, tmax);
   rtcOccluded1(scene_, &ctx, &ray);
   return ray.tfar < 0;
 }

@@ -119,10 +119,7 @@ class ReparamTracer {
       Ray packet[4];
       RayHit found[4];
       for (int k = 0; k < count; ++k) packet[k] = batch[i + k].ray;
-      if (count == 1)
-        found[0] = accel_.intersect(packet[0].o, packet[0].d, packet[0].tmin, packet[0].tmax);
-      else
-        accel_.intersect4(packet, count, found);
+      accel_.intersect(packet, count, found);  // a packet from Accel::kMinPacket rays up
       rays += count;
       for (int k = 0; k < count; ++k) {
         const int slot = batch[i + k].slot;
@@ -130,15 +127,6 @@ class ReparamTracer {
         record(found[k], aux[slot]);
       }
     }
-  }
-
-  // The shadow ray towards dir, ending just short of `distance` away (infinite: the environment); none when
-  // the point is nearer than the ray offset (it counts as blocked).
-  std::optional<Ray> shadow_ray_towards(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Vec3d& dir,
-                                        double distance) const {
-    const double tmax = std::isfinite(distance) ? distance * (1 - 1e-4) - sf.offset : 1e30;
-    if (tmax <= 0) return std::nullopt;
-    return Ray{value(sf.origin_towards(hit.p, Vec3<T>(dir))), dir, 0, tmax};
   }
 
   // The rays that choose the occluder for sample 0: all but sample 0 itself (when there are others). A
