@@ -2,8 +2,10 @@
 // variates or convolution, edge with only one boundary pass) on the benchmark scenes at 64×64, 4 spp, 1 and
 // 2 threads, with the rays each traced per second (compare with bench_embree.cpp's raw throughput).
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 #include <tbb/task_arena.h>
 
+#include <chrono>
 #include <functional>
 #include <map>
 
@@ -24,6 +26,31 @@ const vg::Scene& bench_scene(const std::string& name) {
   return cache.emplace(name, std::move(scene)).first->second;
 }
 
+// CPU time of every thread of the process (user + system), in seconds.
+double process_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  auto sec = [](const timeval& t) { return double(t.tv_sec) + 1e-6 * double(t.tv_usec); };
+  return sec(u.ru_utime) + sec(u.ru_stime);
+}
+
+// "cores_busy": the process's CPU time over the wall time of the timing loop, i.e. how many cores the run
+// kept busy on average (2.0: both, all the time). It tells a scheduling loss (serial set-up, idle workers:
+// cores_busy well under 2) from a machine that gives a second thread less than a whole core (cores_busy
+// near 2, speedup still short of it); TBB workers that spin briefly before sleeping count as busy.
+class CoresBusy {
+ public:
+  CoresBusy() : cpu_(process_cpu_seconds()), wall_(std::chrono::steady_clock::now()) {}
+  void report(benchmark::State& state) const {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_).count();
+    state.counters["cores_busy"] = (process_cpu_seconds() - cpu_) / wall;
+  }
+
+ private:
+  double cpu_;
+  std::chrono::steady_clock::time_point wall_;
+};
+
 void render(benchmark::State& state, const char* scene_name, const char* param_name, const char* estimator,
             Tweak tweak) {
   const vg::Scene& scene = bench_scene(scene_name);
@@ -36,11 +63,13 @@ void render(benchmark::State& state, const char* scene_name, const char* param_n
   req.tiles.threads = int(state.range(0));
   if (tweak) tweak(req.options);
   uint64_t rays = 0;
+  const CoresBusy busy;
   for (auto _ : state) {
     vg::Estimate e = vg::run_estimator(est, req);
     rays += e.rays;
     benchmark::DoNotOptimize(e.primal.values().data());
   }
+  busy.report(state);
   state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
   state.counters["rays_per_sample"] = double(rays) / double(state.iterations()) / (64.0 * 64 * req.spp);
 }
@@ -55,11 +84,13 @@ void tracing(benchmark::State& state, const char* scene_name) {
   vg::TileOptions tiles;
   tiles.threads = int(state.range(0));
   uint64_t rays = 0;
+  const CoresBusy busy;
   for (auto _ : state) {
     vg::RenderOutput out = vg::render_image(scene, scene_state, accel, 4, 0, tiles);
     rays += out.stats.rays;
     benchmark::DoNotOptimize(out.primal.values().data());
   }
+  busy.report(state);
   state.counters["rays_per_s"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
 }
 

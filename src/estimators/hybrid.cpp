@@ -1,5 +1,9 @@
 #include "estimators/hybrid.h"
 
+#include <tbb/parallel_invoke.h>
+
+#include <optional>
+
 #include "estimators/edge/edge_set.h"
 #include "estimators/edge/primary_edges.h"
 #include "estimators/reparam/reparam.h"
@@ -19,17 +23,25 @@ Estimate HybridEstimator::run(const EstimateRequest& r) const {
   const Accel accel(scene, base_positions(scene));  // one BVH for both passes
   ReparamOptions reparam = r.options.reparam;
   reparam.pixel = false;
-  Estimate e = run_reparam(r, reparam, &accel);
-  // The pixel integral's boundary term, exactly as the edge estimator computes it (same samples for a seed).
   const EdgeOptions& opt = r.options.edge;
+  // The edge pass's serial set-up is built beside the reparameterized render (as in edge.cpp).
+  Estimate e;
+  std::optional<SceneState<Dual>> state;
+  std::optional<SceneState<double>> state0;
+  std::optional<EdgeSet> set;
+  tbb::parallel_invoke([&] { e = run_reparam(r, reparam, &accel); },
+                       [&] {
+                         if (!opt.primary) return;
+                         set = extract_edges(scene);  // refuses non-manifold meshes by name
+                         state = scene_state_at<Dual>(scene, r.param, Dual(0.0, 0));
+                         state0 = lift<double>(scene);
+                       });
+  // The pixel integral's boundary term, exactly as the edge estimator computes it (same samples for a seed).
   if (!opt.primary) return e;
-  const SceneState<Dual> state = scene_state_at<Dual>(scene, r.param, Dual(0.0, 0));
-  const SceneState<double> state0 = lift<double>(scene);
-  const EdgeSet set = extract_edges(scene);  // refuses non-manifold meshes by name
   TileOptions tiles = r.tiles;
   tiles.label = "hybrid primary edges " + r.param->name;
   BoundaryStats stats;
-  add_primary_boundary(scene, set, state, state0, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp,
+  add_primary_boundary(scene, *set, *state, *state0, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp,
                        r.seed, tiles, e.gradient, stats);
   e.rays += stats.rays;
   e.nonfinite += stats.nonfinite;

@@ -1,6 +1,9 @@
 #include "estimators/edge/edge.h"
 
+#include <tbb/parallel_invoke.h>
+
 #include <memory>
+#include <optional>
 
 #include "estimators/edge/edge_set.h"
 #include "estimators/edge/edge_tree.h"
@@ -21,19 +24,26 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
   Accel accel(scene, base_positions(scene));
   TileOptions tiles = r.tiles;
   tiles.label = "edge interior " + r.param->name;
-  // Interior term: the naive estimator, on the same samples naive would use.
-  RenderOutput interior = render_image(scene, state, accel, r.spp, r.seed, tiles);
+  // Interior term: the naive estimator, on the same samples naive would use. The boundary passes' set-up
+  // (edge set, hierarchy, the scene at θ₀), serial and 8 % of a one-thread run, is built beside it: its
+  // thread joins the tile loop when done instead of leaving a core idle before the boundary passes.
+  RenderOutput interior;
+  std::optional<EdgeSet> set;
+  SceneState<double> state0;
+  std::unique_ptr<EdgeTree> tree;  // built once per run (the scene at θ₀), shared by every path vertex
+  tbb::parallel_invoke([&] { interior = render_image(scene, state, accel, r.spp, r.seed, tiles); },
+                       [&] {
+                         set = extract_edges(scene);  // refuses non-manifold meshes by name
+                         state0 = lift<double>(scene);
+                         if (opt.secondary && opt.hierarchy) tree = std::make_unique<EdgeTree>(scene, *set);
+                       });
   Estimate e = estimate_from(std::move(interior));
-  const EdgeSet set = extract_edges(scene);  // refuses non-manifold meshes by name
-  const SceneState<double> state0 = lift<double>(scene);
   BoundaryStats stats;
   if (opt.primary)
-    add_primary_boundary(scene, set, state, state0, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp,
+    add_primary_boundary(scene, *set, state, state0, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp,
                          r.seed, tiles, e.gradient, stats);
   if (opt.secondary) {
-    // Built once per run (the scene at θ₀), shared by every path vertex of the pass.
-    const std::unique_ptr<EdgeTree> tree = opt.hierarchy ? std::make_unique<EdgeTree>(scene, set) : nullptr;
-    add_secondary_boundary(scene, set, tree.get(), state, state0, accel,
+    add_secondary_boundary(scene, *set, tree.get(), state, state0, accel,
                            opt.secondary_spp > 0 ? opt.secondary_spp : r.spp, r.seed, tiles, e.gradient,
                            stats);
   }
