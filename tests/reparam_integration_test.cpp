@@ -159,6 +159,37 @@ TEST(ReparamIntegration, ControlVariatesReduceVariance) {
   EXPECT_LT(stdev[1], 0.92 * stdev[0]);  // measured 0.84 and 0.82 for two seed sets
 }
 
+// Integrals that are constant in θ are evaluated in double (ReparamOptions::double_where_constant): the
+// images must be those of the all-Jet tracer, up to the rounding of Jet division (a · (1/b), not a / b),
+// for parameters that move the occluder, the receiver, the light or the camera.
+TEST(ReparamIntegration, IntegralsEvaluatedInDoubleChangeNothing) {
+  const std::pair<const char*, const char*> cases[] = {{"shadow.json", "occluder.translate.x"},
+                                                       {"shadow.json", "floor.rotate.x"},
+                                                       {"shadow.json", "light.translate.y"},
+                                                       {"shadow.json", "camera.translate.x"},
+                                                       {"fig3_glossy.json", "object.rotate.z"}};
+  for (auto [scene_name, param_name] : cases) {
+    SCOPED_TRACE(std::string(scene_name) + " " + param_name);
+    Scene scene = test::small_scene(scene_name, 24);
+    const Parameter p = find_parameter(scene, param_name);
+    EstimatorOptions all_jet;
+    all_jet.reparam.double_where_constant = false;
+    const Estimate a = test::estimate(scene, "reparam", &p, 4, 3, all_jet);
+    const Estimate b = test::estimate(scene, "reparam", &p, 4, 3, EstimatorOptions{});
+    double scale = 0, worst = 0, gradient = 0;
+    for (size_t i = 0; i < a.gradient.values().size(); ++i) {
+      scale = std::max(scale, std::abs(a.primal.values()[i]));
+      gradient = std::max(gradient, std::abs(a.gradient.values()[i]));
+      worst = std::max({worst, std::abs(a.primal.values()[i] - b.primal.values()[i]),
+                        std::abs(a.gradient.values()[i] - b.gradient.values()[i])});
+    }
+    EXPECT_GT(gradient, 0.01);  // a gradient to compare
+    EXPECT_LE(worst, 1e-9 * std::max(scale, gradient))
+        << "primal up to " << scale << ", gradient " << gradient;
+    EXPECT_EQ(a.rays, b.rays);
+  }
+}
+
 TEST(ReparamIntegration, RefusesPointLightsByName) {
   const char* text = R"({
     "camera": {"look_at": {"origin": [0, -3, 1], "target": [0, 0, 0]}, "size": [8, 8]},

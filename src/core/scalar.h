@@ -54,6 +54,15 @@ inline T seed_variable(double v, int k) {
     return T(v);
 }
 
+/// True when some derivative component is non-zero (never for double).
+inline bool has_derivative(double) { return false; }
+template <int N>
+inline bool has_derivative(const ceres::Jet<double, N>& x) {
+  for (int k = 0; k < N; ++k)
+    if (x.v[k] != 0) return true;
+  return false;
+}
+
 /// True when the value and every derivative are finite.
 inline bool all_finite(double x) { return std::isfinite(x); }
 template <int N>

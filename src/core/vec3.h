@@ -78,6 +78,10 @@ inline Vec3<T> detach(const Vec3<T>& v) {
   return Vec3<T>(value(v));
 }
 template <class T>
+inline bool has_derivative(const Vec3<T>& v) {
+  return has_derivative(v.x) || has_derivative(v.y) || has_derivative(v.z);
+}
+template <class T>
 inline bool all_finite(const Vec3<T>& v) {
   return all_finite(v.x) && all_finite(v.y) && all_finite(v.z);
 }

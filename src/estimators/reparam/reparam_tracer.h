@@ -3,7 +3,9 @@
 // solid angle, narrow BSDF lobe) is reparameterized by a rotation that follows the occluder found by
 // auxiliary rays (§4.1, §4.3); large-support BSDF integrals are first convolved with a vMF kernel (§4.2, App.
 // D); each sample is a pair of correlated paths combined with control variates (§5.3–5.4). Sampling decisions
-// are all made at θ₀ (detached); only the rotations and the weights carry derivatives.
+// are all made at θ₀ (detached); only the rotations and the weights carry derivatives. An integral whose
+// inputs carry no derivative and whose auxiliary rays found only meshes the parameter does not move is
+// constant in θ: it is evaluated in double (the value the Jet would compute, without its derivative half).
 #include <algorithm>
 #include <boost/container/small_vector.hpp>
 #include <optional>
@@ -61,7 +63,8 @@ class ReparamTracer {
         filter_(filter),
         opt_(options),
         correction_(correction),
-        moves_(moving_meshes(state)) {
+        moves_(moving_meshes(state)),
+        only_geometry_moves_(options.double_where_constant && only_geometry_moves(state)) {
     // Emitter integrals are convolved when every emitter is a rectangle (the choice of emitter is then the
     // outer sample's); otherwise they are all left as light samples.
     if (!opt_.emitter_convolution) return;
@@ -104,6 +107,52 @@ class ReparamTracer {
     }
   }
 
+  // Whether θ moves nothing but mesh vertices (no material, emitter or camera quantity): then an integral
+  // whose inputs are constant and whose rays met only still meshes is constant too.
+  static bool only_geometry_moves(const SceneState<T>& s) {
+    static_assert(sizeof(MaterialState<T>) == 8 * sizeof(T) && sizeof(EmitterState<T>) == 6 * sizeof(T),
+                  "a new material or emitter quantity must be checked here");
+    for (const MaterialState<T>& m : s.materials)
+      if (has_derivative(m.albedo) || has_derivative(m.specular) || has_derivative(m.roughness) ||
+          has_derivative(m.ior))
+        return false;
+    for (const EmitterState<T>& e : s.emitters)
+      if (has_derivative(e.radiance) || has_derivative(e.position)) return false;
+    return !has_derivative(s.camera.origin);
+  }
+
+  // The scene in U: the Jet state for U = T, the θ₀ state for double (the same values wherever an integral
+  // evaluated in double looks: still meshes, materials, emitters and camera).
+  template <class U>
+  const SceneState<U>& state_of() const {
+    if constexpr (std::is_same_v<U, T>)
+      return state_;
+    else
+      return state0_;
+  }
+
+  // No auxiliary ray of the integral met a mesh the parameter moves.
+  bool found_only_still(const Scratch<RayHit>& hits) const {
+    for (const RayHit& h : hits)
+      if (h.hit() && moves_[h.mesh]) return false;
+    return true;
+  }
+
+  // A shading point (position, normals, outgoing direction) and path weights that carry no derivative: what
+  // an integral's evaluation reads besides its auxiliary rays' hits.
+  bool constant_vertex(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Vec3<T>& beta,
+                       const T& W) const {
+    return only_geometry_moves_ && !has_derivative(hit.p) && !has_derivative(sf.ng) &&
+           !has_derivative(sf.ns) && !has_derivative(sf.wo) && !has_derivative(beta) && !has_derivative(W);
+  }
+
+  static Scratch<AuxHit<double>> values_of(const Scratch<AuxHit<T>>& aux) {
+    Scratch<AuxHit<double>> out(aux.size());
+    for (size_t i = 0; i < aux.size(); ++i)
+      out[i] = {aux[i].hit, aux[i].object, value(aux[i].p), value(aux[i].n)};
+    return out;
+  }
+
   // One auxiliary ray of an integral, for slot `slot` of its arrays.
   struct AuxRay {
     Ray ray;
@@ -132,20 +181,33 @@ class ReparamTracer {
   // The rays that choose the occluder for sample 0: all but sample 0 itself (when there are others). A
   // rotation that depends on where the sample it rotates landed breaks E[∂W/∂θ] = 0, which biases both the
   // estimate and its control variate; the reference implementation likewise kept its own samples apart.
-  static std::span<const AuxHit<T>> others(std::span<const AuxHit<T>> aux) {
+  template <class U>
+  static std::span<const AuxHit<U>> others(std::span<const AuxHit<U>> aux) {
     return aux.size() < 2 ? aux : aux.subspan(1);
   }
 
-  static Rotation<T> follow(const Vec3<T>& x, const OccluderChoice<T>& c) {
-    return c.which == OccluderCase::kNone ? Rotation<T>::identity() : rotation_following(x, c.p);
+  template <class U>
+  static Rotation<U> follow(const Vec3<U>& x, const OccluderChoice<U>& c) {
+    return c.which == OccluderCase::kNone ? Rotation<U>::identity() : rotation_following(x, c.p);
   }
 
   // Density of the pixel integral over solid angle, up to a constant: normalised filter × film/solid-angle
   // Jacobian (1 / cos³ for a pinhole).
-  T pixel_density(const Vec3<T>& dir, int px, int py) const {
-    T fx, fy, c;
-    if (!film_position(state_.camera, scene_.camera, dir, fx, fy, c)) return T(0.0);
-    return filter_.eval_normalized(fx - T(px + 0.5), fy - T(py + 0.5)) / (c * c * c);
+  template <class U>
+  U pixel_density(const Vec3<U>& dir, int px, int py) const {
+    U fx, fy, c;
+    if (!film_position(state_of<U>().camera, scene_.camera, dir, fx, fy, c)) return U(0.0);
+    return filter_.eval_normalized(fx - U(px + 0.5), fy - U(py + 0.5)) / (c * c * c);
+  }
+
+  // The camera ray dir0 rotated to follow the occluder the other camera rays found, and its weight: Eq. 15
+  // with the filter as kernel, W = density(Rω, θ) / density(ω, θ₀).
+  template <class U>
+  void rotate_camera_ray(const Vec3<U>& origin, const Vec3d& dir0, std::span<const AuxHit<U>> aux, int px,
+                         int py, Vec3<U>& dir, U& W) const {
+    dir = follow(origin, choose_occluder(origin, others(aux))).apply(Vec3<U>(dir0));
+    const U density0 = pixel_density(Vec3<U>(dir0), px, py);
+    W = value(density0) > 0 ? pixel_density(dir, px, py) / detach(density0) : U(1.0);
   }
 
   void trace(int px, int py, const SampleRng& shared, const SampleRng& own, PathContributions<T>& out,
@@ -176,10 +238,17 @@ class ReparamTracer {
       path(origin, Vec3<T>(dir0), first, Vec3<T>(T(fis_weight)), T(1.0), shared, own, out, rays);
       return;
     }
-    const Vec3<T> dir = follow(origin, choose_occluder(origin, others(view(aux)))).apply(Vec3<T>(dir0));
-    // Eq. 15 with the filter as kernel: weight = density(Rω, θ) / density(ω, θ₀).
-    const T density0 = pixel_density(Vec3<T>(dir0), px, py);
-    T W = value(density0) > 0 ? pixel_density(dir, px, py) / detach(density0) : T(1.0);
+    Vec3<T> dir;
+    T W;
+    if (only_geometry_moves_ && found_only_still(hits)) {  // the camera does not move either
+      const Scratch<AuxHit<double>> aux0 = values_of(aux);
+      Vec3d d;
+      double w;
+      rotate_camera_ray<double>(value(origin), dir0, view(aux0), px, py, d, w);
+      dir = Vec3<T>(d), W = T(w);
+    } else {
+      rotate_camera_ray<T>(origin, dir0, view(aux), px, py, dir, W);
+    }
     path(origin, dir, first, Vec3<T>(T(fis_weight)), W, shared, own, out, rays);
   }
 
@@ -212,7 +281,7 @@ class ReparamTracer {
       const Bsdf<double> bsdf0(scene_.materials[mesh.material].type, state0_.materials[mesh.material]);
       SurfaceHit<double> hit0;
       hit0.p = value(hit.p), hit0.ng = value(hit.ng), hit0.ns = value(hit.ns);
-      const Detached at0{bsdf0, shading_frame(bsdf0, hit0, value(wo_world)), value(wo_world)};
+      const Detached at0{bsdf0, hit0, shading_frame(bsdf0, hit0, value(wo_world)), value(wo_world)};
       emitter_integral(hit, sf, bsdf, at0, beta, W, shared, own, depth, out, rays);
       if (!bsdf_integral(hit, sf, bsdf, at0, wo_world, beta, W, prev_bsdf_pdf, origin, dir, rh, shared, own,
                          depth, rays)) {
@@ -225,6 +294,7 @@ class ReparamTracer {
   // The shading point at θ₀ (double): what detached sampling decisions look at.
   struct Detached {
     const Bsdf<double>& bsdf;
+    const SurfaceHit<double>& hit;  ///< position and normals only
     ShadingFrame<double> sf;
     Vec3d wo_world;
   };
@@ -232,17 +302,18 @@ class ReparamTracer {
   // The solid-angle density of sampling the emitter triangle that `es` chose, along direction w, from the
   // shading point x0 and the scene at θ₀: p = P(triangle) / area · t² / cos, with t and cos for the
   // triangle's plane (emitters are planar rectangles and disks), so that only w carries a derivative.
-  T area_pdf_seen_from_theta0(const Emitter& e, const EmitterSample<double>& es, const Vec3d& x0,
-                              const Vec3<T>& w) const {
+  template <class U>
+  U area_pdf_seen_from_theta0(const Emitter& e, const EmitterSample<double>& es, const Vec3d& x0,
+                              const Vec3<U>& w) const {
     const auto& P = state0_.positions[e.mesh];
     const auto& tri = scene_.meshes[e.mesh].triangles[es.triangle];
     const Vec3d c = cross(P[tri[1]] - P[tri[0]], P[tri[2]] - P[tri[0]]);
     const double area = 0.5 * length(c);
     const Vec3d n = c / (2 * area);
     const double d = dot(n, P[tri[0]] - x0);  // signed distance of the plane from x0
-    const T cos_w = abs(dot(Vec3<T>(n), w));
+    const U cos_w = abs(dot(Vec3<U>(n), w));
     const double choice = emitter_choice_probability(scene_) * triangle_choice_probability(e, es.triangle);
-    return T(choice * d * d / area) / (cos_w * cos_w * cos_w);
+    return U(choice * d * d / area) / (cos_w * cos_w * cos_w);
   }
 
   // Next-event estimation with n light samples, reparameterized by the mean of the occluders they hit (or the
@@ -273,30 +344,52 @@ class ReparamTracer {
     Scratch<Vec3d> directions;  // only the grazing choice looks at them
     if (opt_.grazing_emitter_occluder)
       for (int k = 0; k < n; ++k) directions.push_back(samples[k].wi);
+    // Constant in θ when nothing it looks at moves: evaluated in double.
+    bool constant = constant_vertex(hit, sf, beta, W) && found_only_still(hits);
+    for (const EmitterSample<double>& es : samples)
+      if (es.valid && scene_.emitters[es.emitter].is_area() && moves_[scene_.emitters[es.emitter].mesh])
+        constant = false;
+    if (constant) {
+      const Scratch<AuxHit<double>> occluders0 = values_of(occluders);
+      light_samples<double>(at0.hit, at0.sf, at0.bsdf, value(beta), value(W), view(occluders0), samples,
+                            visible, view(directions), depth, out);
+    } else {
+      light_samples<T>(hit, sf, bsdf, beta, W, view(occluders), samples, visible, view(directions), depth,
+                       out);
+    }
+  }
+
+  // The light samples of emitter_integral, each rotated to follow the occluders the others found, into
+  // out's slots (U: T, or double where the integral is constant in θ).
+  template <class U>
+  void light_samples(const SurfaceHit<U>& hit, const ShadingFrame<U>& sf, const Bsdf<U>& bsdf,
+                     const Vec3<U>& beta, const U& W, std::span<const AuxHit<U>> occluders,
+                     const Scratch<EmitterSample<double>>& samples, const Scratch<char>& visible,
+                     std::span<const Vec3d> directions, int depth, PathContributions<T>& out) const {
+    const int n = opt_.aux_rays;
     for (int k = 0; k < n; ++k) {
       const EmitterSample<double>& es = samples[k];
       if (!es.valid) continue;
       // Leave-one-out: sample k is rotated by the occluders the other samples found, so its rotation does not
       // depend on where it landed and E[∂W_k/∂θ] = 0 holds. Occluded samples contribute nothing but keep
       // their weight, which the other path's control variate needs.
-      const auto p = opt_.grazing_emitter_occluder
-                         ? most_grazing_occluder<T>(view(occluders), view(directions), k)
-                         : mean_of_occluders<T>(view(occluders), k);
-      const Rotation<T> R = p ? rotation_following(hit.p, *p) : Rotation<T>::identity();
+      const auto p = opt_.grazing_emitter_occluder ? most_grazing_occluder<U>(occluders, directions, k)
+                                                   : mean_of_occluders<U>(occluders, k);
+      const Rotation<U> R = p ? rotation_following(hit.p, *p) : Rotation<U>::identity();
       const Emitter& e = scene_.emitters[es.emitter];
-      const Vec3<T> wi = R.apply(Vec3<T>(es.wi));
-      // The integrand at the rotated direction, in T: the emitter is re-intersected along it.
-      Vec3<T> Le;
-      T light_pdf;
+      const Vec3<U> wi = R.apply(Vec3<U>(es.wi));
+      // The integrand at the rotated direction: the emitter is re-intersected along it.
+      Vec3<U> Le;
+      U light_pdf;
       if (e.is_area()) {
-        SurfaceHit<T> y = reintersect(scene_, state_, e.mesh, es.triangle, hit.p, wi);
-        T cos_light = -dot(y.ng, wi);
+        SurfaceHit<U> y = reintersect(scene_, state_of<U>(), e.mesh, es.triangle, hit.p, wi);
+        U cos_light = -dot(y.ng, wi);
         if (!(value(cos_light) > 0) || !(value(y.t) > 0)) continue;
-        Le = state_.emitters[es.emitter].radiance * falloff_profile(e, y.u, y.v);
+        Le = state_of<U>().emitters[es.emitter].radiance * falloff_profile(e, y.u, y.v);
         light_pdf = area_emitter_pdf(scene_, e, y, y.t * y.t, cos_light);
       } else {
-        Le = environment_radiance(e, state_.emitters[es.emitter], wi);
-        light_pdf = T(emitter_choice_probability(scene_)) * environment_pdf(e, wi);
+        Le = environment_radiance(e, state_of<U>().emitters[es.emitter], wi);
+        light_pdf = U(emitter_choice_probability(scene_)) * environment_pdf(e, wi);
       }
       Contribution<T>& c = out.light_sample(depth, k);
       // The weight p(Rω) / p(ω) (Eq. 15, 20), with p the light's density as seen from the shading point at θ₀
@@ -306,13 +399,13 @@ class ReparamTracer {
       // only through the rotation: E[∂W] = 0 exactly where no occluder rotates the samples, and otherwise
       // only the flux of the density across the light's outline under the rotation's (small) velocity
       // remains.
-      const T p_fixed = e.is_area() ? area_pdf_seen_from_theta0(e, es, value(hit.p), wi) : light_pdf;
-      c.W = W * p_fixed / detach(p_fixed);
+      const U p_fixed = e.is_area() ? area_pdf_seen_from_theta0(e, es, value(hit.p), wi) : light_pdf;
+      c.W = T(W * p_fixed / detach(p_fixed));
       if (!visible[k]) continue;
-      const Vec3<T> wi_local = sf.frame.to_local(wi);
-      const Vec3<T> f = bsdf.eval(sf.wo, wi_local);
-      const T w_mis = power_heuristic(T(double(n)) * light_pdf, bsdf.pdf(sf.wo, wi_local));
-      c.f = beta * f * Le * (w_mis / (T(double(n)) * p_fixed));
+      const Vec3<U> wi_local = sf.frame.to_local(wi);
+      const Vec3<U> f = bsdf.eval(sf.wo, wi_local);
+      const U w_mis = power_heuristic(U(double(n)) * light_pdf, bsdf.pdf(sf.wo, wi_local));
+      c.f = Vec3<T>(beta * f * Le * (w_mis / (U(double(n)) * p_fixed)));
     }
   }
 
@@ -447,17 +540,9 @@ class ReparamTracer {
       }
       trace_aux_rays(batch, aux, hits, rays);
       next = hits[0];
-      const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, others(view(aux)))).apply(Vec3<T>(dir0));
-      const Vec3<T> wi_local = sf.frame.to_local(wi);
-      const T pdf = bsdf.pdf(sf.wo, wi_local);
-      if (!(value(pdf) > 0)) return false;
-      W *= pdf / detach(pdf);
-      if (!geometry_allows(bsdf, sf.ng, wo_world, wi)) return false;
-      beta *= bsdf.eval(sf.wo, wi_local) / pdf;
-      prev_bsdf_pdf = pdf;
-      origin = sf.origin_towards(hit.p, wi);
-      dir = wi;
-      return true;
+      return step_path([&](const auto& hit, const auto& sf, const auto& bsdf, const auto& wo_world, auto aux,
+                           auto& step) { return continue_in_lobe(hit, sf, bsdf, wo_world, aux, dir0, step); },
+                       hit, sf, bsdf, at0, wo_world, aux, hits, beta, W, prev_bsdf_pdf, origin, dir);
     }
     // Large support (Eq. 18, App. D): outer direction ω by the BSDF's own sampling at θ₀ (shared by the
     // pair), inner direction μ ~ vMF(κ) around it (own), μ reparameterized; weight f(Rμ) k(Rμ, ω) / (C p(ω)
@@ -483,18 +568,90 @@ class ReparamTracer {
     // μ0 below the surface traces nothing: the path ends there (below, whatever the rotation does to it).
     const bool traced0 = !batch.empty() && batch[0].slot == 0;
     next = hits[0];
-    const Vec3<T> wi = follow(hit.p, choose_occluder(hit.p, others(view(aux)))).apply(Vec3<T>(mu0));
-    const Vec3<T> wi_local = sf.frame.to_local(wi);
-    const T kernel = pdf_vmf(opt_.kappa, dot(wi, Vec3<T>(omega)));
-    const double kernel0 = pdf_vmf(opt_.kappa, dot(mu0, omega));
-    W *= kernel / T(kernel0);
-    if (!traced0 || !geometry_allows(bsdf, sf.ng, wo_world, wi)) return false;  // the kernel spilled below
-    const T C = correction_(dot(wi, Vec3<T>(at0.sf.frame.n)));
-    beta *= bsdf.eval(sf.wo, wi_local) / (C * outer.pdf);
+    const Kernel kernel{omega, at0.sf.frame.n, mu0, outer.pdf, traced0};
+    return step_path(
+        [&](const auto& hit, const auto& sf, const auto& bsdf, const auto& wo_world, auto aux, auto& step) {
+          return continue_in_kernel(hit, sf, bsdf, wo_world, aux, kernel, step);
+        },
+        hit, sf, bsdf, at0, wo_world, aux, hits, beta, W, prev_bsdf_pdf, origin, dir);
+  }
+
+  // What a BSDF integral reads and updates of its path: throughput and weight in; throughput, weight, the
+  // next segment and the BSDF density for the next vertex's MIS out.
+  template <class U>
+  struct Step {
+    Vec3<U> beta;
+    U W;
+    U prev_bsdf_pdf{0.0};
+    Vec3<U> origin, dir;
+  };
+
+  // Runs eval (continue_in_lobe or continue_in_kernel) in double when the integral is constant in θ (a
+  // constant vertex whose auxiliary rays met only still meshes), else in T, and writes the step back.
+  template <class Eval>
+  bool step_path(const Eval& eval, const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Bsdf<T>& bsdf,
+                 const Detached& at0, const Vec3<T>& wo_world, const Scratch<AuxHit<T>>& aux,
+                 const Scratch<RayHit>& hits, Vec3<T>& beta, T& W, T& prev_bsdf_pdf, Vec3<T>& origin,
+                 Vec3<T>& dir) const {
+    bool go;
+    if (constant_vertex(hit, sf, beta, W) && found_only_still(hits)) {
+      const Scratch<AuxHit<double>> aux0 = values_of(aux);
+      Step<double> s{value(beta), value(W)};
+      go = eval(at0.hit, at0.sf, at0.bsdf, at0.wo_world, view(aux0), s);
+      beta = Vec3<T>(s.beta), W = T(s.W);
+      if (go) prev_bsdf_pdf = T(s.prev_bsdf_pdf), origin = Vec3<T>(s.origin), dir = Vec3<T>(s.dir);
+      return go;
+    }
+    Step<T> s{beta, W};
+    go = eval(hit, sf, bsdf, wo_world, view(aux), s);
+    beta = s.beta, W = s.W;
+    if (go) prev_bsdf_pdf = s.prev_bsdf_pdf, origin = s.origin, dir = s.dir;
+    return go;
+  }
+
+  // Small support: the lobe sample dir0 rotated to follow the occluder the other samples found.
+  template <class U>
+  bool continue_in_lobe(const SurfaceHit<U>& hit, const ShadingFrame<U>& sf, const Bsdf<U>& bsdf,
+                        const Vec3<U>& wo_world, std::span<const AuxHit<U>> aux, const Vec3d& dir0,
+                        Step<U>& s) const {
+    const Vec3<U> wi = follow(hit.p, choose_occluder(hit.p, others(aux))).apply(Vec3<U>(dir0));
+    const Vec3<U> wi_local = sf.frame.to_local(wi);
+    const U pdf = bsdf.pdf(sf.wo, wi_local);
+    if (!(value(pdf) > 0)) return false;
+    s.W *= pdf / detach(pdf);
+    if (!geometry_allows(bsdf, sf.ng, wo_world, wi)) return false;
+    s.beta *= bsdf.eval(sf.wo, wi_local) / pdf;
+    s.prev_bsdf_pdf = pdf;
+    s.origin = sf.origin_towards(hit.p, wi);
+    s.dir = wi;
+    return true;
+  }
+
+  // The convolved integral's detached pieces: outer direction ω, the shading normal at θ₀, the inner sample
+  // μ0 that continues the path, the outer sample's density, and whether μ0 was above the surface.
+  struct Kernel {
+    Vec3d omega, normal0, mu0;
+    double outer_pdf;
+    bool traced0;
+  };
+
+  // Large support: μ0 rotated, weighted by the vMF kernel's ratio k(Rμ, ω) / k(μ, ω) and divided by C.
+  template <class U>
+  bool continue_in_kernel(const SurfaceHit<U>& hit, const ShadingFrame<U>& sf, const Bsdf<U>& bsdf,
+                          const Vec3<U>& wo_world, std::span<const AuxHit<U>> aux, const Kernel& k,
+                          Step<U>& s) const {
+    const Vec3<U> wi = follow(hit.p, choose_occluder(hit.p, others(aux))).apply(Vec3<U>(k.mu0));
+    const Vec3<U> wi_local = sf.frame.to_local(wi);
+    const U kernel = pdf_vmf(opt_.kappa, dot(wi, Vec3<U>(k.omega)));
+    const double kernel0 = pdf_vmf(opt_.kappa, dot(k.mu0, k.omega));
+    s.W *= kernel / U(kernel0);
+    if (!k.traced0 || !geometry_allows(bsdf, sf.ng, wo_world, wi)) return false;  // the kernel spilled below
+    const U C = correction_(dot(wi, Vec3<U>(k.normal0)));
+    s.beta *= bsdf.eval(sf.wo, wi_local) / (C * k.outer_pdf);
     // MIS falls back to the BSDF's own density, as the paper does (§6): consistent on both strategies.
-    prev_bsdf_pdf = bsdf.pdf(sf.wo, wi_local);
-    origin = sf.origin_towards(hit.p, wi);
-    dir = wi;
+    s.prev_bsdf_pdf = bsdf.pdf(sf.wo, wi_local);
+    s.origin = sf.origin_towards(hit.p, wi);
+    s.dir = wi;
     return true;
   }
 
@@ -507,6 +664,7 @@ class ReparamTracer {
   const HemisphereCorrection& correction_;
   std::vector<EmitterPlane> planes_;  ///< per emitter when emitter integrals are convolved, else empty
   std::vector<char> moves_;           ///< per mesh: whether the parameter moves it (moving_meshes)
+  bool only_geometry_moves_;  ///< θ moves mesh vertices only (only_geometry_moves), and double_where_constant
 };
 
 }  // namespace vg
