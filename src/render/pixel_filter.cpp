@@ -74,6 +74,12 @@ double PixelFilter::sample_1d(double u, double& density) const {
   return -radius_ + (i + t) * width_;
 }
 
+void PixelFilter::sample_offset(double u1, double u2, double& dx, double& dy) const {
+  double density;
+  dx = sample_1d(u1, density);
+  dy = sample_1d(u2, density);
+}
+
 PixelFilter::Sample PixelFilter::sample(double u1, double u2) const {
   double dens_x, dens_y;
   Sample s;

@@ -37,6 +37,9 @@ class PixelFilter {
     double weight;  ///< eval_normalized / pdf
   };
   Sample sample(double u1, double u2) const;
+  /// sample()'s offset alone, without its weight (two exps and a division fewer): for rays that only
+  /// probe the footprint, as reparam's auxiliary camera rays do.
+  void sample_offset(double u1, double u2, double& dx, double& dy) const;
   /// pdf of one axis (per unit offset).
   double pdf_1d(double x) const;
 

@@ -43,6 +43,17 @@ ShadingFrame<T> shading_frame(const Bsdf<T>& bsdf, const SurfaceHit<T>& hit, con
   return s;
 }
 
+/// A frame found in double as a frame in T, without derivatives.
+template <class T>
+ShadingFrame<T> lift_frame(const ShadingFrame<double>& f) {
+  ShadingFrame<T> o;
+  o.ng = Vec3<T>(f.ng), o.ns = Vec3<T>(f.ns);
+  o.frame.s = Vec3<T>(f.frame.s), o.frame.t = Vec3<T>(f.frame.t), o.frame.n = Vec3<T>(f.frame.n);
+  o.wo = Vec3<T>(f.wo);
+  o.offset = f.offset;
+  return o;
+}
+
 /// The shadow ray from the hit towards unit dir, ending just short of `distance` away (infinite: the
 /// environment); none when the point is nearer than the ray offset (it then counts as blocked).
 template <class T>

@@ -18,6 +18,17 @@ struct SurfaceHit {
   T area{0.0};         ///< area of the hit triangle
 };
 
+/// A hit found in double as a hit in T, without derivatives (for a hit that nothing moves).
+template <class T>
+SurfaceHit<T> lift_hit(const SurfaceHit<double>& h) {
+  SurfaceHit<T> o;
+  o.mesh = h.mesh, o.triangle = h.triangle;
+  o.t = T(h.t), o.b1 = T(h.b1), o.b2 = T(h.b2);
+  o.p = Vec3<T>(h.p), o.ng = Vec3<T>(h.ng), o.ns = Vec3<T>(h.ns);
+  o.u = T(h.u), o.v = T(h.v), o.area = T(h.area);
+  return o;
+}
+
 /// Position and unit geometric normal at barycentrics (b1, b2): a point attached to the (moving) surface.
 template <class T>
 void surface_position(const Scene& scene, const SceneState<T>& state, int mesh, int tri, double b1, double b2,

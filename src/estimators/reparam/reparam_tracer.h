@@ -223,13 +223,17 @@ class ReparamTracer {
     for (int k = 0; k < n; ++k) {
       // Reparameterized, the camera samples are the pair's own (§5.4); left alone (hybrid), the camera ray
       // is an ordinary sample, which the pair shares like every other one (and as naive and edge draw it).
-      PixelFilter::Sample fs = opt_.pixel
-                                   ? filter_.sample(own.get(reparam_dims::kPixel + 2 * k),
-                                                    own.get(reparam_dims::kPixel + 2 * k + 1))
-                                   : filter_.sample(shared.get(dims::kFilterX), shared.get(dims::kFilterY));
+      // Only ray 0's filter weight is used: the others are drawn without it.
+      const double u1 = opt_.pixel ? own.get(reparam_dims::kPixel + 2 * k) : shared.get(dims::kFilterX);
+      const double u2 = opt_.pixel ? own.get(reparam_dims::kPixel + 2 * k + 1) : shared.get(dims::kFilterY);
+      PixelFilter::Sample fs;
+      if (k == 0)
+        fs = filter_.sample(u1, u2), fis_weight = fs.weight;
+      else
+        filter_.sample_offset(u1, u2, fs.dx, fs.dy);
       const Vec3d d = camera_direction(state_.camera, scene_.camera, px + 0.5 + fs.dx, py + 0.5 + fs.dy);
       batch.push_back({Ray{value(origin), d}, k});
-      if (k == 0) dir0 = d, fis_weight = fs.weight;
+      if (k == 0) dir0 = d;
     }
     Scratch<RayHit> hits(n);
     trace_aux_rays(batch, aux, hits, rays);
@@ -266,22 +270,37 @@ class ReparamTracer {
         out.end_at(depth, 0, W);
         return;
       }
-      const SurfaceHit<T> hit = reintersect(scene_, state_, rh.mesh, rh.triangle, origin, dir);
+      // A vertex on a still mesh, reached by a segment and throughput without derivatives, is constant in θ:
+      // found in double. hit0 is the vertex at θ₀ either way, for the detached sampling decisions.
+      const bool constant = only_geometry_moves_ && !moves_[rh.mesh] && !has_derivative(origin) &&
+                            !has_derivative(dir) && !has_derivative(beta) && !has_derivative(prev_bsdf_pdf);
+      SurfaceHit<double> hit0;
+      SurfaceHit<T> hit;
+      if (constant) {
+        hit0 = reintersect(scene_, state0_, rh.mesh, rh.triangle, value(origin), value(dir));
+        hit = lift_hit<T>(hit0);
+      } else {
+        hit = reintersect(scene_, state_, rh.mesh, rh.triangle, origin, dir);
+        hit0.p = value(hit.p), hit0.ng = value(hit.ng), hit0.ns = value(hit.ns);
+      }
       const Mesh& mesh = scene_.meshes[rh.mesh];
       const Vec3<T> wo_world = -dir;
-      out.emission(depth).f +=
-          beta * area_emission_mis(scene_, state_, hit, wo_world, depth > 0, prev_bsdf_pdf, n);
+      if (constant)
+        out.emission(depth).f +=
+            Vec3<T>(value(beta) * area_emission_mis(scene_, state0_, hit0, value(wo_world), depth > 0,
+                                                    value(prev_bsdf_pdf), n));
+      else
+        out.emission(depth).f +=
+            beta * area_emission_mis(scene_, state_, hit, wo_world, depth > 0, prev_bsdf_pdf, n);
       if (depth + 2 > max_depth || mesh.material < 0) {
         out.end_at(depth, 0, W);
         return;
       }
       const Bsdf<T> bsdf(scene_.materials[mesh.material].type, state_.materials[mesh.material]);
-      const ShadingFrame<T> sf = shading_frame(bsdf, hit, wo_world);
       // The same shading point at θ₀ in double, for the detached sampling.
       const Bsdf<double> bsdf0(scene_.materials[mesh.material].type, state0_.materials[mesh.material]);
-      SurfaceHit<double> hit0;
-      hit0.p = value(hit.p), hit0.ng = value(hit.ng), hit0.ns = value(hit.ns);
       const Detached at0{bsdf0, hit0, shading_frame(bsdf0, hit0, value(wo_world)), value(wo_world)};
+      const ShadingFrame<T> sf = constant ? lift_frame<T>(at0.sf) : shading_frame(bsdf, hit, wo_world);
       emitter_integral(hit, sf, bsdf, at0, beta, W, shared, own, depth, out, rays);
       if (!bsdf_integral(hit, sf, bsdf, at0, wo_world, beta, W, prev_bsdf_pdf, origin, dir, rh, shared, own,
                          depth, rays)) {
