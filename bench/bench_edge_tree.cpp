@@ -77,7 +77,7 @@ void secondary_pass(benchmark::State& state, bool use_tree) {
   const vg::Parameter param = vg::find_parameter(s.scene, "occluder.translate.x");
   const vg::SceneState<vg::Dual> dual = vg::scene_state_at<vg::Dual>(s.scene, &param, vg::Dual(0.0, 0));
   const vg::SceneState<double> state0 = vg::lift<double>(s.scene);
-  const vg::Accel accel(s.scene, vg::base_positions(s.scene));
+  const vg::Accel accel(s.scene);
   vg::TileOptions tiles;
   tiles.threads = 1;
   tiles.progress = false;

@@ -39,7 +39,7 @@ BenchScene& bench_scene(const std::string& name) {
   BenchScene& b = *slot;
   b.scene = vg::load_scene(VISGRAD_SOURCE_DIR "/experiments/scenes/" + name);
   b.scene.camera.width = b.scene.camera.height = 64;
-  b.accel = std::make_unique<vg::Accel>(b.scene, vg::base_positions(b.scene));
+  b.accel = std::make_unique<vg::Accel>(b.scene);
   const vg::CameraState<double> cam = vg::camera_basis(b.scene.camera);
   vg::SampleRng rng(7, 0, 0, vg::Stream::kPath);
   for (int i = 0; b.camera.o.size() < 3 * size_t(kRays); ++i) {

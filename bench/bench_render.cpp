@@ -80,7 +80,7 @@ void render(benchmark::State& state, const char* scene_name, const char* param_n
 void tracing(benchmark::State& state, const char* scene_name) {
   const vg::Scene& scene = bench_scene(scene_name);
   const vg::SceneState<double> scene_state = vg::lift<double>(scene);
-  const vg::Accel accel(scene, vg::base_positions(scene));
+  const vg::Accel accel(scene);
   vg::TileOptions tiles;
   tiles.threads = int(state.range(0));
   uint64_t rays = 0;
@@ -100,7 +100,7 @@ void accel_build(benchmark::State& state, const char* scene_name) {
   tbb::task_arena arena(int(state.range(0)));
   for (auto _ : state) {
     arena.execute([&] {
-      vg::Accel accel(scene, vg::base_positions(scene));
+      vg::Accel accel(scene);
       benchmark::DoNotOptimize(&accel);
     });
   }

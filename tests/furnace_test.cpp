@@ -78,7 +78,7 @@ FurnaceRender render_furnace(const std::string& material) {
   fr.scene = load_scene_from_text(furnace_scene(material), "furnace_test.json");
   const Scene& scene = fr.scene;
   EXPECT_EQ(scene.render.max_depth, 8);
-  const Accel accel(scene, base_positions(scene));
+  const Accel accel(scene);
   const SceneState<double> state = lift<double>(scene);
   TileOptions tiles;
   RenderOutput out = render_image<double>(scene, state, accel, kSpp, kSeed, tiles);

@@ -47,7 +47,7 @@ TEST(SceneState, MovingMeshesAreTheOnesTheParameterMoves) {
 // as packets): same triangle, same distance and barycentrics to float precision, misses and short tmax too.
 TEST(Accel, PacketsOfFourFindTheHitsAndOcclusionOfSingleRays) {
   Scene scene = load_scene(test::scene_path("shadow.json"));
-  const Accel accel(scene, base_positions(scene));
+  const Accel accel(scene);
   const CameraState<double> cam = camera_basis(scene.camera);
   SampleRng rng(11, 0, 0);
   int hits = 0, misses = 0, compared = 0;
@@ -92,7 +92,7 @@ TEST(Accel, PacketsOfFourFindTheHitsAndOcclusionOfSingleRays) {
 
 TEST(Reintersect, DerivativesMatchCentralDifferences) {
   Scene scene = load_scene(test::scene_path("fig3_smooth.json"));
-  Accel accel(scene, base_positions(scene));
+  Accel accel(scene);
   const int object = scene.find_mesh("object");
   const double h = 1e-6;
   for (const char* name : {"object.translate.x", "object.rotate.y", "object.scale", "camera.translate.z"}) {

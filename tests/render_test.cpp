@@ -43,7 +43,7 @@ void expect_batches_equal_single_paths(const char* name, const char* param, doub
   SCOPED_TRACE(name);
   Scene scene = test::small_scene(name, 24);
   const Parameter p = find_parameter(scene, param);
-  const Accel accel(scene, base_positions(scene));
+  const Accel accel(scene);
   const SceneState<T> state = scene_state_at<T>(scene, &p, T(0.0));
   const PixelFilter filter(scene.camera.filter_stddev, scene.camera.filter_radius);
   const PathTracer<T> tracer(scene, state, accel, filter);

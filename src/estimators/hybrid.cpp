@@ -20,7 +20,7 @@ Estimate HybridEstimator::run(const EstimateRequest& r) const {
   // Interior term and every non-pixel boundary term: the reparameterized tracer with the camera ray left
   // alone (its derivative is then the plain AD one, as in naive).
   const Scene& scene = *r.scene;
-  const Accel accel(scene, base_positions(scene));  // one BVH for both passes
+  const Accel accel(scene);  // one BVH for both passes
   ReparamOptions reparam = r.options.reparam;
   reparam.pixel = false;
   const EdgeOptions& opt = r.options.edge;

@@ -6,12 +6,6 @@
 
 namespace vg {
 
-std::vector<std::vector<Vec3d>> base_positions(const Scene& scene) {
-  std::vector<std::vector<Vec3d>> out;
-  for (const auto& m : scene.meshes) out.push_back(m.positions);
-  return out;
-}
-
 template <class T>
 RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const Accel& accel, int spp,
                           uint64_t seed, const TileOptions& tiles) {

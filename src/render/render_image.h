@@ -82,7 +82,4 @@ RenderOutput render_samples(const Scene& scene, int spp, const TileOptions& tile
       });
 }
 
-/// Vertex positions of the θ₀ scene, per mesh (what Accel is built from for AD renders).
-std::vector<std::vector<Vec3d>> base_positions(const Scene& scene);
-
 }  // namespace vg

@@ -1,5 +1,7 @@
 #include "scene/accel.h"
 
+#include <tbb/parallel_for.h>
+
 #include <limits>
 #include <mutex>
 #include <stdexcept>
@@ -51,22 +53,38 @@ RTCDevice shared_device() {
 
 }  // namespace
 
-Accel::Accel(const Scene& scene, const std::vector<std::vector<Vec3d>>& positions) {
+Accel::Accel(const Scene& scene)
+    : Accel(
+          scene, [&](size_t m) -> const auto& { return scene.meshes[m].positions; }) {}
+
+Accel::Accel(const Scene& scene, const std::vector<std::vector<Vec3d>>& positions)
+    : Accel(
+          scene, [&](size_t m) -> const auto& { return positions[m]; }) {}
+
+template <class PositionsOf>
+Accel::Accel(const Scene& scene, const PositionsOf& positions_of) {
   RTCDevice device = shared_device();
   scene_ = rtcNewScene(device);
   rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
     const Mesh& mesh = scene.meshes[m];
+    const std::vector<Vec3d>& positions = positions_of(m);
     RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(
-        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), positions[m].size()));
-    for (size_t i = 0; i < positions[m].size(); ++i)
-      for (int c = 0; c < 3; ++c) vb[3 * i + c] = float(positions[m][i][c]);
+        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), positions.size()));
     unsigned* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
         geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.triangles.size()));
-    for (size_t t = 0; t < mesh.triangles.size(); ++t)
-      for (int c = 0; c < 3; ++c) ib[3 * t + c] = mesh.triangles[t][c];
+    // Filled in parallel: for a million-triangle mesh these loops (and their page faults) were serial
+    // milliseconds before Embree's parallel build.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, positions.size(), 1 << 14), [&](const auto& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i)
+        for (int c = 0; c < 3; ++c) vb[3 * i + c] = float(positions[i][c]);
+    });
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, mesh.triangles.size(), 1 << 14), [&](const auto& r) {
+      for (size_t t = r.begin(); t != r.end(); ++t)
+        for (int c = 0; c < 3; ++c) ib[3 * t + c] = mesh.triangles[t][c];
+    });
     rtcCommitGeometry(geom);
     unsigned id = rtcAttachGeometry(scene_, geom);
     if (id != m) throw std::runtime_error("unexpected Embree geometry id");

@@ -30,6 +30,8 @@ class Accel {
   /// Builds over the meshes of scene with vertex positions `positions` (per mesh; the θ₀ positions or an fd
   /// state's).
   Accel(const Scene& scene, const std::vector<std::vector<Vec3d>>& positions);
+  /// Builds over the meshes of scene at θ₀ (their own positions, without a copy).
+  explicit Accel(const Scene& scene);
   ~Accel();
   Accel(const Accel&) = delete;
   Accel& operator=(const Accel&) = delete;
@@ -55,6 +57,10 @@ class Accel {
   RTCScene embree_scene() const { return scene_; }
 
  private:
+  /// The builder both constructors share: positions_of(m) is mesh m's vertex array.
+  template <class PositionsOf>
+  Accel(const Scene& scene, const PositionsOf& positions_of);
+
   RTCScene scene_ = nullptr;
 };
 

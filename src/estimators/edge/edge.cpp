@@ -21,7 +21,7 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
   const Scene& scene = *r.scene;
   const EdgeOptions& opt = r.options.edge;
   SceneState<Dual> state = scene_state_at<Dual>(scene, r.param, Dual(0.0, 0));
-  Accel accel(scene, base_positions(scene));
+  Accel accel(scene);
   TileOptions tiles = r.tiles;
   tiles.label = "edge interior " + r.param->name;
   // Interior term: the naive estimator, on the same samples naive would use. The boundary passes' set-up

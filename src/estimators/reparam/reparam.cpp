@@ -39,7 +39,7 @@ Estimate run_reparam(const EstimateRequest& r, const ReparamOptions& opt, const 
   const Scene& scene = *r.scene;
   SceneState<Dual> state = scene_state_at<Dual>(scene, r.param, Dual(0.0, 0));
   std::unique_ptr<Accel> own_accel;
-  if (!shared_accel) own_accel = std::make_unique<Accel>(scene, base_positions(scene));
+  if (!shared_accel) own_accel = std::make_unique<Accel>(scene);
   const Accel& accel = shared_accel ? *shared_accel : *own_accel;
   const PixelFilter filter(scene.camera.filter_stddev, scene.camera.filter_radius);
   const SceneState<double> state0 = lift<double>(scene);
