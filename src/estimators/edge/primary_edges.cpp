@@ -107,7 +107,7 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
   // Fixed chunks of samples, each splatting into its own lists, one per band of image rows; a wave of chunks
   // at a time (bounded memory), the bands are then applied in parallel, each in chunk order: every pixel
   // receives its splats in the same order for any thread count, so the image is identical.
-  const uint64_t chunk = 1024, chunks = (total + chunk - 1) / chunk, wave = 64;
+  const uint64_t chunk = 256, chunks = (total + chunk - 1) / chunk, wave = 256;
   const int band_rows = 8, bands = (cam.height + band_rows - 1) / band_rows;
   struct Splat {
     Vec2d x;     // film position of the edge sample
