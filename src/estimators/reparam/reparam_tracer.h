@@ -110,8 +110,10 @@ class ReparamTracer {
   // Whether θ moves nothing but mesh vertices (no material, emitter or camera quantity): then an integral
   // whose inputs are constant and whose rays met only still meshes is constant too.
   static bool only_geometry_moves(const SceneState<T>& s) {
-    static_assert(sizeof(MaterialState<T>) == 8 * sizeof(T) && sizeof(EmitterState<T>) == 6 * sizeof(T),
-                  "a new material or emitter quantity must be checked here");
+    static_assert(sizeof(MaterialState<double>) == 8 * sizeof(double) &&
+                      sizeof(EmitterState<double>) == 6 * sizeof(double) &&
+                      sizeof(CameraState<double>) == 14 * sizeof(double),
+                  "a new material, emitter or camera quantity must be checked here");
     for (const MaterialState<T>& m : s.materials)
       if (has_derivative(m.albedo) || has_derivative(m.specular) || has_derivative(m.roughness) ||
           has_derivative(m.ior))
