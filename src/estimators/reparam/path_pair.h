@@ -46,19 +46,20 @@ template <class T>
 Vec3<T> combine_pair(const PathContributions<T>& a, const PathContributions<T>& b, bool control_variates) {
   Vec3<T> r;
   const int per_depth = 1 + a.light_samples();
+  Vec3d mean0, mean1;  // the light samples' mean f at the current depth, for its next-event slots
   for (size_t l = 0; l < a.slots().size(); ++l) {
     const Contribution<T>& c0 = a.slots()[l];
     const Contribution<T>& c1 = b.slots()[l];
     r += c0.f * c0.W + c1.f * c1.W;
     if (!control_variates) continue;
     Vec3d f0 = value(c0.f), f1 = value(c1.f);
-    if (l % per_depth != 0) {
-      const size_t first = l - l % per_depth + 1;
-      f0 = f1 = Vec3d(0.0);
+    if (l % per_depth == 1) {  // the depth's first next-event slot: its mean, once for all of them
+      mean0 = mean1 = Vec3d(0.0);
       for (int k = 0; k < a.light_samples(); ++k)
-        f0 += value(a.slots()[first + k].f), f1 += value(b.slots()[first + k].f);
-      f0 = f0 / double(a.light_samples()), f1 = f1 / double(a.light_samples());
+        mean0 += value(a.slots()[l + k].f), mean1 += value(b.slots()[l + k].f);
+      mean0 = mean0 / double(a.light_samples()), mean1 = mean1 / double(a.light_samples());
     }
+    if (l % per_depth != 0) f0 = mean0, f1 = mean1;
     r -= Vec3<T>(f1) * (c0.W - detach(c0.W));
     r -= Vec3<T>(f0) * (c1.W - detach(c1.W));
   }
