@@ -367,9 +367,10 @@ class ReparamTracer {
       for (int k = 0; k < n; ++k) directions.push_back(samples[k].wi);
     // Constant in θ when nothing it looks at moves: evaluated in double.
     bool constant = constant_vertex(hit, sf, beta, W) && found_only_still(hits);
-    for (const EmitterSample<double>& es : samples)
-      if (es.valid && scene_.emitters[es.emitter].is_area() && moves_[scene_.emitters[es.emitter].mesh])
-        constant = false;
+    for (size_t k = 0; k < samples.size() && constant; ++k) {
+      const Emitter& e = scene_.emitters[samples[k].emitter];
+      if (samples[k].valid && e.is_area() && moves_[e.mesh]) constant = false;
+    }
     if (constant) {
       const Scratch<AuxHit<double>> occluders0 = values_of(occluders);
       light_samples<double>(at0.hit, at0.sf, at0.bsdf, value(beta), value(W), view(occluders0), samples,
@@ -614,20 +615,19 @@ class ReparamTracer {
                  const Detached& at0, const Vec3<T>& wo_world, const Scratch<AuxHit<T>>& aux,
                  const Scratch<RayHit>& hits, Vec3<T>& beta, T& W, T& prev_bsdf_pdf, Vec3<T>& origin,
                  Vec3<T>& dir) const {
-    bool go;
-    if (constant_vertex(hit, sf, beta, W) && found_only_still(hits)) {
-      const Scratch<AuxHit<double>> aux0 = values_of(aux);
-      Step<double> s{value(beta), value(W)};
-      go = eval(at0.hit, at0.sf, at0.bsdf, at0.wo_world, view(aux0), s);
+    // The step in U written back to the path (T of a double is the value without derivatives).
+    auto write_back = [&](bool go, const auto& s) {
       beta = Vec3<T>(s.beta), W = T(s.W);
       if (go) prev_bsdf_pdf = T(s.prev_bsdf_pdf), origin = Vec3<T>(s.origin), dir = Vec3<T>(s.dir);
       return go;
+    };
+    if (constant_vertex(hit, sf, beta, W) && found_only_still(hits)) {
+      const Scratch<AuxHit<double>> aux0 = values_of(aux);
+      Step<double> s{value(beta), value(W)};
+      return write_back(eval(at0.hit, at0.sf, at0.bsdf, at0.wo_world, view(aux0), s), s);
     }
     Step<T> s{beta, W};
-    go = eval(hit, sf, bsdf, wo_world, view(aux), s);
-    beta = s.beta, W = s.W;
-    if (go) prev_bsdf_pdf = s.prev_bsdf_pdf, origin = s.origin, dir = s.dir;
-    return go;
+    return write_back(eval(hit, sf, bsdf, wo_world, view(aux), s), s);
   }
 
   // Small support: the lobe sample dir0 rotated to follow the occluder the other samples found.
