@@ -78,6 +78,45 @@ TEST(Render, PathsTracedTogetherEqualPathsTracedAlone) {
   expect_batches_equal_single_paths<Dual>("fig3_glossy.json", "object.translate.x", 0.999);
 }
 
+// With T a Jet, paths that carry no derivative are shaded in double (render_image's
+// double_where_constant): the images must be those of the all-Jet tracer up to the rounding of Jet division
+// (a · (1/b), not a / b), for parameters that move a seen object (through several bounces and a
+// dielectric), the receiver, the light, the camera, a material and an emitter's radiance.
+TEST(Render, PathsWithoutDerivativesShadedInDoubleChangeNothing) {
+  const std::pair<const char*, const char*> cases[] = {{"fig6_shadow_gi.json", "object.translate.x"},
+                                                       {"fig3_dielectric.json", "object.translate.z"},
+                                                       {"shadow.json", "floor.rotate.x"},
+                                                       {"shadow.json", "light.translate.y"},
+                                                       {"shadow.json", "camera.translate.x"},
+                                                       {"shadow.json", "floor_white.albedo"},
+                                                       {"shadow.json", "light.radiance"},
+                                                       {"fig3_glossy.json", "object.rotate.z"}};
+  for (auto [scene_name, param_name] : cases) {
+    SCOPED_TRACE(std::string(scene_name) + " " + param_name);
+    Scene scene = test::small_scene(scene_name, 24);
+    const Parameter p = find_parameter(scene, param_name);
+    const Accel accel(scene);
+    const SceneState<Dual> state = scene_state_at<Dual>(scene, &p, Dual(0.0, 0));
+    const TileOptions tiles;
+    const RenderOutput a = render_image(scene, state, accel, 4, 3, tiles, /*double_where_constant=*/false);
+    const RenderOutput b = render_image(scene, state, accel, 4, 3, tiles, /*double_where_constant=*/true);
+    double scale = 0, gradient = 0, worst = 0;
+    for (size_t i = 0; i < a.primal.values().size(); ++i) {
+      const double pa = a.primal.values()[i], ga = a.derivatives[0].values()[i];
+      scale = std::max(scale, std::abs(pa));
+      gradient = std::max(gradient, std::abs(ga));
+      worst =
+          std::max({worst, std::abs(pa - b.primal.values()[i]), std::abs(ga - b.derivatives[0].values()[i])});
+    }
+    EXPECT_GT(gradient, 1e-3);  // a gradient to compare
+    EXPECT_LE(worst, 1e-9 * std::max(scale, gradient))
+        << "primal up to " << scale << ", gradient " << gradient;
+    EXPECT_EQ(a.stats.rays, b.stats.rays);
+    std::printf("[ measured ] %s %s: gradient up to %.4g, worst difference %.3g\n", scene_name, param_name,
+                gradient, worst);
+  }
+}
+
 TEST(Render, NaivePrimalEqualsThePlainPathTracer) {
   Scene scene = test::small_scene("fig3_sharp.json", 16);
   const Parameter p = find_parameter(scene, "object.rotate.z");

@@ -7,10 +7,12 @@
 // rays and shadow rays are one Embree packet (Accel::intersect / occluded on arrays): four incoherent rays
 // in a packet cost about as much as 2.7 single ones (bench_embree.cpp). Each path reads only its own random
 // numbers and is shaded exactly as it would be alone.
+#include <algorithm>
 #include <boost/container/static_vector.hpp>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <type_traits>
 
 #include "render/camera.h"
 #include "render/emitters.h"
@@ -24,9 +26,24 @@ template <class T>
 class PathTracer {
  public:
   static constexpr int kBatch = 4;
+  /// Whether paths may be shaded in double while T is a Jet.
+  static constexpr bool kMixed = !std::is_same_v<T, double>;
 
-  PathTracer(const Scene& scene, const SceneState<T>& state, const Accel& accel, const PixelFilter& filter)
-      : scene_(scene), state_(state), accel_(accel), filter_(filter) {}
+  /// state0, when given, is the scene at θ₀ in double: with T a Jet, a path that has met only meshes the
+  /// parameter does not move carries no derivative, and its vertices are then shaded in double (the value
+  /// the Jet would compute, without its derivative half). Without it every path is shaded in T.
+  PathTracer(const Scene& scene, const SceneState<T>& state, const Accel& accel, const PixelFilter& filter,
+             const SceneState<double>* state0 = nullptr)
+      : scene_(scene), state_(state), accel_(accel), filter_(filter) {
+    if constexpr (kMixed) {
+      if (!state0 || !only_geometry_moves(state)) return;
+      moves_ = moving_meshes(state);
+      // A light sample from a vertex in double must not miss a moving emitter's derivative.
+      for (const Emitter& e : scene.emitters)
+        if (e.is_area() && moves_[e.mesh]) return;
+      state0_ = state0;
+    }
+  }
 
   /// count ≤ kBatch samples of pixel (px, py), one per rng: radiance times the filter importance-sampling
   /// weight, in out[0 … count).
@@ -82,88 +99,166 @@ class PathTracer {
       accel_.intersect(ray, n_live, rh);
       rays += n_live;
 
-      // Emission found by this segment, and the next-event estimation rays of the paths that go on.
-      boost::container::static_vector<Vertex, kBatch> v;  // only the vertices made are constructed
+      // Emission found by this segment, and the next-event estimation rays of the paths that go on. A path
+      // without derivatives so far that hit a still mesh makes its vertex in double (v0), the others in T.
+      boost::container::static_vector<Vertex<T>, kBatch> v;  // only the vertices made are constructed
+      boost::container::static_vector<Vertex<double>, kBatch> v0;
       Ray shadow[kBatch];
-      int shadow_of[kBatch], n_shadow = 0;
+      int shadow_of[kBatch], n_shadow = 0;  // index into v, or −1 − index into v0
       for (int i = 0; i < n_live; ++i) {
         const int k = live[i];
+        const bool constant = constant_path(origin[k], dir[k], beta[k], prev_bsdf_pdf[k]) &&
+                              (!rh[i].hit() || !moves_[rh[i].mesh]);
         if (!rh[i].hit()) {
-          L[k] += beta[k] * environment_radiance_mis(scene_, state_, dir[k], mis, prev_bsdf_pdf[k], 1);
+          if (constant)
+            L[k] += Vec3<T>(value(beta[k]) * environment_radiance_mis(scene_, *state0_, value(dir[k]), mis,
+                                                                      value(prev_bsdf_pdf[k]), 1));
+          else
+            L[k] += beta[k] * environment_radiance_mis(scene_, state_, dir[k], mis, prev_bsdf_pdf[k], 1);
           continue;
         }
-        const SurfaceHit<T> hit = reintersect(scene_, state_, rh[i].mesh, rh[i].triangle, origin[k], dir[k]);
-        const Vec3<T> wo_world = -dir[k];
-        L[k] += beta[k] * area_emission_mis(scene_, state_, hit, wo_world, mis, prev_bsdf_pdf[k], 1);
-        // Path length in segments so far is depth + 1; one more vertex would make depth + 2.
-        const int material = scene_.meshes[rh[i].mesh].material;
-        if (depth + 2 > max_depth || material < 0) continue;
-        const Vertex& x = v.emplace_back(*this, k, material, hit, wo_world, rngs[k], depth);
-        if (!x.es.valid || !geometry_allows(bsdf_of(material), x.sf.ng, wo_world, x.es.wi)) continue;
-        ++rays;
-        const std::optional<Ray> r = shadow_ray_towards(x.hit, x.sf, value(x.es.wi), value(x.es.distance));
-        if (!r) continue;
-        shadow[n_shadow] = *r;
-        shadow_of[n_shadow++] = int(v.size()) - 1;
+        auto make_vertex = [&](auto& vertices, const auto& hit, const auto& wo_world, const auto& b,
+                               const auto& prev_pdf, auto encode) -> std::optional<Ray> {
+          using U = std::decay_t<decltype(prev_pdf)>;
+          L[k] += Vec3<T>(b * area_emission_mis(scene_, state_of<U>(), hit, wo_world, mis, prev_pdf, 1));
+          // Path length in segments so far is depth + 1; one more vertex would make depth + 2.
+          const int material = scene_.meshes[rh[i].mesh].material;
+          if (depth + 2 > max_depth || material < 0) return std::nullopt;
+          const auto& x = vertices.emplace_back(*this, k, material, hit, wo_world, rngs[k], depth);
+          if (!x.es.valid || !geometry_allows(bsdf_of<U>(material), x.sf.ng, wo_world, x.es.wi))
+            return std::nullopt;
+          ++rays;
+          const std::optional<Ray> r = shadow_ray_towards(x.hit, x.sf, value(x.es.wi), value(x.es.distance));
+          if (r) shadow_of[n_shadow] = encode(int(vertices.size()) - 1);
+          return r;
+        };
+        std::optional<Ray> r;
+        if (constant) {
+          const SurfaceHit<double> hit =
+              reintersect(scene_, *state0_, rh[i].mesh, rh[i].triangle, value(origin[k]), value(dir[k]));
+          r = make_vertex(v0, hit, -value(dir[k]), value(beta[k]), value(prev_bsdf_pdf[k]),
+                          [](int j) { return -1 - j; });
+        } else {
+          const SurfaceHit<T> hit =
+              reintersect(scene_, state_, rh[i].mesh, rh[i].triangle, origin[k], dir[k]);
+          r = make_vertex(v, hit, -dir[k], beta[k], prev_bsdf_pdf[k], [](int j) { return j; });
+        }
+        if (r) shadow[n_shadow++] = *r;
       }
       bool occluded[kBatch];
       accel_.occluded(shadow, n_shadow, occluded);
       for (int j = 0; j < n_shadow; ++j) {
         if (occluded[j]) continue;
-        const Vertex& x = v[shadow_of[j]];
-        const Bsdf<T> bsdf = bsdf_of(x.material);
-        const Vec3<T> wi = x.sf.frame.to_local(x.es.wi);
-        const Vec3<T> f = bsdf.eval(x.sf.wo, wi);
-        T w(1.0);
-        if (!x.es.delta) w = power_heuristic(x.es.pdf, bsdf.pdf(x.sf.wo, wi));
-        L[x.path] += beta[x.path] * f * x.es.radiance * (w / x.es.pdf);
+        if (shadow_of[j] >= 0) {
+          const Vertex<T>& x = v[shadow_of[j]];
+          L[x.path] += light_sample_contribution(beta[x.path], x);
+        } else if constexpr (kMixed) {
+          const Vertex<double>& x = v0[-1 - shadow_of[j]];
+          L[x.path] += Vec3<T>(light_sample_contribution(value(beta[x.path]), x));
+        }
       }
 
       // BSDF sampling: the next segment.
-      n_live = 0;
-      for (const Vertex& x : v) {
-        const int k = x.path;
-        const SampleRng& rng = rngs[k];
-        const Bsdf<T> bsdf = bsdf_of(x.material);
-        BsdfSample<T> bs = bsdf.sample(x.sf.wo, rng.get(dims::bounce(depth, dims::kBsdfLobe)),
-                                       rng.get(dims::bounce(depth, dims::kBsdfDirection)),
-                                       rng.get(dims::bounce(depth, dims::kBsdfDirection + 1)));
-        if (!bs.valid) continue;
-        const Vec3<T> wi_world = x.sf.frame.to_world(bs.wi);
-        if (!geometry_allows(bsdf, x.sf.ng, -dir[k], wi_world)) continue;
-        beta[k] *= bs.weight;
-        prev_bsdf_pdf[k] = bs.pdf;
-        origin[k] = x.sf.origin_towards(x.hit.p, wi_world);
-        dir[k] = wi_world;
-        live[n_live++] = k;
-      }
+      int live_t[kBatch], n_t = 0, live_0[kBatch], n_0 = 0;
+      for (const Vertex<T>& x : v)
+        if (continue_path(x, dir[x.path], beta[x.path], prev_bsdf_pdf[x.path], origin[x.path], rngs, depth))
+          live_t[n_t++] = x.path;
+      if constexpr (kMixed)
+        for (const Vertex<double>& x : v0) {
+          const int k = x.path;
+          Vec3d b = value(beta[k]), o, d = value(dir[k]);
+          double pdf;
+          if (!continue_path(x, d, b, pdf, o, rngs, depth)) continue;
+          beta[k] = Vec3<T>(b), prev_bsdf_pdf[k] = T(pdf), origin[k] = Vec3<T>(o), dir[k] = Vec3<T>(d);
+          live_0[n_0++] = k;
+        }
+      // The paths in their order (as one list in T would keep them), whichever list they came from.
+      n_live = int(std::merge(live_t, live_t + n_t, live_0, live_0 + n_0, live) - live);
     }
   }
 
  private:
-  // A path's vertex between its segment's packet and the next: the hit, its frame and its light sample.
+  // A path's vertex between its segment's packet and the next: the hit, its frame and its light sample, in
+  // U = T, or in double for a path without derivatives.
+  template <class U>
   struct Vertex {
-    Vertex(const PathTracer& tracer, int path, int material, const SurfaceHit<T>& hit,
-           const Vec3<T>& wo_world, const SampleRng& rng, int depth)
+    Vertex(const PathTracer& tracer, int path, int material, const SurfaceHit<U>& hit,
+           const Vec3<U>& wo_world, const SampleRng& rng, int depth)
         : path(path),
           material(material),
           hit(hit),
-          sf(shading_frame(tracer.bsdf_of(material), hit, wo_world)),
-          es(sample_emitter(tracer.scene_, tracer.state_, hit.p, rng, dims::bounce(depth, 0))) {}
+          sf(shading_frame(tracer.bsdf_of<U>(material), hit, wo_world)),
+          es(sample_emitter(tracer.scene_, tracer.state_of<U>(), hit.p, rng, dims::bounce(depth, 0))) {}
     int path, material;
-    SurfaceHit<T> hit;
-    ShadingFrame<T> sf;
-    EmitterSample<T> es;
+    SurfaceHit<U> hit;
+    ShadingFrame<U> sf;
+    EmitterSample<U> es;
   };
 
-  Bsdf<T> bsdf_of(int material) const {
-    return Bsdf<T>(scene_.materials[material].type, state_.materials[material]);
+  // Whether a path arriving with these quantities may be shaded in double (state0 given, none carries a
+  // derivative); the caller adds that its hit is on a still mesh.
+  bool constant_path(const Vec3<T>& origin, const Vec3<T>& dir, const Vec3<T>& beta,
+                     const T& prev_pdf) const {
+    if constexpr (!kMixed) {
+      return false;
+    } else {
+      return state0_ && !has_derivative(origin) && !has_derivative(dir) && !has_derivative(beta) &&
+             !has_derivative(prev_pdf);
+    }
+  }
+
+  // The light sample of x, unoccluded, weighted against BSDF sampling: what it adds to the path of weight
+  // beta.
+  template <class U>
+  Vec3<U> light_sample_contribution(const Vec3<U>& beta, const Vertex<U>& x) const {
+    const Bsdf<U> bsdf = bsdf_of<U>(x.material);
+    const Vec3<U> wi = x.sf.frame.to_local(x.es.wi);
+    const Vec3<U> f = bsdf.eval(x.sf.wo, wi);
+    U w(1.0);
+    if (!x.es.delta) w = power_heuristic(x.es.pdf, bsdf.pdf(x.sf.wo, wi));
+    return beta * f * x.es.radiance * (w / x.es.pdf);
+  }
+
+  // Samples the BSDF at x for the path's next segment: updates its weight beta, the pdf for MIS, and its ray
+  // (origin, dir: dir is the segment that arrived at x on entry). False when the path ends.
+  template <class U>
+  bool continue_path(const Vertex<U>& x, Vec3<U>& dir, Vec3<U>& beta, U& prev_pdf, Vec3<U>& origin,
+                     const SampleRng* rngs, int depth) const {
+    const SampleRng& rng = rngs[x.path];
+    const Bsdf<U> bsdf = bsdf_of<U>(x.material);
+    BsdfSample<U> bs = bsdf.sample(x.sf.wo, rng.get(dims::bounce(depth, dims::kBsdfLobe)),
+                                   rng.get(dims::bounce(depth, dims::kBsdfDirection)),
+                                   rng.get(dims::bounce(depth, dims::kBsdfDirection + 1)));
+    if (!bs.valid) return false;
+    const Vec3<U> wi_world = x.sf.frame.to_world(bs.wi);
+    if (!geometry_allows(bsdf, x.sf.ng, -dir, wi_world)) return false;
+    beta *= bs.weight;
+    prev_pdf = bs.pdf;
+    origin = x.sf.origin_towards(x.hit.p, wi_world);
+    dir = wi_world;
+    return true;
+  }
+
+  // The scene in U: the state in T, or the θ₀ state in double.
+  template <class U>
+  const SceneState<U>& state_of() const {
+    if constexpr (std::is_same_v<U, T>)
+      return state_;
+    else
+      return *state0_;
+  }
+
+  template <class U>
+  Bsdf<U> bsdf_of(int material) const {
+    return Bsdf<U>(scene_.materials[material].type, state_of<U>().materials[material]);
   }
 
   const Scene& scene_;
   const SceneState<T>& state_;
   const Accel& accel_;
   const PixelFilter& filter_;
+  const SceneState<double>* state0_ = nullptr;  ///< set when paths without derivatives are shaded in double
+  std::vector<char> moves_;                     ///< per mesh, whether θ moves it (with state0_)
 };
 
 }  // namespace vg

@@ -1,6 +1,7 @@
 #include "render/render_image.h"
 
 #include <boost/container/static_vector.hpp>
+#include <optional>
 
 #include "render/path_tracer.h"
 
@@ -8,9 +9,11 @@ namespace vg {
 
 template <class T>
 RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const Accel& accel, int spp,
-                          uint64_t seed, const TileOptions& tiles) {
+                          uint64_t seed, const TileOptions& tiles, bool double_where_constant) {
   const PixelFilter filter(scene.camera.filter_stddev, scene.camera.filter_radius);
-  const PathTracer<T> tracer(scene, state, accel, filter);
+  std::optional<SceneState<double>> state0;
+  if (!std::is_same_v<T, double> && double_where_constant) state0 = lift<double>(scene);
+  const PathTracer<T> tracer(scene, state, accel, filter, state0 ? &*state0 : nullptr);
   constexpr int B = PathTracer<T>::kBatch;
   return render_sample_batches<T, B>(
       scene, spp, tiles, [&](int x, int y, uint64_t pixel, int s0, int count, Vec3<T>* out, uint64_t& rays) {
@@ -21,8 +24,8 @@ RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const 
 }
 
 template RenderOutput render_image<double>(const Scene&, const SceneState<double>&, const Accel&, int,
-                                           uint64_t, const TileOptions&);
+                                           uint64_t, const TileOptions&, bool);
 template RenderOutput render_image<Dual>(const Scene&, const SceneState<Dual>&, const Accel&, int, uint64_t,
-                                         const TileOptions&);
+                                         const TileOptions&, bool);
 
 }  // namespace vg

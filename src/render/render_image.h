@@ -23,10 +23,12 @@ struct RenderOutput {
 };
 
 /// The image of scene (camera size, render.max_depth) at `state`, with `spp` samples per pixel and random
-/// numbers from `seed` (the plain path tracer, through render_samples).
+/// numbers from `seed` (the plain path tracer, through render_samples). With T a Jet and
+/// double_where_constant, paths that carry no derivative are shaded in double (PathTracer): the same image
+/// up to rounding, faster where the parameter moves little of what the camera sees.
 template <class T>
 RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const Accel& accel, int spp,
-                          uint64_t seed, const TileOptions& tiles);
+                          uint64_t seed, const TileOptions& tiles, bool double_where_constant = true);
 
 /// render_samples (below) for integrators that compute up to Batch samples of a pixel at once:
 /// sample(x, y, pixel_index, first_sample, count, out, rays) fills out[0 … count) with samples

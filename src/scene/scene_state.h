@@ -61,6 +61,24 @@ std::vector<char> moving_meshes(const SceneState<T>& s) {
   return moves;
 }
 
+/// Whether θ moves nothing but mesh vertices (no material, emitter or camera quantity): then an integral
+/// whose inputs carry no derivative and whose rays met only still meshes is constant in θ, and integrators
+/// may evaluate it in double.
+template <class T>
+bool only_geometry_moves(const SceneState<T>& s) {
+  static_assert(sizeof(MaterialState<double>) == 8 * sizeof(double) &&
+                    sizeof(EmitterState<double>) == 6 * sizeof(double) &&
+                    sizeof(CameraState<double>) == 14 * sizeof(double),
+                "a new material, emitter or camera quantity must be checked here");
+  for (const MaterialState<T>& m : s.materials)
+    if (has_derivative(m.albedo) || has_derivative(m.roughness) || has_derivative(m.specular) ||
+        has_derivative(m.ior))
+      return false;
+  for (const EmitterState<T>& e : s.emitters)
+    if (has_derivative(e.radiance) || has_derivative(e.position)) return false;
+  return !has_derivative(s.camera.origin);
+}
+
 /// The scene at θ₀ in scalar type T (no derivatives yet).
 template <class T>
 SceneState<T> lift(const Scene& scene) {

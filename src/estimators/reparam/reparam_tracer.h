@@ -107,22 +107,6 @@ class ReparamTracer {
     }
   }
 
-  // Whether θ moves nothing but mesh vertices (no material, emitter or camera quantity): then an integral
-  // whose inputs are constant and whose rays met only still meshes is constant too.
-  static bool only_geometry_moves(const SceneState<T>& s) {
-    static_assert(sizeof(MaterialState<double>) == 8 * sizeof(double) &&
-                      sizeof(EmitterState<double>) == 6 * sizeof(double) &&
-                      sizeof(CameraState<double>) == 14 * sizeof(double),
-                  "a new material, emitter or camera quantity must be checked here");
-    for (const MaterialState<T>& m : s.materials)
-      if (has_derivative(m.albedo) || has_derivative(m.specular) || has_derivative(m.roughness) ||
-          has_derivative(m.ior))
-        return false;
-    for (const EmitterState<T>& e : s.emitters)
-      if (has_derivative(e.radiance) || has_derivative(e.position)) return false;
-    return !has_derivative(s.camera.origin);
-  }
-
   // The scene in U: the Jet state for U = T, the θ₀ state for double (the same values wherever an integral
   // evaluated in double looks: still meshes, materials, emitters and camera).
   template <class U>
