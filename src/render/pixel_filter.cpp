@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace vg {
 
@@ -27,21 +28,23 @@ PixelFilter::PixelFilter(double stddev, double radius, int bins) : stddev_(stdde
   weight_scale_ = table_integral_ * table_integral_ * inv_integral2_;
   for (double& c : cdf_) c /= table_integral_;
   cdf_.back() = 1.0;
-  inv_mass_.assign(bins, 0.0);
-  inv_slope_.assign(bins, 0.0);
+  bins_.assign(bins, Bin{});
   for (int i = 0; i < bins; ++i) {
-    inv_mass_[i] = 1 / std::max(cdf_[i + 1] - cdf_[i], 1e-300);
-    const double a = node_[i], b = node_[i + 1];
-    if (std::abs(b - a) > 1e-12 * (a + b)) inv_slope_[i] = 1 / (b - a);
+    Bin& bin = bins_[i];
+    bin.cdf = cdf_[i];
+    bin.inv_mass = 1 / std::max(cdf_[i + 1] - cdf_[i], 1e-300);
+    bin.a = node_[i], bin.b = node_[i + 1];
+    if (std::abs(bin.b - bin.a) > 1e-12 * (bin.a + bin.b)) bin.inv_slope = 1 / (bin.b - bin.a);
   }
-  // Guide table: for u in [j/G, (j+1)/G) the bin search starts at guide_[j]. With 16 entries per bin the
+  // Guide table: the bin search starts at guide_[j] for u in [j/G, (j+1)/G). With 16 entries per bin the
   // search rarely steps at all, so its branch is rarely mispredicted (it was the filter's largest cost).
+  if (bins > 65535) throw std::invalid_argument("PixelFilter: at most 65535 bins");
   const int G = 16 * bins;
   guide_.assign(G + 1, 0);
   int i = 0;
   for (int j = 0; j <= G; ++j) {
     while (i < bins - 1 && cdf_[i + 1] <= double(j) / G) ++i;
-    guide_[j] = i;
+    guide_[j] = uint16_t(i);
   }
 }
 
@@ -60,15 +63,16 @@ double PixelFilter::pdf_1d(double x) const {
 }
 
 double PixelFilter::sample_1d(double u, double& density) const {
-  const int bins = int(node_.size()) - 1;
-  int i = guide_[std::min(int(guide_.size()) - 1, int(u * (guide_.size() - 1)))];
-  while (i < bins - 1 && cdf_[i + 1] <= u) ++i;
-  while (i < bins - 1 && cdf_[i + 1] - cdf_[i] <= 0) ++i;
-  const double m = std::clamp((u - cdf_[i]) * inv_mass_[i], 0.0, 1.0);
+  const int last = int(bins_.size()) - 1;
+  int i = guide_[std::min(int(guide_.size()) - 1, int(u * double(guide_.size() - 1)))];
+  // Step to the bin holding u: the first whose CDF at its end exceeds u (never a bin without mass).
+  while (i < last && bins_[i + 1].cdf <= u) ++i;
+  const Bin& bin = bins_[i];
+  const double m = std::clamp((u - bin.cdf) * bin.inv_mass, 0.0, 1.0);
   // Invert the mass of a linear density a (1 - t) + b t on [0, 1]: (b - a) t² / 2 + a t = m (a + b) / 2.
-  const double a = node_[i], b = node_[i + 1];
+  const double a = bin.a, b = bin.b;
   double t = m;
-  if (inv_slope_[i] != 0) t = (-a + std::sqrt(std::max(0.0, a * a + (b - a) * m * (a + b)))) * inv_slope_[i];
+  if (bin.inv_slope != 0) t = (std::sqrt(std::max(0.0, a * a + (b - a) * m * (a + b))) - a) * bin.inv_slope;
   t = std::clamp(t, 0.0, 1.0);
   density = (1 - t) * a + t * b;  // the pdf times table_integral_
   return -radius_ + (i + t) * width_;

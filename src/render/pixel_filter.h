@@ -4,6 +4,7 @@
 // (filter importance sampling) through a piecewise-linear table; each sample carries f(x)/p(x)/∫f, which is
 // close to 1 and exact in expectation.
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "core/vec3.h"
@@ -50,12 +51,17 @@ class PixelFilter {
   double inv_two_var_ = 0, g_radius_ = 0, inv_integral2_ = 0;  // 1/(2σ²), g(r), 1/(∫f)²
   double table_integral_ = 0, width_ = 0;
   double weight_scale_ = 0;  // table_integral_² / (∫f)²
-  // eval_1d at bins + 1 nodes over [-r, r], the CDF of its linear interpolation, and a guide into the CDF.
+  // eval_1d at bins + 1 nodes over [-r, r] and the CDF of its linear interpolation.
   std::vector<double> node_, cdf_;
-  std::vector<int> guide_;
-  // Per bin, what inverting its linear mass needs without a division: 1 / its mass, 1 / (b - a) (0 where
-  // the bin is flat, so the inversion is linear).
-  std::vector<double> inv_mass_, inv_slope_;
+  // Per bin, all that sampling it reads, in one place (one cache line or two, not five arrays): where its
+  // mass starts, 1 / its mass, the density at its ends a and b, and 1 / (b - a) (0 where the bin is flat,
+  // so the inversion is linear).
+  struct Bin {
+    double cdf, inv_mass, a, b, inv_slope;
+  };
+  std::vector<Bin> bins_;
+  // For u in [j/G, (j+1)/G), the first bin whose mass reaches past j/G.
+  std::vector<uint16_t> guide_;
 };
 
 }  // namespace vg
