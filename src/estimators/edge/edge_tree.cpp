@@ -137,17 +137,28 @@ int EdgeTree::build(int begin, int end, int parent, int level) {
   return id;
 }
 
-double EdgeTree::importance(const Node& n, const Vec3d& x, const Vec3d* above, bool cosine) const {
+double EdgeTree::importance(const Node& n, const Vec3d& x, const Vec3d* above, bool cosine,
+                            Memo& memo) const {
+  const int id = int(&n - nodes_.data());
+  if (n.count > 0 || n.several_meshes)
+    if (const Memo::Entry* e = memo.find(id)) return e->value;
   // A leaf's importance is exact: the arc length its discontinuity edges subtend at x. No descent can end
   // in a leaf that holds nothing to sample.
   if (n.count > 0) {
-    double arcs[kBucket];
-    return bucket_arcs(n, x, above, cosine, arcs);
+    Memo::Entry* e = memo.add(id);
+    double local[kBucket];
+    const double total = bucket_arcs(n, x, above, cosine, e ? e->arcs : local);
+    if (e) e->value = total;
+    return total;
   }
   // Above the meshes' own subtrees, a node's importance is that of its children: one bound over a floor's
   // long edges and an object's short ones would be near every point and say little.
-  if (n.several_meshes)
-    return importance(nodes_[n.left], x, above, cosine) + importance(nodes_[n.right], x, above, cosine);
+  if (n.several_meshes) {
+    const double sum = importance(nodes_[n.left], x, above, cosine, memo) +
+                       importance(nodes_[n.right], x, above, cosine, memo);
+    if (Memo::Entry* e = memo.add(id)) e->value = sum;
+    return sum;
+  }
   const Vec3d lo(n.box.xmin(), n.box.ymin(), n.box.zmin()), hi(n.box.xmax(), n.box.ymax(), n.box.zmax());
   if (above) {  // culled when every corner is on or below the surface's plane
     double top = -1e300;
@@ -201,14 +212,24 @@ double EdgeTree::bucket_arcs(const Node& leaf, const Vec3d& x, const Vec3d* abov
   return total;
 }
 
+double EdgeTree::leaf_arcs(int id, const Vec3d& x, const Vec3d* above, bool cosine, const Memo& memo,
+                           double* arcs) const {
+  if (const Memo::Entry* e = memo.find(id)) {
+    std::copy(e->arcs, e->arcs + nodes_[id].count, arcs);
+    return e->value;
+  }
+  return bucket_arcs(nodes_[id], x, above, cosine, arcs);
+}
+
 EdgeTree::Pick EdgeTree::sample(const Vec3d& x, const Vec3d* above, double u, bool cosine) const {
   Pick p;
-  if (nodes_.empty() || importance(nodes_[0], x, above, cosine) <= 0) return p;
+  Memo memo;
+  if (nodes_.empty() || importance(nodes_[0], x, above, cosine, memo) <= 0) return p;
   int id = 0;
   double pdf = 1;
   while (nodes_[id].count == 0) {
-    const double il = importance(nodes_[nodes_[id].left], x, above, cosine);
-    const double ir = importance(nodes_[nodes_[id].right], x, above, cosine);
+    const double il = importance(nodes_[nodes_[id].left], x, above, cosine, memo);
+    const double ir = importance(nodes_[nodes_[id].right], x, above, cosine, memo);
     if (!(il + ir > 0)) return p;
     const double pl = il / (il + ir);
     if (u < pl) {
@@ -225,7 +246,7 @@ EdgeTree::Pick EdgeTree::sample(const Vec3d& x, const Vec3d* above, double u, bo
   // In the bucket: exactly by (weighted) arc length among its discontinuity edges.
   const Node& leaf = nodes_[id];
   double arcs[kBucket];
-  const double total = bucket_arcs(leaf, x, above, cosine, arcs);
+  const double total = leaf_arcs(id, x, above, cosine, memo, arcs);
   if (!(total > 0)) return p;
   double acc = 0;
   for (int i = 0; i < leaf.count; ++i) {
@@ -241,18 +262,19 @@ EdgeTree::Pick EdgeTree::sample(const Vec3d& x, const Vec3d* above, double u, bo
 
 double EdgeTree::pdf(const Vec3d& x, const Vec3d* above, int e, bool cosine) const {
   int id = leaf_of_.at(e);
-  if (importance(nodes_[0], x, above, cosine) <= 0) return 0;
+  Memo memo;
+  if (importance(nodes_[0], x, above, cosine, memo) <= 0) return 0;
   const Node& leaf = nodes_[id];
   double arcs[kBucket];
-  const double total = bucket_arcs(leaf, x, above, cosine, arcs);
+  const double total = leaf_arcs(id, x, above, cosine, memo, arcs);
   double pdf = 0;
   for (int i = 0; i < leaf.count; ++i)
     if (order_[leaf.first + i] == e) pdf = total > 0 ? arcs[i] / total : 0;
   if (pdf == 0) return 0;
   while (nodes_[id].parent >= 0) {
     const Node& parent = nodes_[nodes_[id].parent];
-    const double il = importance(nodes_[parent.left], x, above, cosine),
-                 ir = importance(nodes_[parent.right], x, above, cosine);
+    const double il = importance(nodes_[parent.left], x, above, cosine, memo),
+                 ir = importance(nodes_[parent.right], x, above, cosine, memo);
     const double mine = id == parent.left ? il : ir;
     if (!(il + ir > 0) || mine <= 0) return 0;
     pdf *= mine / (il + ir);

@@ -51,7 +51,29 @@ class EdgeTree {
   static Vec3d box_centre(const Node& n) {
     return Vec3d(n.box.xmin() + n.box.xmax(), n.box.ymin() + n.box.ymax(), n.box.zmin() + n.box.zmax()) * 0.5;
   }
-  double importance(const Node& n, const Vec3d& x, const Vec3d* above, bool cosine) const;
+  // Importances found within one sample() or pdf() call, with a leaf's arcs: a descent through nodes of
+  // several meshes asks for the same subtrees level after level (such a node's importance is its
+  // children's sum), and the leaf it ends in was already evaluated as its parent's child.
+  struct Memo {
+    struct Entry {
+      int node;
+      double value;
+      double arcs[kBucket];  ///< leaves only
+    };
+    static constexpr int kCapacity = 32;
+    Entry entries[kCapacity];
+    int size = 0;
+    const Entry* find(int node) const {
+      for (int i = 0; i < size; ++i)
+        if (entries[i].node == node) return &entries[i];
+      return nullptr;
+    }
+    Entry* add(int node) { return size < kCapacity ? &(entries[size++] = Entry{node, 0, {}}) : nullptr; }
+  };
+  double importance(const Node& n, const Vec3d& x, const Vec3d* above, bool cosine, Memo& memo) const;
+  /// The (weighted) arcs of leaf `id`'s bucket and their total, from the memo when it holds them.
+  double leaf_arcs(int id, const Vec3d& x, const Vec3d* above, bool cosine, const Memo& memo,
+                   double* arcs) const;
 
   const Scene& scene_;
   const EdgeSet& set_;
