@@ -117,33 +117,33 @@ class PathTracer {
             L[k] += beta[k] * environment_radiance_mis(scene_, state_, dir[k], mis, prev_bsdf_pdf[k], 1);
           continue;
         }
+        // The vertex in U (its emission, its light sample's shadow ray); encode(j) is what shadow_of records
+        // for entry j of its list.
         auto make_vertex = [&](auto& vertices, const auto& hit, const auto& wo_world, const auto& b,
-                               const auto& prev_pdf, auto encode) -> std::optional<Ray> {
+                               const auto& prev_pdf, auto encode) {
           using U = std::decay_t<decltype(prev_pdf)>;
           L[k] += Vec3<T>(b * area_emission_mis(scene_, state_of<U>(), hit, wo_world, mis, prev_pdf, 1));
           // Path length in segments so far is depth + 1; one more vertex would make depth + 2.
           const int material = scene_.meshes[rh[i].mesh].material;
-          if (depth + 2 > max_depth || material < 0) return std::nullopt;
+          if (depth + 2 > max_depth || material < 0) return;
           const auto& x = vertices.emplace_back(*this, k, material, hit, wo_world, rngs[k], depth);
-          if (!x.es.valid || !geometry_allows(bsdf_of<U>(material), x.sf.ng, wo_world, x.es.wi))
-            return std::nullopt;
+          if (!x.es.valid || !geometry_allows(bsdf_of<U>(material), x.sf.ng, wo_world, x.es.wi)) return;
           ++rays;
           const std::optional<Ray> r = shadow_ray_towards(x.hit, x.sf, value(x.es.wi), value(x.es.distance));
-          if (r) shadow_of[n_shadow] = encode(int(vertices.size()) - 1);
-          return r;
+          if (!r) return;
+          shadow[n_shadow] = *r;
+          shadow_of[n_shadow++] = encode(int(vertices.size()) - 1);
         };
-        std::optional<Ray> r;
-        if (constant) {
+        if (kMixed && constant) {
           const SurfaceHit<double> hit =
               reintersect(scene_, *state0_, rh[i].mesh, rh[i].triangle, value(origin[k]), value(dir[k]));
-          r = make_vertex(v0, hit, -value(dir[k]), value(beta[k]), value(prev_bsdf_pdf[k]),
-                          [](int j) { return -1 - j; });
+          make_vertex(v0, hit, -value(dir[k]), value(beta[k]), value(prev_bsdf_pdf[k]),
+                      [](int j) { return -1 - j; });
         } else {
           const SurfaceHit<T> hit =
               reintersect(scene_, state_, rh[i].mesh, rh[i].triangle, origin[k], dir[k]);
-          r = make_vertex(v, hit, -dir[k], beta[k], prev_bsdf_pdf[k], [](int j) { return j; });
+          make_vertex(v, hit, -dir[k], beta[k], prev_bsdf_pdf[k], [](int j) { return j; });
         }
-        if (r) shadow[n_shadow++] = *r;
       }
       bool occluded[kBatch];
       accel_.occluded(shadow, n_shadow, occluded);
@@ -159,21 +159,25 @@ class PathTracer {
       }
 
       // BSDF sampling: the next segment.
-      int live_t[kBatch], n_t = 0, live_0[kBatch], n_0 = 0;
+      int from_t[kBatch], n_t = 0;  // the paths going on from v; with paths from v0 too, merged below
+      int* next = kMixed ? from_t : live;
       for (const Vertex<T>& x : v)
         if (continue_path(x, dir[x.path], beta[x.path], prev_bsdf_pdf[x.path], origin[x.path], rngs, depth))
-          live_t[n_t++] = x.path;
-      if constexpr (kMixed)
+          next[n_t++] = x.path;
+      n_live = n_t;
+      if constexpr (kMixed) {
+        int from_0[kBatch], n_0 = 0;
         for (const Vertex<double>& x : v0) {
           const int k = x.path;
           Vec3d b = value(beta[k]), o, d = value(dir[k]);
           double pdf;
           if (!continue_path(x, d, b, pdf, o, rngs, depth)) continue;
           beta[k] = Vec3<T>(b), prev_bsdf_pdf[k] = T(pdf), origin[k] = Vec3<T>(o), dir[k] = Vec3<T>(d);
-          live_0[n_0++] = k;
+          from_0[n_0++] = k;
         }
-      // The paths in their order (as one list in T would keep them), whichever list they came from.
-      n_live = int(std::merge(live_t, live_t + n_t, live_0, live_0 + n_0, live) - live);
+        // The paths in their order (as one list in T would keep them), whichever list they came from.
+        n_live = int(std::merge(from_t, from_t + n_t, from_0, from_0 + n_0, live) - live);
+      }
     }
   }
 
