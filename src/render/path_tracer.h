@@ -7,6 +7,10 @@
 // rays and shadow rays are one Embree packet (Accel::intersect / occluded on arrays): four incoherent rays
 // in a packet cost about as much as 2.7 single ones (bench_embree.cpp). Each path reads only its own random
 // numbers and is shaded exactly as it would be alone.
+//
+// With T a Jet and the θ₀ scene given, a path that carries no derivative yet and hits a mesh the parameter
+// does not move is constant in θ at that vertex: it is shaded in double there (most of naive's paths, when θ
+// moves one object), which gives the Jet's value without computing its zero derivative.
 #include <algorithm>
 #include <boost/container/static_vector.hpp>
 #include <cmath>
