@@ -117,6 +117,28 @@ TEST(Render, PathsWithoutDerivativesShadedInDoubleChangeNothing) {
   }
 }
 
+// The double shading reads the state's own values, not the scene's: a state away from θ₀, with another mesh
+// moved by a constant (no derivative), renders as the all-Jet tracer renders it.
+TEST(Render, PathsShadedInDoubleUseTheStateNotTheScene) {
+  Scene scene = test::small_scene("fig6_shadow_gi.json", 24);
+  const Parameter p = find_parameter(scene, "object.translate.x");
+  const Parameter floor = find_parameter(scene, "floor.rotate.x");
+  const Accel accel(scene);
+  SceneState<Dual> state = scene_state_at<Dual>(scene, &p, Dual(0.05, 0));
+  apply_parameter(scene, floor, Dual(2.0), state);  // degrees, no derivative
+  const TileOptions tiles;
+  const RenderOutput a = render_image(scene, state, accel, 4, 3, tiles, /*double_where_constant=*/false);
+  const RenderOutput b = render_image(scene, state, accel, 4, 3, tiles, /*double_where_constant=*/true);
+  double worst = 0, gradient = 0;
+  for (size_t i = 0; i < a.primal.values().size(); ++i) {
+    gradient = std::max(gradient, std::abs(a.derivatives[0].values()[i]));
+    worst = std::max({worst, std::abs(a.primal.values()[i] - b.primal.values()[i]),
+                      std::abs(a.derivatives[0].values()[i] - b.derivatives[0].values()[i])});
+  }
+  EXPECT_GT(gradient, 1e-3);
+  EXPECT_LE(worst, 1e-12);
+}
+
 TEST(Render, NaivePrimalEqualsThePlainPathTracer) {
   Scene scene = test::small_scene("fig3_sharp.json", 16);
   const Parameter p = find_parameter(scene, "object.rotate.z");

@@ -8,9 +8,9 @@
 // in a packet cost about as much as 2.7 single ones (bench_embree.cpp). Each path reads only its own random
 // numbers and is shaded exactly as it would be alone.
 //
-// With T a Jet and the θ₀ scene given, a path that carries no derivative yet and hits a mesh the parameter
-// does not move is constant in θ at that vertex: it is shaded in double there (most of naive's paths, when θ
-// moves one object), which gives the Jet's value without computing its zero derivative.
+// With T a Jet and the scene's values given in double, a path that carries no derivative yet and hits a mesh
+// the parameter does not move is constant in θ at that vertex: it is shaded in double there (most of naive's
+// paths, when θ moves one object), which gives the Jet's value without computing its zero derivative.
 #include <algorithm>
 #include <boost/container/static_vector.hpp>
 #include <cmath>
@@ -33,9 +33,9 @@ class PathTracer {
   /// Whether paths may be shaded in double while T is a Jet.
   static constexpr bool kMixed = !std::is_same_v<T, double>;
 
-  /// state0, when given, is the scene at θ₀ in double: with T a Jet, a path that has met only meshes the
-  /// parameter does not move carries no derivative, and its vertices are then shaded in double (the value
-  /// the Jet would compute, without its derivative half). Without it every path is shaded in T.
+  /// state0, when given, is `state` in double (values_of(state)): with T a Jet, a path that has met only
+  /// meshes the parameter does not move carries no derivative, and its vertices are then shaded in double
+  /// (the value the Jet would compute, without its derivative half). Without it every path is shaded in T.
   PathTracer(const Scene& scene, const SceneState<T>& state, const Accel& accel, const PixelFilter& filter,
              const SceneState<double>* state0 = nullptr)
       : scene_(scene), state_(state), accel_(accel), filter_(filter) {

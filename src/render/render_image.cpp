@@ -12,7 +12,7 @@ RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const 
                           uint64_t seed, const TileOptions& tiles, bool double_where_constant) {
   const PixelFilter filter(scene.camera.filter_stddev, scene.camera.filter_radius);
   std::optional<SceneState<double>> state0;
-  if (!std::is_same_v<T, double> && double_where_constant) state0 = lift<double>(scene);
+  if (!std::is_same_v<T, double> && double_where_constant) state0 = values_of(state);
   const PathTracer<T> tracer(scene, state, accel, filter, state0 ? &*state0 : nullptr);
   constexpr int B = PathTracer<T>::kBatch;
   return render_sample_batches<T, B>(

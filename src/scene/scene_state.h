@@ -102,4 +102,24 @@ SceneState<T> lift(const Scene& scene) {
   return s;
 }
 
+/// The values of s without their derivatives: for T a Jet, the scene at the θ where s was taken.
+template <class T>
+SceneState<double> values_of(const SceneState<T>& s) {
+  SceneState<double> v;
+  auto vec = [](const std::vector<Vec3<T>>& a) {
+    std::vector<Vec3d> out(a.size());
+    for (size_t i = 0; i < a.size(); ++i) out[i] = value(a[i]);
+    return out;
+  };
+  for (const auto& m : s.positions) v.positions.push_back(vec(m));
+  for (const auto& m : s.normals) v.normals.push_back(vec(m));
+  for (const MaterialState<T>& m : s.materials)
+    v.materials.push_back({value(m.albedo), value(m.specular), value(m.roughness), value(m.ior)});
+  for (const EmitterState<T>& e : s.emitters) v.emitters.push_back({value(e.radiance), value(e.position)});
+  v.camera.origin = value(s.camera.origin);
+  v.camera.forward = s.camera.forward, v.camera.right = s.camera.right, v.camera.up = s.camera.up;
+  v.camera.tan_half_fov_x = s.camera.tan_half_fov_x, v.camera.tan_half_fov_y = s.camera.tan_half_fov_y;
+  return v;
+}
+
 }  // namespace vg
