@@ -118,7 +118,8 @@ TEST(Render, PathsWithoutDerivativesShadedInDoubleChangeNothing) {
 }
 
 // The double shading reads the state's own values, not the scene's: a state away from θ₀, with another mesh
-// moved by a constant (no derivative), renders as the all-Jet tracer renders it.
+// moved by a constant (no derivative), renders as the all-Jet tracer renders it. (Both renders find their
+// triangles in the scene's BVH and re-intersect them in the state; only the shading differs between them.)
 TEST(Render, PathsShadedInDoubleUseTheStateNotTheScene) {
   Scene scene = test::small_scene("fig6_shadow_gi.json", 24);
   const Parameter p = find_parameter(scene, "object.translate.x");
