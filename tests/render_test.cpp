@@ -100,20 +100,14 @@ TEST(Render, PathsWithoutDerivativesShadedInDoubleChangeNothing) {
     const TileOptions tiles;
     const RenderOutput a = render_image(scene, state, accel, 4, 3, tiles, /*double_where_constant=*/false);
     const RenderOutput b = render_image(scene, state, accel, 4, 3, tiles, /*double_where_constant=*/true);
-    double scale = 0, gradient = 0, worst = 0;
-    for (size_t i = 0; i < a.primal.values().size(); ++i) {
-      const double pa = a.primal.values()[i], ga = a.derivatives[0].values()[i];
-      scale = std::max(scale, std::abs(pa));
-      gradient = std::max(gradient, std::abs(ga));
-      worst =
-          std::max({worst, std::abs(pa - b.primal.values()[i]), std::abs(ga - b.derivatives[0].values()[i])});
-    }
-    EXPECT_GT(gradient, 1e-3);  // a gradient to compare
-    EXPECT_LE(worst, 1e-9 * std::max(scale, gradient))
-        << "primal up to " << scale << ", gradient " << gradient;
+    const test::RenderAgreement d =
+        test::render_agreement(a.primal, a.derivatives[0], b.primal, b.derivatives[0]);
+    EXPECT_GT(d.gradient_peak, 1e-3);  // a gradient to compare
+    EXPECT_LE(d.worst, 1e-9 * std::max(d.primal_peak, d.gradient_peak))
+        << "primal up to " << d.primal_peak << ", gradient " << d.gradient_peak;
     EXPECT_EQ(a.stats.rays, b.stats.rays);
     std::printf("[ measured ] %s %s: gradient up to %.4g, worst difference %.3g\n", scene_name, param_name,
-                gradient, worst);
+                d.gradient_peak, d.worst);
   }
 }
 
@@ -130,14 +124,10 @@ TEST(Render, PathsShadedInDoubleUseTheStateNotTheScene) {
   const TileOptions tiles;
   const RenderOutput a = render_image(scene, state, accel, 4, 3, tiles, /*double_where_constant=*/false);
   const RenderOutput b = render_image(scene, state, accel, 4, 3, tiles, /*double_where_constant=*/true);
-  double worst = 0, gradient = 0;
-  for (size_t i = 0; i < a.primal.values().size(); ++i) {
-    gradient = std::max(gradient, std::abs(a.derivatives[0].values()[i]));
-    worst = std::max({worst, std::abs(a.primal.values()[i] - b.primal.values()[i]),
-                      std::abs(a.derivatives[0].values()[i] - b.derivatives[0].values()[i])});
-  }
-  EXPECT_GT(gradient, 1e-3);
-  EXPECT_LE(worst, 1e-12);
+  const test::RenderAgreement d =
+      test::render_agreement(a.primal, a.derivatives[0], b.primal, b.derivatives[0]);
+  EXPECT_GT(d.gradient_peak, 1e-3);
+  EXPECT_LE(d.worst, 1e-12);
 }
 
 TEST(Render, NaivePrimalEqualsThePlainPathTracer) {

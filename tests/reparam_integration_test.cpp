@@ -176,16 +176,10 @@ TEST(ReparamIntegration, IntegralsEvaluatedInDoubleChangeNothing) {
     all_jet.reparam.double_where_constant = false;
     const Estimate a = test::estimate(scene, "reparam", &p, 4, 3, all_jet);
     const Estimate b = test::estimate(scene, "reparam", &p, 4, 3, EstimatorOptions{});
-    double scale = 0, worst = 0, gradient = 0;
-    for (size_t i = 0; i < a.gradient.values().size(); ++i) {
-      scale = std::max(scale, std::abs(a.primal.values()[i]));
-      gradient = std::max(gradient, std::abs(a.gradient.values()[i]));
-      worst = std::max({worst, std::abs(a.primal.values()[i] - b.primal.values()[i]),
-                        std::abs(a.gradient.values()[i] - b.gradient.values()[i])});
-    }
-    EXPECT_GT(gradient, 0.01);  // a gradient to compare
-    EXPECT_LE(worst, 1e-9 * std::max(scale, gradient))
-        << "primal up to " << scale << ", gradient " << gradient;
+    const test::RenderAgreement d = test::render_agreement(a.primal, a.gradient, b.primal, b.gradient);
+    EXPECT_GT(d.gradient_peak, 0.01);  // a gradient to compare
+    EXPECT_LE(d.worst, 1e-9 * std::max(d.primal_peak, d.gradient_peak))
+        << "primal up to " << d.primal_peak << ", gradient " << d.gradient_peak;
     EXPECT_EQ(a.rays, b.rays);
   }
 }

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -11,6 +12,18 @@
 #include "estimators/reference_cache.h"
 
 namespace vg::test {
+
+RenderAgreement render_agreement(const Image& primal_a, const Image& gradient_a, const Image& primal_b,
+                                 const Image& gradient_b) {
+  RenderAgreement r;
+  for (size_t i = 0; i < primal_a.values().size(); ++i) {
+    r.primal_peak = std::max(r.primal_peak, std::abs(primal_a.values()[i]));
+    r.gradient_peak = std::max(r.gradient_peak, std::abs(gradient_a.values()[i]));
+    r.worst = std::max({r.worst, std::abs(primal_a.values()[i] - primal_b.values()[i]),
+                        std::abs(gradient_a.values()[i] - gradient_b.values()[i])});
+  }
+  return r;
+}
 
 Image fd_reference_image(const Scene& scene, const Parameter& p, int spp, double eps) {
   ReferenceSettings rs;

@@ -46,6 +46,14 @@ inline Estimate estimate(const Scene& scene, const std::string& estimator, const
   return run_estimator(find_estimator(estimator), req);
 }
 
+/// How far two renders of the same samples (primal and gradient images each) are apart: the peaks of the
+/// first's primal and gradient, and the largest difference in either image.
+struct RenderAgreement {
+  double primal_peak = 0, gradient_peak = 0, worst = 0;
+};
+RenderAgreement render_agreement(const Image& primal_a, const Image& gradient_a, const Image& primal_b,
+                                 const Image& gradient_b);
+
 /// An fd reference gradient rendered here (no cache), with the seed the compare command uses.
 Image fd_reference_image(const Scene& scene, const Parameter& p, int spp, double eps);
 
