@@ -30,6 +30,15 @@ TEST(Render, BitwiseIdenticalForOneAndTwoThreads) {
     EXPECT_EQ(one.rays, two.rays);
     Estimate fd1 = test::estimate(scene, "fd", &p, 4, 7, 1), fd2 = test::estimate(scene, "fd", &p, 4, 7, 2);
     EXPECT_TRUE(bitwise_equal(fd1.gradient, fd2.gradient));
+    // Edge's primary pass splats wave by wave beside the next wave's tracing, and beside the interior: at 8
+    // spp, 24² pixels are two waves of its 4096 samples.
+    Estimate edge1 = test::estimate(scene, "edge", &p, 8, 7, 1),
+             edge2 = test::estimate(scene, "edge", &p, 8, 7, 2);
+    EXPECT_TRUE(bitwise_equal(edge1.gradient, edge2.gradient));
+    EXPECT_EQ(edge1.rays, edge2.rays);
+    Estimate reparam1 = test::estimate(scene, "reparam", &p, 2, 7, 1),
+             reparam2 = test::estimate(scene, "reparam", &p, 2, 7, 2);
+    EXPECT_TRUE(bitwise_equal(reparam1.gradient, reparam2.gradient));
     // A different seed gives a different image (the seed is really used).
     Estimate other = test::estimate(scene, "naive", &p, 4, 8, 2);
     EXPECT_FALSE(bitwise_equal(one.primal, other.primal));

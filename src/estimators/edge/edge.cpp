@@ -24,24 +24,31 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
   Accel accel(scene);
   TileOptions tiles = r.tiles;
   tiles.label = "edge interior " + r.param->name;
-  // Interior term: the naive estimator, on the same samples naive would use. The boundary passes' set-up
-  // (edge set, hierarchy, the scene at θ₀), serial and 8 % of a one-thread run, is built beside it: its
-  // thread joins the tile loop when done instead of leaving a core idle before the boundary passes.
+  // Interior term: the naive estimator, on the same samples naive would use. Beside it: the boundary passes'
+  // set-up (edge set, hierarchy, the scene at θ₀; serial, 8 % of a one-thread run) and the primary pass,
+  // whose splatting is serial where a scene's silhouette lies in a few rows of the image: beside the
+  // interior's tiles, the thread left idle picks up tiles instead. The primary term goes to an image of its
+  // own, added when both are done (the same sum for every thread count). The secondary pass comes after:
+  // run beside the interior too, it made glossy edge renders 1.07× slower on two threads.
   RenderOutput interior;
   std::optional<EdgeSet> set;
   SceneState<double> state0;
   std::unique_ptr<EdgeTree> tree;  // built once per run (the scene at θ₀), shared by every path vertex
+  Image primary(scene.camera.width, scene.camera.height);
+  BoundaryStats stats;
   tbb::parallel_invoke([&] { interior = render_image(scene, state, accel, r.spp, r.seed, tiles); },
                        [&] {
                          set = extract_edges(scene);  // refuses non-manifold meshes by name
                          state0 = lift<double>(scene);
                          if (opt.secondary && opt.hierarchy) tree = std::make_unique<EdgeTree>(scene, *set);
+                         if (opt.primary)
+                           add_primary_boundary(scene, *set, state, state0, accel,
+                                                opt.primary_spp > 0 ? opt.primary_spp : r.spp, r.seed, tiles,
+                                                primary, stats);
                        });
   Estimate e = estimate_from(std::move(interior));
-  BoundaryStats stats;
-  if (opt.primary)
-    add_primary_boundary(scene, *set, state, state0, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp,
-                         r.seed, tiles, e.gradient, stats);
+  std::vector<double>& g = e.gradient.values();
+  for (size_t i = 0; i < g.size(); ++i) g[i] += primary.values()[i];
   if (opt.secondary) {
     add_secondary_boundary(scene, *set, tree.get(), state, state0, accel,
                            opt.secondary_spp > 0 ? opt.secondary_spp : r.spp, r.seed, tiles, e.gradient,

@@ -1,6 +1,7 @@
 #include "estimators/edge/primary_edges.h"
 
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <atomic>
@@ -106,15 +107,18 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
   const uint64_t total = uint64_t(samples_per_pixel) * cam.width * cam.height;
   // Fixed chunks of samples, each splatting into its own lists, one per band of image rows; a wave of chunks
   // at a time (bounded memory), the bands are then applied in parallel, each in chunk order: every pixel
-  // receives its splats in the same order for any thread count, so the image is identical.
-  const uint64_t chunk = 256, chunks = (total + chunk - 1) / chunk, wave = 256;
+  // receives its splats in the same order for any thread count, so the image is identical. A wave's bands are
+  // applied while the next wave is traced: a silhouette in few rows puts most splats in one band, which one
+  // thread applies while the others trace.
+  const uint64_t chunk = 256, chunks = (total + chunk - 1) / chunk, wave = 16;
   const int band_rows = 8, bands = (cam.height + band_rows - 1) / band_rows;
   struct Splat {
     Vec2d x;     // film position of the edge sample
     Color jump;  // (L_A − L_B) v_n / (pdf N)
   };
   using ChunkSplats = std::vector<std::vector<Splat>>;  // per band
-  std::vector<ChunkSplats> splats(wave, ChunkSplats(bands));
+  std::vector<ChunkSplats> splats[2] = {std::vector<ChunkSplats>(wave, ChunkSplats(bands)),
+                                        std::vector<ChunkSplats>(wave, ChunkSplats(bands))};
   std::atomic<uint64_t> rays{0}, nonfinite{0};
   const double r = cam.filter_radius;
   const double weight = sampler.total_length / double(total);  // 1 / (pdf · N)
@@ -177,19 +181,29 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
     rays += local_rays;
     nonfinite += local_nonfinite;
   };
+  // Wave w's chunks (w < waves) into buffer w % 2.
+  const uint64_t waves = (chunks + wave - 1) / wave;
+  auto trace_wave = [&](uint64_t w) {
+    if (w >= waves) return;
+    std::vector<ChunkSplats>& buffer = splats[w % 2];
+    tbb::parallel_for(uint64_t(0), std::min(wave, chunks - w * wave), [&](uint64_t i) {
+      for (auto& band : buffer[i]) band.clear();
+      run_chunk(w * wave + i, buffer[i]);
+    });
+  };
+  auto apply_wave = [&](uint64_t w) {
+    const std::vector<ChunkSplats>& buffer = splats[w % 2];
+    const uint64_t count = std::min(wave, chunks - w * wave);
+    tbb::parallel_for(0, bands, [&](int b) {
+      const int row0 = b * band_rows, row1 = std::min(cam.height, row0 + band_rows);
+      for (uint64_t i = 0; i < count; ++i)
+        for (const Splat& sp : buffer[i][b]) splat(sp, row0, row1);
+    });
+  };
   with_thread_limit(tiles.threads, [&] {
-    for (uint64_t first = 0; first < chunks; first += wave) {
-      const uint64_t count = std::min(wave, chunks - first);
-      tbb::parallel_for(uint64_t(0), count, [&](uint64_t i) {
-        for (auto& band : splats[i]) band.clear();
-        run_chunk(first + i, splats[i]);
-      });
-      tbb::parallel_for(0, bands, [&](int b) {
-        const int row0 = b * band_rows, row1 = std::min(cam.height, row0 + band_rows);
-        for (uint64_t i = 0; i < count; ++i)
-          for (const Splat& sp : splats[i][b]) splat(sp, row0, row1);
-      });
-    }
+    trace_wave(0);
+    for (uint64_t w = 0; w < waves; ++w)
+      tbb::parallel_invoke([&] { apply_wave(w); }, [&] { trace_wave(w + 1); });
   });
   stats.rays += rays;
   stats.nonfinite += nonfinite;
