@@ -1,4 +1,4 @@
-// The machine's limit: raw Embree 3 ray throughput (rtcIntersect1, rtcOccluded1, rtcIntersect4 packets) on
+// The machine's limit: raw Embree 3 ray throughput (rtcIntersect1, rtcOccluded1, rtcIntersect4 / 8 / 16 packets) on
 // the benchmark scenes' own BVHs, 1 and 2 threads, for coherent camera rays and incoherent bounce rays. The
 // path tracer's rays/s (bench_render.cpp) is measured against these numbers.
 #include <benchmark/benchmark.h>
@@ -57,27 +57,36 @@ BenchScene& bench_scene(const std::string& name) {
   return b;
 }
 
-enum class Query { kIntersect1, kOccluded1, kIntersect4 };
+enum class Query { kIntersect1, kOccluded1, kIntersect4, kIntersect8, kIntersect16 };
 
-void cast(RTCScene scene, const RaySet& rays, int begin, int end, Query q) {
+// Packets of W rays: rtcIntersect4 / 8 / 16 (Embree runs the wider ones on 8- and 16-lane units where the
+// CPU has them, else as several narrower packets).
+template <int W, class RayHitW, class Fn>
+void cast_packets(RTCScene scene, const RaySet& rays, int begin, int end, Fn intersect) {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
-  if (q == Query::kIntersect4) {
-    for (int i = begin; i + 4 <= end; i += 4) {
-      alignas(16) RTCRayHit4 rh;
-      alignas(16) int valid[4] = {-1, -1, -1, -1};
-      for (int k = 0; k < 4; ++k) {
-        const int j = 3 * (i + k);
-        rh.ray.org_x[k] = rays.o[j], rh.ray.org_y[k] = rays.o[j + 1], rh.ray.org_z[k] = rays.o[j + 2];
-        rh.ray.dir_x[k] = rays.d[j], rh.ray.dir_y[k] = rays.d[j + 1], rh.ray.dir_z[k] = rays.d[j + 2];
-        rh.ray.tnear[k] = 1e-4f, rh.ray.tfar[k] = 1e30f, rh.ray.mask[k] = ~0u, rh.ray.flags[k] = 0;
-        rh.ray.time[k] = 0, rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-      }
-      rtcIntersect4(valid, scene, &ctx, &rh);
-      benchmark::DoNotOptimize(rh.hit.geomID[0]);
+  for (int i = begin; i + W <= end; i += W) {
+    alignas(64) RayHitW rh;
+    alignas(64) int valid[W];
+    for (int k = 0; k < W; ++k) {
+      const int j = 3 * (i + k);
+      valid[k] = -1;
+      rh.ray.org_x[k] = rays.o[j], rh.ray.org_y[k] = rays.o[j + 1], rh.ray.org_z[k] = rays.o[j + 2];
+      rh.ray.dir_x[k] = rays.d[j], rh.ray.dir_y[k] = rays.d[j + 1], rh.ray.dir_z[k] = rays.d[j + 2];
+      rh.ray.tnear[k] = 1e-4f, rh.ray.tfar[k] = 1e30f, rh.ray.mask[k] = ~0u, rh.ray.flags[k] = 0;
+      rh.ray.time[k] = 0, rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
     }
-    return;
+    intersect(valid, scene, &ctx, &rh);
+    benchmark::DoNotOptimize(rh.hit.geomID[0]);
   }
+}
+
+void cast(RTCScene scene, const RaySet& rays, int begin, int end, Query q) {
+  if (q == Query::kIntersect4) return cast_packets<4, RTCRayHit4>(scene, rays, begin, end, rtcIntersect4);
+  if (q == Query::kIntersect8) return cast_packets<8, RTCRayHit8>(scene, rays, begin, end, rtcIntersect8);
+  if (q == Query::kIntersect16) return cast_packets<16, RTCRayHit16>(scene, rays, begin, end, rtcIntersect16);
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
   for (int i = begin; i < end; ++i) {
     const int j = 3 * i;
     RTCRayHit rh;
@@ -118,6 +127,10 @@ RAW(shadow_camera_intersect1, "shadow.json", false, Query::kIntersect1);
 RAW(shadow_bounce_intersect1, "shadow.json", true, Query::kIntersect1);
 RAW(shadow_bounce_occluded1, "shadow.json", true, Query::kOccluded1);
 RAW(shadow_bounce_intersect4, "shadow.json", true, Query::kIntersect4);
+RAW(shadow_bounce_intersect8, "shadow.json", true, Query::kIntersect8);
+RAW(shadow_bounce_intersect16, "shadow.json", true, Query::kIntersect16);
+RAW(shadow_camera_intersect4, "shadow.json", false, Query::kIntersect4);
+RAW(shadow_camera_intersect8, "shadow.json", false, Query::kIntersect8);
 RAW(glossy_bounce_intersect1, "fig3_glossy.json", true, Query::kIntersect1);
 RAW(teapot1m_camera_intersect1, "fig10_teapot_1m.json", false, Query::kIntersect1);
 RAW(teapot1m_bounce_intersect1, "fig10_teapot_1m.json", true, Query::kIntersect1);

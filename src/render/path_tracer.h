@@ -132,9 +132,9 @@ class PathTracer {
           if (depth + 2 > max_depth || material < 0) return;
           const auto& x = vertices.emplace_back(*this, k, material, hit, wo_world, rngs[k], depth);
           if (!x.es.valid || !geometry_allows(bsdf_of<U>(material), x.sf.ng, wo_world, x.es.wi)) return;
-          ++rays;
           const std::optional<Ray> r = shadow_ray_towards(x.hit, x.sf, value(x.es.wi), value(x.es.distance));
           if (!r) return;
+          ++rays;  // only rays traced count, so that rays/s compares with Embree's own throughput
           shadow[n_shadow] = *r;
           shadow_of[n_shadow++] = encode(int(vertices.size()) - 1);
         };

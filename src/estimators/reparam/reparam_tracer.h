@@ -607,10 +607,12 @@ class ReparamTracer {
     };
     if (constant_vertex(hit, sf, beta, W) && found_only_still(hits)) {
       const Scratch<AuxHit<double>> aux0 = values_of(aux);
-      Step<double> s{value(beta), value(W)};
+      Step<double> s;
+      s.beta = value(beta), s.W = value(W);
       return write_back(eval(at0.hit, at0.sf, at0.bsdf, at0.wo_world, view(aux0), s), s);
     }
-    Step<T> s{beta, W};
+    Step<T> s;
+    s.beta = beta, s.W = W;
     return write_back(eval(hit, sf, bsdf, wo_world, view(aux), s), s);
   }
 
