@@ -1,6 +1,6 @@
-// The machine's limit: raw Embree 3 ray throughput (rtcIntersect1, rtcOccluded1, rtcIntersect4 / 8 / 16 packets) on
-// the benchmark scenes' own BVHs, 1 and 2 threads, for coherent camera rays and incoherent bounce rays. The
-// path tracer's rays/s (bench_render.cpp) is measured against these numbers.
+// The machine's limit: raw Embree 3 ray throughput (rtcIntersect1, rtcOccluded1, rtcIntersect4 / 8 / 16
+// packets) on the benchmark scenes' own BVHs, 1 and 2 threads, for coherent camera rays and incoherent bounce
+// rays. The path tracer's rays/s (bench_render.cpp) is measured against these numbers.
 #include <benchmark/benchmark.h>
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
