@@ -134,7 +134,6 @@ class PathTracer {
           if (!x.es.valid || !geometry_allows(bsdf_of<U>(material), x.sf.ng, wo_world, x.es.wi)) return;
           const std::optional<Ray> r = shadow_ray_towards(x.hit, x.sf, value(x.es.wi), value(x.es.distance));
           if (!r) return;
-          ++rays;  // only rays traced count, so that rays/s compares with Embree's own throughput
           shadow[n_shadow] = *r;
           shadow_of[n_shadow++] = encode(int(vertices.size()) - 1);
         };
@@ -151,6 +150,7 @@ class PathTracer {
       }
       bool occluded[kBatch];
       accel_.occluded(shadow, n_shadow, occluded);
+      rays += n_shadow;
       for (int j = 0; j < n_shadow; ++j) {
         if (occluded[j]) continue;
         if (shadow_of[j] >= 0) {
