@@ -29,7 +29,7 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
   // whose splatting is serial where a scene's silhouette lies in a few rows of the image: beside the
   // interior's tiles, the thread left idle picks up tiles instead. The primary term goes to an image of its
   // own, added when both are done (the same sum for every thread count). The secondary pass comes after:
-  // run beside the interior too, it made glossy edge renders 1.07× slower on two threads.
+  // run beside the interior too, it made glossy edge renders 1.06–1.09× slower on two threads.
   RenderOutput interior;
   std::optional<EdgeSet> set;
   SceneState<double> state0;
