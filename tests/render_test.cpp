@@ -30,8 +30,8 @@ TEST(Render, BitwiseIdenticalForOneAndTwoThreads) {
     EXPECT_EQ(one.rays, two.rays);
     Estimate fd1 = test::estimate(scene, "fd", &p, 4, 7, 1), fd2 = test::estimate(scene, "fd", &p, 4, 7, 2);
     EXPECT_TRUE(bitwise_equal(fd1.gradient, fd2.gradient));
-    // Edge's primary pass splats wave by wave beside the next wave's tracing, and beside the interior: at 8
-    // spp, 24² pixels are two waves of its 4096 samples.
+    // Edge's primary pass splats each wave beside the next wave's tracing, and beside the interior:
+    // 24² pixels at 8 spp are 4,608 samples, two waves (a wave is at most 4,096).
     Estimate edge1 = test::estimate(scene, "edge", &p, 8, 7, 1),
              edge2 = test::estimate(scene, "edge", &p, 8, 7, 2);
     EXPECT_TRUE(bitwise_equal(edge1.gradient, edge2.gradient));
