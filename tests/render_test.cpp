@@ -39,6 +39,10 @@ TEST(Render, BitwiseIdenticalForOneAndTwoThreads) {
     Estimate reparam1 = test::estimate(scene, "reparam", &p, 2, 7, 1),
              reparam2 = test::estimate(scene, "reparam", &p, 2, 7, 2);
     EXPECT_TRUE(bitwise_equal(reparam1.gradient, reparam2.gradient));
+    // Hybrid: the reparameterized render, then the same primary pass (two waves at 8 spp).
+    Estimate hybrid1 = test::estimate(scene, "hybrid", &p, 8, 7, 1),
+             hybrid2 = test::estimate(scene, "hybrid", &p, 8, 7, 2);
+    EXPECT_TRUE(bitwise_equal(hybrid1.gradient, hybrid2.gradient));
     // A different seed gives a different image (the seed is really used).
     Estimate other = test::estimate(scene, "naive", &p, 4, 8, 2);
     EXPECT_FALSE(bitwise_equal(one.primal, other.primal));
