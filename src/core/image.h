@@ -26,6 +26,11 @@ class Image {
     size_t i = index(x, y);
     data_[i] = c.x, data_[i + 1] = c.y, data_[i + 2] = c.z;
   }
+  /// Adds other (the same size) pixel by pixel: a boundary term onto an interior one.
+  Image& operator+=(const Image& other) {
+    for (size_t i = 0; i < data_.size(); ++i) data_[i] += other.data_[i];
+    return *this;
+  }
   /// Channel values in row-major RGB order.
   const std::vector<double>& values() const { return data_; }
   std::vector<double>& values() { return data_; }

@@ -47,8 +47,7 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
                                                 primary, stats);
                        });
   Estimate e = estimate_from(std::move(interior));
-  std::vector<double>& g = e.gradient.values();
-  for (size_t i = 0; i < g.size(); ++i) g[i] += primary.values()[i];
+  e.gradient += primary;
   if (opt.secondary) {
     add_secondary_boundary(scene, *set, tree.get(), state, state0, accel,
                            opt.secondary_spp > 0 ? opt.secondary_spp : r.spp, r.seed, tiles, e.gradient,

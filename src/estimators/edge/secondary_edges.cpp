@@ -150,7 +150,7 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
         return Vec3<double>(sum);
       });
   // The pass returns its boundary estimate as its "primal" image.
-  for (size_t i = 0; i < gradient.values().size(); ++i) gradient.values()[i] += out.primal.values()[i];
+  gradient += out.primal;
   stats.rays += out.stats.rays;
   stats.nonfinite += out.stats.nonfinite;
 }
