@@ -1,16 +1,20 @@
 // The machine's limit: raw Embree 3 ray throughput (rtcIntersect1, rtcOccluded1, rtcIntersect4 / 8 / 16
 // packets) on the benchmark scenes' own BVHs, 1 and 2 threads, for coherent camera rays and incoherent bounce
-// rays. The path tracer's rays/s (bench_render.cpp) is measured against these numbers.
+// rays, and for the very rays one primal render casts (replay/*). The path tracer's rays/s
+// (bench_render.cpp's tracing/*) is measured against these numbers.
 #include <benchmark/benchmark.h>
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
+#include <stdexcept>
 
 #include "core/rng.h"
+#include "estimators/reparam/reparam.h"
 #include "render/camera.h"
 #include "render/render_image.h"
 #include "scene/accel.h"
@@ -135,5 +139,96 @@ RAW(glossy_bounce_intersect1, "fig3_glossy.json", true, Query::kIntersect1);
 RAW(teapot1m_camera_intersect1, "fig10_teapot_1m.json", false, Query::kIntersect1);
 RAW(teapot1m_bounce_intersect1, "fig10_teapot_1m.json", true, Query::kIntersect1);
 RAW(teapot1m_bounce_intersect4, "fig10_teapot_1m.json", true, Query::kIntersect4);
+
+// The rays of one render (64×64, 4 spp, seed 0, one thread, as bench_render.cpp renders it), in the calls
+// the tracer made: closest-hit or occlusion, 1–4 rays each. `param` empty: the primal path tracer (what
+// tracing/* times); otherwise reparam's renderer differentiating param (render/*_reparam).
+const vg::RayLog& recorded_rays(const std::string& name, const std::string& param) {
+  static std::map<std::string, std::unique_ptr<vg::RayLog>> cache;
+  auto& slot = cache[name + "|" + param];
+  if (slot) return *slot;
+  slot = std::make_unique<vg::RayLog>();
+  BenchScene& b = bench_scene(name);
+  vg::TileOptions one_thread;
+  one_thread.threads = 1;  // the calls in the order one thread makes them
+  uint64_t traced = 0;
+  b.accel->log_rays_into(slot.get());
+  if (param.empty()) {
+    traced = vg::render_image(b.scene, vg::lift<double>(b.scene), *b.accel, 4, 0, one_thread).stats.rays;
+  } else {
+    const vg::Parameter p = vg::find_parameter(b.scene, param);
+    vg::EstimateRequest req;
+    req.scene = &b.scene, req.param = &p, req.spp = 4, req.tiles = one_thread;
+    traced = vg::run_reparam(req, req.options.reparam, b.accel.get()).rays;
+  }
+  b.accel->log_rays_into(nullptr);
+  uint64_t logged = 0;
+  for (const vg::RayLog::Call& c : slot->calls) logged += uint64_t(c.count);
+  if (logged != traced) throw std::logic_error("replay: the log does not hold the render's rays");
+  return *slot;
+}
+
+// Replays calls [begin, end) of a log: every ray on its own (rtcIntersect1 / rtcOccluded1), or in the calls
+// the path tracer made (Accel::intersect / occluded on arrays: rtcIntersect4 / rtcOccluded4 from two rays).
+void replay_calls(const vg::Accel& accel, const vg::RayLog& log, size_t begin, size_t end, bool single) {
+  vg::RayHit hits[4];
+  bool occluded[4];
+  for (size_t i = begin; i < end; ++i) {
+    const vg::RayLog::Call& c = log.calls[i];
+    if (!single) {
+      if (c.occluded)
+        accel.occluded(c.rays, c.count, occluded);
+      else
+        accel.intersect(c.rays, c.count, hits);
+    } else {
+      for (int k = 0; k < c.count; ++k) {
+        const vg::Ray& r = c.rays[k];
+        if (c.occluded)
+          occluded[k] = accel.occluded(r.o, r.d, r.tmin, r.tmax);
+        else
+          hits[k] = accel.intersect(r.o, r.d, r.tmin, r.tmax);
+      }
+    }
+    benchmark::DoNotOptimize(hits);
+    benchmark::DoNotOptimize(occluded);
+  }
+}
+
+// Embree alone on the rays tracing/<scene>_primal (or render/<scene>_reparam) casts: this one's rays/s over
+// the renderer's, both in one run, is the renderer's share of the raw limit for the same rays.
+void replay(benchmark::State& state, const char* scene_name, const char* param, bool single) {
+  const vg::RayLog& log = recorded_rays(scene_name, param);
+  const vg::Accel& accel = *bench_scene(scene_name).accel;
+  uint64_t rays = 0;
+  for (const vg::RayLog::Call& c : log.calls) rays += uint64_t(c.count);
+  tbb::task_arena arena(int(state.range(0)));
+  constexpr size_t kChunk = 256;
+  const size_t chunks = (log.calls.size() + kChunk - 1) / kChunk;
+  for (auto _ : state)
+    arena.execute([&] {
+      tbb::parallel_for(size_t(0), chunks, [&](size_t i) {
+        replay_calls(accel, log, i * kChunk, std::min(log.calls.size(), (i + 1) * kChunk), single);
+      });
+    });
+  state.counters["rays_per_s"] =
+      benchmark::Counter(double(state.iterations()) * double(rays), benchmark::Counter::kIsRate);
+}
+
+#define REPLAY(tag, scene, param, single)              \
+  BENCHMARK_CAPTURE(replay, tag, scene, param, single) \
+      ->Arg(1)                                         \
+      ->Arg(2)                                         \
+      ->Unit(benchmark::kMillisecond)                  \
+      ->UseRealTime()
+
+REPLAY(shadow_primal_single, "shadow.json", "", true);
+REPLAY(shadow_primal_as_traced, "shadow.json", "", false);
+REPLAY(glossy_primal_single, "fig3_glossy.json", "", true);
+REPLAY(glossy_primal_as_traced, "fig3_glossy.json", "", false);
+REPLAY(teapot1m_primal_single, "fig10_teapot_1m.json", "", true);
+REPLAY(teapot1m_primal_as_traced, "fig10_teapot_1m.json", "", false);
+// reparam's own rays: the floor Embree alone puts under render/shadow_reparam, against render/shadow_naive.
+REPLAY(shadow_reparam_as_traced, "shadow.json", "occluder.translate.x", false);
+REPLAY(glossy_reparam_as_traced, "fig3_glossy.json", "object.translate.x", false);
 
 }  // namespace

@@ -88,6 +88,34 @@ TEST(Accel, PacketsOfFourFindTheHitsAndOcclusionOfSingleRays) {
   EXPECT_GT(misses, 500);
 }
 
+// bench_embree.cpp's replay/* cast exactly the rays a render cast, from the Accel's log: the log must hold
+// every ray the render counted (closest-hit and occlusion calls both), and nothing once it is switched off.
+TEST(Accel, RayLogHoldsEveryRayARenderCasts) {
+  Scene scene = load_scene(test::scene_path("shadow.json"));
+  scene.camera.width = scene.camera.height = 16;
+  Accel accel(scene);
+  TileOptions tiles;
+  tiles.threads = 2;
+  RayLog log;
+  accel.log_rays_into(&log);
+  const RenderOutput out = render_image(scene, lift<double>(scene), accel, 4, 0, tiles);
+  accel.log_rays_into(nullptr);
+  uint64_t logged = 0, occlusion = 0, from_camera = 0;
+  for (const RayLog::Call& c : log.calls) {
+    ASSERT_GE(c.count, 1);
+    ASSERT_LE(c.count, 4);
+    logged += uint64_t(c.count);
+    if (c.occluded) occlusion += uint64_t(c.count);
+    for (int k = 0; k < c.count; ++k) from_camera += length(c.rays[k].o - scene.camera.origin) == 0 ? 1 : 0;
+  }
+  EXPECT_EQ(logged, out.stats.rays);
+  EXPECT_EQ(from_camera, 16u * 16 * 4);  // one camera ray per sample
+  EXPECT_GT(occlusion, logged / 5);      // the shadow rays are in it too
+  const size_t calls = log.calls.size();
+  render_image(scene, lift<double>(scene), accel, 4, 0, tiles);
+  EXPECT_EQ(log.calls.size(), calls);
+}
+
 }  // namespace
 
 TEST(Reintersect, DerivativesMatchCentralDifferences) {

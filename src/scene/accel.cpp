@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
@@ -99,11 +100,26 @@ Accel::~Accel() {
   if (scene_) rtcReleaseScene(scene_);
 }
 
+void RayLog::add(bool occluded, const Ray* rays, int count) {
+  if (count == 0) return;  // the path tracer asks with no rays when no path has a shadow ray
+  Call c{occluded, count, {}};
+  std::copy(rays, rays + count, c.rays);
+  std::lock_guard<std::mutex> lock(mutex);
+  calls.push_back(c);
+}
+
 RayHit Accel::intersect(const Vec3d& o, const Vec3d& d, double tmin, double tmax) const {
+  const Ray r{o, d, tmin, tmax};
+  if (log_) [[unlikely]]
+    log_->add(false, &r, 1);
+  return intersect_one(r);
+}
+
+RayHit Accel::intersect_one(const Ray& r) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRayHit rh;
-  fill_ray(rh.ray, o, d, tmin, tmax);
+  fill_ray(rh.ray, r.o, r.d, r.tmin, r.tmax);
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(scene_, &ctx, &rh);
@@ -151,20 +167,31 @@ void Accel::occluded4(const Ray* rays, int count, bool* out) const {
 }
 
 void Accel::intersect(const Ray* rays, int count, RayHit* out) const {
+  if (log_) [[unlikely]]
+    log_->add(false, rays, count);
   if (count >= kMinPacket) return intersect4(rays, count, out);
-  for (int k = 0; k < count; ++k) out[k] = intersect(rays[k].o, rays[k].d, rays[k].tmin, rays[k].tmax);
+  for (int k = 0; k < count; ++k) out[k] = intersect_one(rays[k]);
 }
 
 void Accel::occluded(const Ray* rays, int count, bool* out) const {
+  if (log_) [[unlikely]]
+    log_->add(true, rays, count);
   if (count >= kMinPacket) return occluded4(rays, count, out);
-  for (int k = 0; k < count; ++k) out[k] = occluded(rays[k].o, rays[k].d, rays[k].tmin, rays[k].tmax);
+  for (int k = 0; k < count; ++k) out[k] = occluded_one(rays[k]);
 }
 
 bool Accel::occluded(const Vec3d& o, const Vec3d& d, double tmin, double tmax) const {
+  const Ray r{o, d, tmin, tmax};
+  if (log_) [[unlikely]]
+    log_->add(true, &r, 1);
+  return occluded_one(r);
+}
+
+bool Accel::occluded_one(const Ray& r) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRay ray;
-  fill_ray(ray, o, d, tmin, tmax);
+  fill_ray(ray, r.o, r.d, r.tmin, r.tmax);
   rtcOccluded1(scene_, &ctx, &ray);
   return ray.tfar < 0;
 }

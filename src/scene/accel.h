@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <vector>
 
 #include "core/vec3.h"
@@ -23,6 +24,19 @@ struct RayHit {
 struct Ray {
   Vec3d o, d;
   double tmin = 0, tmax = 1e30;
+};
+
+/// The queries an Accel answered, call by call (bench_embree.cpp replays a render's own rays through Embree
+/// alone: the raw limit for exactly the rays the path tracer casts).
+struct RayLog {
+  struct Call {
+    bool occluded;
+    int count;  ///< 1 … 4 rays
+    Ray rays[4];
+  };
+  std::vector<Call> calls;
+  std::mutex mutex;
+  void add(bool occluded, const Ray* rays, int count);
 };
 
 class Accel {
@@ -55,13 +69,19 @@ class Accel {
   static constexpr int kMinPacket = 2;
   /// The Embree scene itself, for the benchmark of raw ray throughput (bench/bench_embree.cpp).
   RTCScene embree_scene() const { return scene_; }
+  /// Every later query is appended to log (nullptr: no more). For measurements: a log costs a lock per call.
+  void log_rays_into(RayLog* log) { log_ = log; }
 
  private:
   /// The builder both constructors share: positions_of(m) is mesh m's vertex array.
   template <class PositionsOf>
   Accel(const Scene& scene, const PositionsOf& positions_of);
 
+  RayHit intersect_one(const Ray& r) const;
+  bool occluded_one(const Ray& r) const;
+
   RTCScene scene_ = nullptr;
+  RayLog* log_ = nullptr;
 };
 
 }  // namespace vg
