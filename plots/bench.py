@@ -28,7 +28,9 @@ else:
         ax.barh([i + 0.2 * (2 * k - 1) for i in range(len(names))],
                 [rate.get((n, threads), 0) / 1e6 for n in names], 0.4, label=f"{threads} thread(s)")
     ax.set_yticks(range(len(names)))
-    ax.set_yticklabels([n.replace("render/", "").replace("raw/", "embree: ").replace("tracing/", "tracing only: ")
+    labels = {"render/": "", "raw/": "embree: ", "tracing/": "tracing only: ",
+              "replay/": "embree on a render's rays: "}
+    ax.set_yticklabels([next((new + n[len(old):] for old, new in labels.items() if n.startswith(old)), n)
                         for n in names], fontsize=7)
     ax.invert_yaxis()
     ax.set_xscale("log")
