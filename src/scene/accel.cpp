@@ -102,6 +102,7 @@ Accel::~Accel() {
 
 void RayLog::add(bool occluded, const Ray* rays, int count) {
   if (count == 0) return;  // the path tracer asks with no rays when no path has a shadow ray
+  if (count > 4) throw std::logic_error("RayLog: a call of more than four rays");
   Call c{occluded, count, {}};
   std::copy(rays, rays + count, c.rays);
   std::lock_guard<std::mutex> lock(mutex);

@@ -70,7 +70,8 @@ class Accel {
   /// The Embree scene itself, for the benchmark of raw ray throughput (bench/bench_embree.cpp).
   RTCScene embree_scene() const { return scene_; }
   /// Every later query through intersect() and occluded() is appended to log (nullptr: no more; the
-  /// packet calls intersect4 / occluded4 are not logged). For measurements: a log costs a lock per call.
+  /// packet calls intersect4 / occluded4 are not logged). Set it while no render uses this Accel; renders
+  /// on any number of threads may then append. For measurements: a log costs a lock per call.
   void log_rays_into(RayLog* log) { log_ = log; }
 
  private:
