@@ -13,6 +13,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "bench_common.h"
 #include "core/rng.h"
 #include "estimators/reparam/reparam.h"
 #include "render/camera.h"
@@ -41,8 +42,7 @@ BenchScene& bench_scene(const std::string& name) {
   if (slot) return *slot;
   slot = std::make_unique<BenchScene>();
   BenchScene& b = *slot;
-  b.scene = vg::load_scene(VISGRAD_SOURCE_DIR "/experiments/scenes/" + name);
-  b.scene.camera.width = b.scene.camera.height = 64;
+  b.scene = vg::bench::load_bench_scene(name);
   b.accel = std::make_unique<vg::Accel>(b.scene);
   const vg::CameraState<double> cam = vg::camera_basis(b.scene.camera);
   vg::SampleRng rng(7, 0, 0, vg::Stream::kPath);
@@ -120,12 +120,7 @@ void raw(benchmark::State& state, const char* scene_name, bool bounce, Query q) 
       benchmark::Counter(double(state.iterations()) * kRays, benchmark::Counter::kIsRate);
 }
 
-#define RAW(tag, scene, bounce, query)              \
-  BENCHMARK_CAPTURE(raw, tag, scene, bounce, query) \
-      ->Arg(1)                                      \
-      ->Arg(2)                                      \
-      ->Unit(benchmark::kMillisecond)               \
-      ->UseRealTime()
+#define RAW(tag, scene, bounce, query) ONE_AND_TWO_THREADS(raw, tag, scene, bounce, query)
 
 RAW(shadow_camera_intersect1, "shadow.json", false, Query::kIntersect1);
 RAW(shadow_bounce_intersect1, "shadow.json", true, Query::kIntersect1);
@@ -162,9 +157,7 @@ const vg::RayLog& recorded_rays(const std::string& name, const std::string& para
     traced = vg::run_reparam(req, req.options.reparam, b.accel.get()).rays;
   }
   b.accel->log_rays_into(nullptr);
-  uint64_t logged = 0;
-  for (const vg::RayLog::Call& c : slot->calls) logged += uint64_t(c.count);
-  if (logged != traced) throw std::logic_error("replay: the log does not hold the render's rays");
+  if (slot->ray_count() != traced) throw std::logic_error("replay: the log does not hold the render's rays");
   return *slot;
 }
 
@@ -199,8 +192,7 @@ void replay_calls(const vg::Accel& accel, const vg::RayLog& log, size_t begin, s
 void replay(benchmark::State& state, const char* scene_name, const char* param, bool single) {
   const vg::RayLog& log = recorded_rays(scene_name, param);
   const vg::Accel& accel = *bench_scene(scene_name).accel;
-  uint64_t rays = 0;
-  for (const vg::RayLog::Call& c : log.calls) rays += uint64_t(c.count);
+  const uint64_t rays = log.ray_count();
   tbb::task_arena arena(int(state.range(0)));
   constexpr size_t kChunk = 256;
   const size_t chunks = (log.calls.size() + kChunk - 1) / kChunk;
@@ -214,12 +206,7 @@ void replay(benchmark::State& state, const char* scene_name, const char* param, 
       benchmark::Counter(double(state.iterations()) * double(rays), benchmark::Counter::kIsRate);
 }
 
-#define REPLAY(tag, scene, param, single)              \
-  BENCHMARK_CAPTURE(replay, tag, scene, param, single) \
-      ->Arg(1)                                         \
-      ->Arg(2)                                         \
-      ->Unit(benchmark::kMillisecond)                  \
-      ->UseRealTime()
+#define REPLAY(tag, scene, param, single) ONE_AND_TWO_THREADS(replay, tag, scene, param, single)
 
 REPLAY(shadow_primal_single, "shadow.json", "", true);
 REPLAY(shadow_primal_as_traced, "shadow.json", "", false);

@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 
+#include "bench_common.h"
 #include "estimators/estimator.h"
 #include "render/render_image.h"
 #include "scene/scene_loader.h"
@@ -21,9 +22,7 @@ const vg::Scene& bench_scene(const std::string& name) {
   static std::map<std::string, vg::Scene> cache;
   auto it = cache.find(name);
   if (it != cache.end()) return it->second;
-  vg::Scene scene = vg::load_scene(VISGRAD_SOURCE_DIR "/experiments/scenes/" + name);
-  scene.camera.width = scene.camera.height = 64;
-  return cache.emplace(name, std::move(scene)).first->second;
+  return cache.emplace(name, vg::bench::load_bench_scene(name)).first->second;
 }
 
 // CPU time of every thread of the process (user + system), in seconds.
@@ -105,9 +104,6 @@ void accel_build(benchmark::State& state, const char* scene_name) {
     });
   }
 }
-
-#define ONE_AND_TWO_THREADS(fn, tag, ...) \
-  BENCHMARK_CAPTURE(fn, tag, __VA_ARGS__)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()
 
 ONE_AND_TWO_THREADS(tracing, shadow_primal, "shadow.json");
 ONE_AND_TWO_THREADS(tracing, glossy_primal, "fig3_glossy.json");

@@ -109,6 +109,7 @@ TEST(Accel, RayLogHoldsEveryRayARenderCasts) {
     for (int k = 0; k < c.count; ++k) from_camera += length(c.rays[k].o - scene.camera.origin) == 0 ? 1 : 0;
   }
   EXPECT_EQ(logged, out.stats.rays);
+  EXPECT_EQ(log.ray_count(), logged);
   EXPECT_EQ(from_camera, 16u * 16 * 4);  // one camera ray per sample
   EXPECT_GT(occlusion, logged / 5);      // the shadow rays are in it too
   const size_t calls = log.calls.size();

@@ -109,6 +109,12 @@ void RayLog::add(bool occluded, const Ray* rays, int count) {
   calls.push_back(c);
 }
 
+uint64_t RayLog::ray_count() const {
+  uint64_t n = 0;
+  for (const Call& c : calls) n += uint64_t(c.count);
+  return n;
+}
+
 RayHit Accel::intersect(const Vec3d& o, const Vec3d& d, double tmin, double tmax) const {
   const Ray r{o, d, tmin, tmax};
   if (log_) [[unlikely]]

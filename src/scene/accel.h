@@ -37,6 +37,8 @@ struct RayLog {
   std::vector<Call> calls;
   std::mutex mutex;
   void add(bool occluded, const Ray* rays, int count);
+  /// The rays of every call.
+  uint64_t ray_count() const;
 };
 
 class Accel {
