@@ -54,14 +54,22 @@ ShadingFrame<T> lift_frame(const ShadingFrame<double>& f) {
   return o;
 }
 
-/// The shadow ray from the hit towards unit dir, ending just short of `distance` away (infinite: the
-/// environment); none when the point is nearer than the ray offset (it then counts as blocked).
+/// The shadow ray from the hit to the light point `distance` away along unit dir (infinite: the environment,
+/// along dir). It leaves from the offset origin and aims at the light point itself, ending ray_offset short
+/// of it: a ray that kept dir from the offset origin would run parallel to its aim, and at a grazing angle it
+/// meets the emitter's own surface before it ends (a small light over a wide floor went dark from 50° off
+/// its normal). None when the light point lies within the offsets (it then counts as blocked).
 template <class T>
 std::optional<Ray> shadow_ray_towards(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Vec3d& dir,
                                       double distance) {
-  const double tmax = std::isfinite(distance) ? distance * (1 - 1e-4) - sf.offset : 1e30;
-  if (tmax <= 0) return std::nullopt;
-  return Ray{value(sf.origin_towards(hit.p, Vec3<T>(dir))), dir, 0, tmax};
+  const Vec3d origin = value(sf.origin_towards(hit.p, Vec3<T>(dir)));
+  if (!std::isfinite(distance)) return Ray{origin, dir, 0, 1e30};
+  const Vec3d light = value(hit.p) + dir * distance;
+  const Vec3d to = light - origin;
+  const double length_to = length(to);
+  const double tmax = length_to - ray_offset(light);
+  if (!(tmax > 0)) return std::nullopt;
+  return Ray{origin, to / length_to, 0, tmax};
 }
 
 /// Reflection must stay on the side of the geometric normal it came from, transmission must cross it:
