@@ -87,8 +87,8 @@ TEST(Cli, CompareJsonFollowsTheContract) {
   EXPECT_EQ(j["reference"]["spp"], 64);
   ASSERT_EQ(j["results"].size(), 2u);
   for (const auto& res : j["results"]) {
-    for (const char* k :
-         {"estimator", "spp", "runs", "time_s", "mae_rel", "rmse", "bias_rel", "std_rel", "nonfinite"})
+    for (const char* k : {"estimator", "spp", "runs", "time_s", "mae_rel", "rmse", "bias_rel", "std_rel",
+                          "max_rel", "nonfinite"})
       EXPECT_TRUE(res.contains(k)) << k;
     EXPECT_EQ(res["runs"], 2);
     EXPECT_TRUE(res["std_rel"].is_number());

@@ -52,7 +52,7 @@ struct FurnaceRender {
 /// background if none does, mixed (silhouette) otherwise.
 std::vector<PixelKind> classify_pixels(const Scene& scene, const Accel& accel) {
   const CameraState<double> c = camera_basis(scene.camera);
-  const double r = scene.camera.filter_radius;
+  const double r = scene.camera.filter.radius;
   std::vector<PixelKind> kind;
   for (int py = 0; py < scene.camera.height; ++py)
     for (int px = 0; px < scene.camera.width; ++px) {
@@ -86,7 +86,7 @@ FurnaceRender render_furnace(const std::string& material) {
   fr.nonfinite = out.stats.nonfinite;
   fr.kind = classify_pixels(scene, accel);
   // The same samples again, one by one, for the standard error of each pixel.
-  const PixelFilter filter(scene.camera.filter_stddev, scene.camera.filter_radius);
+  const PixelFilter filter(scene.camera.filter);
   const PathTracer<double> tracer(scene, state, accel, filter);
   fr.std_error.assign(size_t(kSize) * kSize, 0.0);
   for_each_pixel_parallel(kSize, kSize, tiles, [&](int x, int y) {

@@ -19,6 +19,8 @@ TEST(Metrics, MaeRelFollowsTheDefinition) {
   EXPECT_DOUBLE_EQ(mae_rel(g, ref), (0.5 + 0.0) / 2 / 2);
   EXPECT_DOUBLE_EQ(mae_rel(ref, ref), 0.0);
   EXPECT_NEAR(rmse(g, ref), std::sqrt((25 + 0.25 + 0 + 1e-4 + 49) / 6), 1e-12);
+  // The worst value counts wherever it is, masked or not: |7 − 0| / 2.
+  EXPECT_DOUBLE_EQ(max_rel(g, ref), 3.5);
 }
 
 TEST(Metrics, ZeroEstimatorOnAFlatReferenceHasErrorOne) {
@@ -41,6 +43,7 @@ TEST(Metrics, RunStatisticsSeparateBiasFromNoise) {
   EXPECT_NEAR(s.mae_rel, 0.2, 1e-12);
   EXPECT_NEAR(s.bias_rel, 0.2, 1e-12);
   EXPECT_NEAR(s.std_rel, std::sqrt(0.02), 1e-12);        // sample std of {1.1, 1.3}
+  EXPECT_NEAR(s.max_rel, 0.3, 1e-12);                    // the worse run's worst value
   EXPECT_LT(run_statistics({runs[0]}, ref).std_rel, 0);  // undefined with one run
 }
 

@@ -58,7 +58,7 @@ void expect_batches_equal_single_paths(const char* name, const char* param, doub
   const Parameter p = find_parameter(scene, param);
   const Accel accel(scene);
   const SceneState<T> state = scene_state_at<T>(scene, &p, T(0.0));
-  const PixelFilter filter(scene.camera.filter_stddev, scene.camera.filter_radius);
+  const PixelFilter filter(scene.camera.filter);
   const PathTracer<T> tracer(scene, state, accel, filter);
   int exact = 0, samples = 0, nonzero = 0;
   uint64_t rays_batch = 0, rays_single = 0;

@@ -464,5 +464,48 @@ TEST(SamplingPixelFilter, SampleWeightStaysNearOne) {
   }
 }
 
+// Box and tent are sampled exactly: every weight is 1, the density integrates to one, and the samples follow
+// the profile (second moments r²/3 and r²/6, and a histogram against the normalised profile).
+TEST(SamplingPixelFilter, BoxAndTentAreSampledExactly) {
+  for (const FilterSpec& spec : {FilterSpec{FilterType::kBox, 0.5}, FilterSpec{FilterType::kTent, 1.0},
+                                 FilterSpec{FilterType::kTent, 2.5}}) {
+    SCOPED_TRACE(spec.describe());
+    const PixelFilter filter(spec);
+    const double r = spec.radius;
+    const int m = 1 << 16;
+    double mass = 0, profile = 0;
+    for (int i = 0; i < m; ++i) {
+      const double x = -r + (i + 0.5) * 2 * r / m;
+      mass += filter.pdf_1d(x) * 2 * r / m;
+      profile += filter.eval_1d(x) * 2 * r / m;
+    }
+    EXPECT_NEAR(mass, 1.0, 1e-9);
+    EXPECT_NEAR(filter.eval_normalized(0.0, 0.0), 1 / (profile * profile), 1e-6);
+    EXPECT_EQ(filter.pdf_1d(r), 0.0);
+    const int n = 400'000, bins = 20;
+    std::vector<double> histogram(bins, 0.0);
+    double x2 = 0;
+    for (int i = 0; i < n; ++i) {
+      SampleRng rng(kSeed, 502, i);
+      const PixelFilter::Sample s = filter.sample(rng.get(0), rng.get(1));
+      ASSERT_EQ(s.weight, 1.0);
+      ASSERT_LE(std::abs(s.dx), r);
+      x2 += s.dx * s.dx / n;
+      histogram[std::min(bins - 1, int((s.dx + r) / (2 * r) * bins))] += 1;
+    }
+    EXPECT_NEAR(x2, r * r / (spec.type == FilterType::kBox ? 3 : 6), 0.01 * r * r);
+    // χ² of the histogram against the profile's mass per bin (19 degrees of freedom: the 0.999 quantile is
+    // 43.8).
+    double chi2 = 0;
+    for (int b = 0; b < bins; ++b) {
+      double expected = 0;
+      for (int i = 0; i < 1000; ++i) expected += filter.pdf_1d(-r + (b + (i + 0.5) / 1000) * 2 * r / bins);
+      expected *= 2 * r / bins / 1000 * n;
+      chi2 += (histogram[b] - expected) * (histogram[b] - expected) / expected;
+    }
+    EXPECT_LT(chi2, 43.8);
+  }
+}
+
 }  // namespace
 }  // namespace vg

@@ -111,4 +111,46 @@ TEST(SceneLoader, ErrorsNameFileAndKey) {
       std::string::npos);
 }
 
+// camera.filter: box, tent and gaussian; a filter without "type" is the Gaussian it always was.
+TEST(SceneLoader, PixelFilterTypes) {
+  auto with_filter = [](const std::string& filter) {
+    return R"({"camera": {"look_at": {"origin": [0, -3, 1], "target": [0, 0, 0]}, "filter": )" + filter +
+           R"(}, "objects": {)" + kLight + "}}";
+  };
+  auto filter_of = [&](const std::string& filter) {
+    return load_scene_from_text(with_filter(filter), "f.json").camera.filter;
+  };
+  FilterSpec f = filter_of(R"({"type": "box"})");
+  EXPECT_EQ(f.type, FilterType::kBox);
+  EXPECT_EQ(f.radius, 0.5);
+  EXPECT_EQ(f.describe(), "box");
+  f = filter_of(R"({"type": "tent", "radius": 1.25})");
+  EXPECT_EQ(f.type, FilterType::kTent);
+  EXPECT_EQ(f.radius, 1.25);
+  EXPECT_EQ(f.describe(), "tent (radius 1.25)");
+  EXPECT_EQ(filter_of(R"({"type": "tent"})").radius, 1.0);
+  f = filter_of(R"({"stddev": 0.4, "radius": 1.1})");
+  EXPECT_EQ(f.type, FilterType::kGaussian);
+  EXPECT_EQ(f.describe(), "gaussian (stddev 0.4, radius 1.1)");
+  EXPECT_EQ(filter_of(R"({"type": "gaussian", "stddev": 0.4})").radius, 1.2000000000000002);  // 3 σ
+  EXPECT_EQ(load_scene_from_text(R"({"camera": {"look_at": {"origin": [0, -3, 1], "target": [0, 0, 0]}},
+      "objects": {)" + kLight + "}}",
+                                 "f.json")
+                .camera.filter.describe(),
+            "gaussian (stddev 0.5, radius 1.5)");
+  auto error = [&](const std::string& filter) { return error_of(with_filter(filter)); };
+  EXPECT_NE(error(R"({"type": "lanczos"})")
+                .find("camera.filter.type: unknown filter type 'lanczos' (box, tent, gaussian)"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"type": "box", "radius": 1})").find("camera.filter.radius: unknown key"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"type": "tent", "stddev": 1})").find("camera.filter.stddev: unknown key"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"type": "tent", "radius": 0.2})").find("camera.filter.radius: must be in [0.5, 16]"),
+            std::string::npos);
+  EXPECT_NE(
+      error(R"({"stddev": 0.5, "radius": 0.4})").find("camera.filter.radius: must be larger than stddev"),
+      std::string::npos);
+}
+
 }  // namespace vg

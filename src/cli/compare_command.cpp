@@ -137,6 +137,7 @@ void run_compare(const CompareOptions& o) {
                               {"rmse", nullptr},
                               {"bias_rel", nullptr},
                               {"std_rel", nullptr},
+                              {"max_rel", nullptr},
                               {"nonfinite", 0},
                               {"refused", r.refused}});
       continue;
@@ -149,6 +150,7 @@ void run_compare(const CompareOptions& o) {
                             {"rmse", r.stats.rmse},
                             {"bias_rel", r.stats.bias_rel},
                             {"std_rel", or_null(r.stats.std_rel)},
+                            {"max_rel", r.stats.max_rel},
                             {"nonfinite", r.nonfinite}});
   }
   std::vector<const EstimatorResult*> ran;
@@ -161,27 +163,29 @@ void run_compare(const CompareOptions& o) {
     const fs::path dir(o.common.out);
     write_text_file((dir / "compare.json").string(), j.dump(2) + "\n");
     std::ostringstream csv, md;
-    csv << "estimator,spp,runs,time_s,mae_rel,rmse,bias_rel,std_rel,nonfinite,refused\n";
+    csv << "estimator,spp,runs,time_s,mae_rel,rmse,bias_rel,std_rel,max_rel,nonfinite,refused\n";
     md << "# " << param.name << " on " << o.common.scene_path << "\n\n"
        << "Reference: " << (o.reference_file.empty() ? "fd at " + std::to_string(ref_spp) + " spp" : ref.path)
        << ", eps " << o.common.fd_eps << ", " << scene.camera.width << "x" << scene.camera.height << ".\n\n"
-       << "| estimator | spp | runs | time (s) | MAE_rel | RMSE | bias_rel | std_rel | non-finite |\n"
-       << "|---|---|---|---|---|---|---|---|---|\n";
+       << "| estimator | spp | runs | time (s) | MAE_rel | RMSE | bias_rel | std_rel | max_rel | non-finite "
+          "|\n"
+       << "|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : results) {
       if (!r.refused.empty()) {
-        csv << r.name << ',' << r.spp << ",0,,,,,,0," << csv_quoted(r.refused) << "\n";
-        md << "| " << r.name << " | " << r.spp << " | 0 | - | refused | - | - | - | - |\n";
+        csv << r.name << ',' << r.spp << ",0,,,,,,,0," << csv_quoted(r.refused) << "\n";
+        md << "| " << r.name << " | " << r.spp << " | 0 | - | refused | - | - | - | - | - |\n";
         continue;
       }
       std::string std_rel = r.stats.std_rel >= 0 ? std::to_string(r.stats.std_rel) : "";
       csv << r.name << ',' << r.spp << ',' << r.stats.runs << ',' << r.time_s << ',' << r.stats.mae_rel << ','
-          << r.stats.rmse << ',' << r.stats.bias_rel << ',' << std_rel << ',' << r.nonfinite << ",\n";
+          << r.stats.rmse << ',' << r.stats.bias_rel << ',' << std_rel << ',' << r.stats.max_rel << ','
+          << r.nonfinite << ",\n";
       char line[512];
-      std::snprintf(line, sizeof line, "| %s | %d | %d | %.3f | %.4f | %.4g | %.4f | %s | %llu |\n",
+      std::snprintf(line, sizeof line, "| %s | %d | %d | %.3f | %.4f | %.4g | %.4f | %s | %.3g | %llu |\n",
                     r.name.c_str(), r.spp, r.stats.runs, r.time_s, r.stats.mae_rel, r.stats.rmse,
                     r.stats.bias_rel,
                     r.stats.std_rel >= 0 ? std::to_string(r.stats.std_rel).substr(0, 6).c_str() : "-",
-                    (unsigned long long)r.nonfinite);
+                    r.stats.max_rel, (unsigned long long)r.nonfinite);
       md << line;
     }
     for (const auto& r : results)
@@ -213,16 +217,16 @@ void run_compare(const CompareOptions& o) {
     std::printf(
         "%s  %s  (reference: %s)\n", o.common.scene_path.c_str(), param.name.c_str(),
         o.reference_file.empty() ? ("fd " + std::to_string(ref_spp) + " spp").c_str() : ref.path.c_str());
-    std::printf("%-10s %6s %5s %10s %9s %10s %9s %9s %9s\n", "estimator", "spp", "runs", "time_s", "MAE_rel",
-                "RMSE", "bias_rel", "std_rel", "nonfinite");
+    std::printf("%-10s %6s %5s %10s %9s %10s %9s %9s %9s %9s\n", "estimator", "spp", "runs", "time_s",
+                "MAE_rel", "RMSE", "bias_rel", "std_rel", "max_rel", "nonfinite");
     for (const auto& r : results)
       if (!r.refused.empty())
         std::printf("%-10s %6d refused: %s\n", r.name.c_str(), r.spp, r.refused.c_str());
       else
-        std::printf("%-10s %6d %5d %10.3f %9.4f %10.4g %9.4f %9s %9llu\n", r.name.c_str(), r.spp,
+        std::printf("%-10s %6d %5d %10.3f %9.4f %10.4g %9.4f %9s %9.3g %9llu\n", r.name.c_str(), r.spp,
                     r.stats.runs, r.time_s, r.stats.mae_rel, r.stats.rmse, r.stats.bias_rel,
                     r.stats.std_rel >= 0 ? std::to_string(r.stats.std_rel).substr(0, 7).c_str() : "-",
-                    (unsigned long long)r.nonfinite);
+                    r.stats.max_rel, (unsigned long long)r.nonfinite);
   }
 }
 

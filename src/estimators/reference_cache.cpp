@@ -12,10 +12,10 @@ namespace vg {
 std::string reference_key(const Scene& scene, const Parameter& param, const ReferenceSettings& s) {
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "fd-reference v1|%016llx|%s|%dx%d|depth %d|filter %.17g %.17g|eps %.17g|spp %d|seed %llu",
+                "fd-reference v2|%016llx|%s|%dx%d|depth %d|filter %s|eps %.17g|spp %d|seed %llu",
                 (unsigned long long)scene.content_hash, param.name.c_str(), scene.camera.width,
-                scene.camera.height, scene.render.max_depth, scene.camera.filter_stddev,
-                scene.camera.filter_radius, s.eps, s.spp, (unsigned long long)s.seed);
+                scene.camera.height, scene.render.max_depth, scene.camera.filter.describe().c_str(), s.eps,
+                s.spp, (unsigned long long)s.seed);
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", (unsigned long long)fnv1a(buf));
   return hex;

@@ -44,6 +44,15 @@ double rmse(const Image& g, const Image& ref) {
   return std::sqrt(sum / double(ref.values().size()));
 }
 
+double max_rel(const Image& g, const Image& ref) {
+  check_sizes(g, ref);
+  const double m = reference_max(ref);
+  double worst = 0;
+  for (size_t i = 0; i < ref.values().size(); ++i)
+    worst = std::max(worst, std::abs(g.values()[i] - ref.values()[i]));
+  return worst / m;
+}
+
 RunStatistics run_statistics(const std::vector<Image>& runs, const Image& ref) {
   if (runs.empty()) throw std::invalid_argument("no runs");
   RunStatistics s;
@@ -52,6 +61,7 @@ RunStatistics run_statistics(const std::vector<Image>& runs, const Image& ref) {
   for (const Image& r : runs) {
     s.mae_rel += mae_rel(r, ref) / runs.size();
     s.rmse += rmse(r, ref) / runs.size();
+    s.max_rel = std::max(s.max_rel, max_rel(r, ref));
     for (size_t i = 0; i < r.values().size(); ++i) mean.values()[i] += r.values()[i] / runs.size();
   }
   s.bias_rel = mae_rel(mean, ref);

@@ -11,6 +11,9 @@ namespace vg {
 double mae_rel(const Image& g, const Image& ref);
 /// Root mean squared error over all values (not normalised).
 double rmse(const Image& g, const Image& ref);
+/// The worst value: max |g − g_ref| over every value, divided by max |g_ref| (a single pixel 14× off the
+/// reference's scale reads 14, however few there are).
+double max_rel(const Image& g, const Image& ref);
 
 struct RunStatistics {
   int runs = 0;
@@ -18,6 +21,7 @@ struct RunStatistics {
   double rmse = 0;      ///< mean over runs
   double bias_rel = 0;  ///< MAE_rel of the mean image of the runs (noise averages out, bias stays)
   double std_rel = -1;  ///< mean over the masked values of the std across runs, / max |g_ref|; −1 if runs < 2
+  double max_rel = 0;  ///< the largest max_rel of any run
 };
 RunStatistics run_statistics(const std::vector<Image>& runs, const Image& ref);
 

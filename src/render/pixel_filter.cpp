@@ -2,13 +2,34 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace vg {
 
-PixelFilter::PixelFilter(double stddev, double radius, int bins) : stddev_(stddev), radius_(radius) {
-  inv_two_var_ = 1 / (2 * stddev_ * stddev_);
-  g_radius_ = std::exp(-radius_ * radius_ * inv_two_var_);
+PixelFilter::PixelFilter(const FilterSpec& spec, int bins)
+    : type_(spec.type), stddev_(spec.stddev), radius_(spec.radius) {
+  switch (type_) {
+    case FilterType::kBox:
+      integral_ = table_integral_ = 2 * radius_;
+      break;
+    case FilterType::kTent:
+      integral_ = table_integral_ = radius_;
+      break;
+    case FilterType::kGaussian:
+      inv_two_var_ = 1 / (2 * stddev_ * stddev_);
+      g_radius_ = std::exp(-radius_ * radius_ * inv_two_var_);
+      build_table(bins);
+      break;
+  }
+  inv_integral2_ = 1 / (integral_ * integral_);
+  weight_scale_ = table_integral_ * table_integral_ * inv_integral2_;
+}
+
+PixelFilter::PixelFilter(double stddev, double radius, int bins)
+    : PixelFilter(FilterSpec{FilterType::kGaussian, radius, stddev}, bins) {}
+
+void PixelFilter::build_table(int bins) {
   // The sampling density interpolates the profile linearly between bins+1 nodes. The profile itself falls
   // linearly to zero at ±r, so f/p stays close to 1 up to the border, where a piecewise-constant table would
   // swing between 0 and 2.
@@ -24,8 +45,6 @@ PixelFilter::PixelFilter(double stddev, double radius, int bins) : stddev_(stdde
     integral_ += width / 6 * (eval_1d(a) + 4 * eval_1d((a + b) / 2) + eval_1d(b));  // Simpson: ∫ f
   }
   table_integral_ = cdf_.back();
-  inv_integral2_ = 1 / (integral_ * integral_);
-  weight_scale_ = table_integral_ * table_integral_ * inv_integral2_;
   for (double& c : cdf_) c /= table_integral_;
   cdf_.back() = 1.0;
   bins_.assign(bins, Bin{});
@@ -50,11 +69,32 @@ PixelFilter::PixelFilter(double stddev, double radius, int bins) : stddev_(stdde
 
 double PixelFilter::eval_1d(double x) const {
   if (std::abs(x) >= radius_) return 0.0;
+  switch (type_) {
+    case FilterType::kBox:
+      return 1.0;
+    case FilterType::kTent:
+      return 1.0 - std::abs(x) / radius_;
+    case FilterType::kGaussian:
+      break;
+  }
   return std::max(0.0, std::exp(-x * x * inv_two_var_) - g_radius_);
+}
+
+double PixelFilter::border_slope() const {
+  switch (type_) {
+    case FilterType::kBox:
+      return std::numeric_limits<double>::infinity();
+    case FilterType::kTent:
+      return 1 / (radius_ * integral_);
+    case FilterType::kGaussian:
+      break;
+  }
+  return radius_ / (stddev_ * stddev_) * g_radius_ / integral_;  // |g′(r)| / ∫f
 }
 
 double PixelFilter::pdf_1d(double x) const {
   if (std::abs(x) >= radius_) return 0.0;
+  if (type_ != FilterType::kGaussian) return eval_1d(x) / integral_;
   const int bins = int(node_.size()) - 1;
   const double pos = (x + radius_) / (2 * radius_) * bins;
   const int i = std::min(bins - 1, int(pos));
@@ -63,6 +103,15 @@ double PixelFilter::pdf_1d(double x) const {
 }
 
 double PixelFilter::sample_1d(double u, double& density) const {
+  if (type_ == FilterType::kBox) {
+    density = 1.0;
+    return (2 * u - 1) * radius_;
+  }
+  if (type_ == FilterType::kTent) {  // the inverse of the tent's CDF, one half at a time
+    const double x = u < 0.5 ? radius_ * (std::sqrt(2 * u) - 1) : radius_ * (1 - std::sqrt(2 * (1 - u)));
+    density = 1.0 - std::abs(x) / radius_;
+    return x;
+  }
   const int last = int(bins_.size()) - 1;
   int i = guide_[std::min(int(guide_.size()) - 1, int(u * double(guide_.size() - 1)))];
   // Step to the bin holding u: the first whose CDF at its end exceeds u (never a bin without mass).
@@ -89,8 +138,10 @@ PixelFilter::Sample PixelFilter::sample(double u1, double u2) const {
   Sample s;
   s.dx = sample_1d(u1, dens_x);
   s.dy = sample_1d(u2, dens_y);
-  // f(dx) f(dy) / (∫f)² over pdf(dx) pdf(dy), with one division.
-  s.weight = eval_1d(s.dx) * eval_1d(s.dy) * weight_scale_ / (dens_x * dens_y);
+  // f(dx) f(dy) / (∫f)² over pdf(dx) pdf(dy), with one division; 1 where the sampling is exact.
+  s.weight = type_ == FilterType::kGaussian
+                 ? eval_1d(s.dx) * eval_1d(s.dy) * weight_scale_ / (dens_x * dens_y)
+                 : 1.0;
   return s;
 }
 

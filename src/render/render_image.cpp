@@ -10,7 +10,7 @@ namespace vg {
 template <class T>
 RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const Accel& accel, int spp,
                           uint64_t seed, const TileOptions& tiles, bool double_where_constant) {
-  const PixelFilter filter(scene.camera.filter_stddev, scene.camera.filter_radius);
+  const PixelFilter filter(scene.camera.filter);
   std::optional<SceneState<double>> state0;
   if (!std::is_same_v<T, double> && double_where_constant) state0 = values_of(state);
   const PathTracer<T> tracer(scene, state, accel, filter, state0 ? &*state0 : nullptr);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 namespace vg {
@@ -13,7 +15,30 @@ int find_by_name(const Items& items, const std::string& name) {
     if (items[i].name == name) return int(i);
   return -1;
 }
+// Shortest round-trip text of a number (0.5, not 0.500000).
+std::string number_text(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  for (int digits = 1; digits <= 17; ++digits) {
+    char shorter[32];
+    std::snprintf(shorter, sizeof shorter, "%.*g", digits, x);
+    if (std::strtod(shorter, nullptr) == x) return shorter;
+  }
+  return buf;
+}
 }  // namespace
+
+std::string FilterSpec::describe() const {
+  switch (type) {
+    case FilterType::kBox:
+      return "box";
+    case FilterType::kTent:
+      return "tent (radius " + number_text(radius) + ")";
+    case FilterType::kGaussian:
+      return "gaussian (stddev " + number_text(stddev) + ", radius " + number_text(radius) + ")";
+  }
+  return "";
+}
 
 int Scene::find_mesh(const std::string& name) const { return find_by_name(meshes, name); }
 int Scene::find_material(const std::string& name) const { return find_by_name(materials, name); }

@@ -69,12 +69,23 @@ struct Emitter {
   bool is_delta() const { return type == EmitterType::kPoint; }
 };
 
+/// The pixel filter (camera key "filter"), in pixels: box (1 px wide), tent (linear to zero at radius), or
+/// gaussian (truncated: g(x) − g(radius) per axis, so it also reaches zero at its radius).
+enum class FilterType { kBox, kTent, kGaussian };
+
+struct FilterSpec {
+  FilterType type = FilterType::kGaussian;
+  double radius = 1.5;  ///< the filter is zero from here on (box: 0.5)
+  double stddev = 0.5;  ///< gaussian only
+  /// "box", "tent (radius 1)", "gaussian (stddev 0.5, radius 1.5)": for messages and cache keys.
+  std::string describe() const;
+};
+
 struct Camera {
   Vec3d origin{0, 0, 5}, target{0, 0, 0}, up{0, 1, 0};
   double fov_deg = 40;  ///< horizontal field of view
   int width = 64, height = 64;
-  double filter_stddev = 0.5;  ///< Gaussian pixel filter, in pixels
-  double filter_radius = 1.5;  ///< the filter reaches zero here
+  FilterSpec filter;
 };
 
 struct RenderSettings {

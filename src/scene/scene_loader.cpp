@@ -186,6 +186,32 @@ Mesh to_world(const ShapeData& s, const Transform& t) {
   return m;
 }
 
+// camera.filter: {"type": "box"} (1 px), {"type": "tent", "radius": r}, or the Gaussian, {"type": "gaussian",
+// "stddev": σ, "radius": r}, which is also what a filter without "type" means.
+FilterSpec read_filter(JsonObject f) {
+  FilterSpec spec;
+  const std::string type = f.string("type", "gaussian");
+  if (type == "box") {
+    spec.type = FilterType::kBox;
+    spec.radius = 0.5;
+  } else if (type == "tent") {
+    spec.type = FilterType::kTent;
+    spec.radius = f.number("radius", 1.0);
+    if (!(spec.radius >= 0.5 && spec.radius <= 16)) f.fail("radius", "must be in [0.5, 16] pixels");
+  } else if (type == "gaussian") {
+    spec.type = FilterType::kGaussian;
+    spec.stddev = f.number("stddev", 0.5);
+    spec.radius = f.number("radius", 3 * spec.stddev);
+    if (!(spec.stddev > 0.05 && spec.stddev <= 4)) f.fail("stddev", "must be in (0.05, 4]");
+    if (!(spec.radius > spec.stddev && spec.radius <= 16))
+      f.fail("radius", "must be larger than stddev and at most 16");
+  } else {
+    f.fail("type", "unknown filter type '" + type + "' (box, tent, gaussian)");
+  }
+  f.finish();
+  return spec;
+}
+
 Material read_material(JsonObject m, const std::string& name) {
   Material mat;
   mat.name = name;
@@ -324,16 +350,7 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
           scene.camera.height > 8192)
         cam.fail("size", "width and height must be between 1 and 8192");
     }
-    if (cam.get("filter")) {
-      JsonObject f = cam.object("filter");
-      scene.camera.filter_stddev = f.number("stddev", 0.5);
-      scene.camera.filter_radius = f.number("radius", 3 * scene.camera.filter_stddev);
-      if (scene.camera.filter_stddev <= 0.05 || scene.camera.filter_stddev > 4)
-        f.fail("stddev", "must be in (0.05, 4]");
-      if (scene.camera.filter_radius <= scene.camera.filter_stddev || scene.camera.filter_radius > 16)
-        f.fail("radius", "must be larger than stddev and at most 16");
-      f.finish();
-    }
+    if (cam.get("filter")) scene.camera.filter = read_filter(cam.object("filter"));
     cam.finish();
   }
   if (top.get("render")) {

@@ -65,7 +65,7 @@ double segment_parameter_on_ray(const Vec3d& o, const Vec3d& d, const Vec3d& v0,
 PrimaryEdgeSampler::PrimaryEdgeSampler(const Scene& scene, const EdgeSet& set) {
   const Camera& cam = scene.camera;
   const CameraState<double> c = camera_basis(cam);
-  const double r = cam.filter_radius;
+  const double r = cam.filter.radius;
   for (size_t i = 0; i < set.edges.size(); ++i) {
     const MeshEdge& e = set.edges[i];
     const Mesh& mesh = scene.meshes[e.mesh];
@@ -102,7 +102,7 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
   if (sampler.empty() || samples_per_pixel <= 0) return;
   const Camera& cam = scene.camera;
   const CameraState<double> c0 = camera_basis(cam);
-  const PixelFilter filter(cam.filter_stddev, cam.filter_radius);
+  const PixelFilter filter(cam.filter);
   const PathTracer<double> tracer(scene, state0, accel, filter);
   const uint64_t total = uint64_t(samples_per_pixel) * cam.width * cam.height;
   // Fixed chunks of samples, each splatting into its own lists, one per band of image rows; a wave of chunks
@@ -120,7 +120,7 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
   std::vector<ChunkSplats> splats[2] = {std::vector<ChunkSplats>(wave, ChunkSplats(bands)),
                                         std::vector<ChunkSplats>(wave, ChunkSplats(bands))};
   std::atomic<uint64_t> rays{0}, nonfinite{0};
-  const double r = cam.filter_radius;
+  const double r = cam.filter.radius;
   const double weight = sampler.total_length / double(total);  // 1 / (pdf · N)
   // Adds a sample's jump times the filter to the pixels of rows row0 … row1 − 1 it reaches. The filter is
   // separable: its 1-D profile once per column and per row of the footprint.

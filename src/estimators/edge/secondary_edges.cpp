@@ -55,7 +55,7 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
                             const TileOptions& tiles, Image& gradient, BoundaryStats& stats) {
   if (set.edges.empty() || samples_per_pixel <= 0) return;
   const Camera& cam = scene.camera;
-  const PixelFilter filter(cam.filter_stddev, cam.filter_radius);
+  const PixelFilter filter(cam.filter);
   const PathTracer<double> tracer(scene, state0, accel, filter);
   const int max_depth = scene.render.max_depth;
   TileOptions t = tiles;

@@ -1,5 +1,7 @@
 #include "estimators/reparam/reparam.h"
 
+#include <cmath>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -28,6 +30,38 @@ void ReparamEstimator::check_supported(const Scene& scene, const Parameter* para
   refuse_point_lights(scene, "reparam",
                       "reparameterization needs emitters of finite extent (paper §6): use smooth_area or "
                       "vmf_directional");
+  refuse_steep_pixel_filters(scene.camera.filter);
+}
+
+void refuse_steep_pixel_filters(const FilterSpec& spec) {
+  const std::string hybrid = "; the hybrid estimator (primary edges for the pixel integral) takes any filter";
+  if (spec.type == FilterType::kBox)
+    throw Unsupported(
+        "reparam: the box pixel filter jumps at its border, which the reparameterized pixel "
+        "integral (a ratio of filter values) cannot follow: use a tent or gaussian filter" +
+        hybrid);
+  const double slope = PixelFilter(spec).border_slope();
+  if (slope <= kMaxFilterBorderSlope) return;
+  char why[160];
+  std::snprintf(why, sizeof why, "falls to zero too steeply at its radius (border slope %.3g, at most %g)",
+                slope, kMaxFilterBorderSlope);
+  std::string fix;
+  if (spec.type == FilterType::kTent) {
+    fix = "a radius of at least 1";
+  } else {  // the smallest radius for this stddev, by bisection (the slope falls as the radius grows)
+    double lo = spec.radius, hi = 16;
+    for (int i = 0; i < 60; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (PixelFilter(FilterSpec{FilterType::kGaussian, mid, spec.stddev}).border_slope() > kMaxFilterBorderSlope
+           ? lo
+           : hi) = mid;
+    }
+    char radius[64];
+    std::snprintf(radius, sizeof radius, "a radius of at least %.3g", std::ceil(hi * 1000) / 1000);
+    fix = radius;
+  }
+  throw Unsupported("reparam: the pixel filter " + spec.describe() + " " + why +
+                    ": its weight's derivative " + "then has a heavy tail; use " + fix + hybrid);
 }
 
 Estimate ReparamEstimator::run(const EstimateRequest& r) const { return run_reparam(r, r.options.reparam); }
@@ -41,7 +75,7 @@ Estimate run_reparam(const EstimateRequest& r, const ReparamOptions& opt, const 
   std::unique_ptr<Accel> own_accel;
   if (!shared_accel) own_accel = std::make_unique<Accel>(scene);
   const Accel& accel = shared_accel ? *shared_accel : *own_accel;
-  const PixelFilter filter(scene.camera.filter_stddev, scene.camera.filter_radius);
+  const PixelFilter filter(scene.camera.filter);
   const SceneState<double> state0 = lift<double>(scene);
   const ReparamTracer<Dual> tracer(scene, state, state0, accel, filter, opt, correction_for(opt.kappa));
   TileOptions tiles = r.tiles;

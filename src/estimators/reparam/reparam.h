@@ -17,6 +17,15 @@ class ReparamEstimator : public Estimator {
   Estimate run(const EstimateRequest& request) const override;
 };
 
+/// The largest PixelFilter::border_slope reparam takes (the tent of radius 1). Its weight's derivative
+/// ∇f · v / f has a variance that diverges logarithmically at the filter's radius, by this factor
+/// (results/README.md § pixel filters: reparam's error grows with it; the default Gaussian's is 0.055).
+constexpr double kMaxFilterBorderSlope = 1.0;
+
+/// Throws Unsupported naming the filter when reparam's pixel weight cannot use it: the box (a jump), or a
+/// filter steeper at its radius than kMaxFilterBorderSlope (with the smallest radius that would do).
+void refuse_steep_pixel_filters(const FilterSpec& spec);
+
 /// The reparameterized path tracer's estimate with these options (the hybrid estimator turns `pixel` off),
 /// on `accel` when given (it must be built over the scene at θ₀), else on one built here.
 Estimate run_reparam(const EstimateRequest& request, const ReparamOptions& options,
