@@ -25,7 +25,7 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
                  "reparam: vMF concentration of the convolution kernel (default 1000)")
       ->check(CLI::Range(1.0, 1e7));
   cmd.add_option("--roughness-threshold", o.reparam.roughness_threshold,
-                 "reparam: GGX alpha above which BSDF integrals are convolved (default 0.15)")
+                 "reparam: microfacet alpha above which BSDF integrals are convolved (default 0.15)")
       ->check(CLI::Range(0.0, 1.0));
   cmd.add_flag("--no-cv", o.no_cv, "reparam: no path-pair control variates");
   cmd.add_flag("--no-convolution", o.no_convolution,

@@ -1,7 +1,8 @@
 #pragma once
-// The three materials the experiments need: diffuse, roughconductor (GGX), roughdielectric (GGX, Walter et
-// al. 2007). All in the local shading frame (normal +z), templated on T. Diffuse and conductor are two-sided
-// (the caller flips the frame towards wo); the dielectric uses the frame of the outward geometric normal.
+// The three materials the experiments need: diffuse, roughconductor, roughdielectric (Walter et al. 2007),
+// the rough ones with a GGX or Beckmann microfacet distribution (microfacet.h). All in the local shading
+// frame (normal +z), templated on T. Diffuse and conductor are two-sided (the caller flips the frame towards
+// wo); the dielectric uses the frame of the outward geometric normal.
 #include "render/microfacet.h"
 #include "scene/scene_state.h"
 
@@ -33,8 +34,8 @@ class Bsdf {
       case MaterialType::kRoughConductor: {
         if (value(wo.z) <= 0 || value(wi.z) <= 0) return Vec3<T>();
         Vec3<T> h = normalize(wo + wi);
-        Ggx<T> ggx{m_.roughness};
-        T d = ggx.D(h), g = ggx.G2(wo, wi);
+        const Microfacet<T> mf = microfacet();
+        T d = mf.D(h), g = mf.G2(wo, wi);
         return fresnel_schlick(m_.specular, dot(wo, h)) * (d * g / (T(4.0) * wo.z));
       }
       case MaterialType::kRoughDielectric:
@@ -52,7 +53,7 @@ class Bsdf {
       case MaterialType::kRoughConductor: {
         if (value(wo.z) <= 0 || value(wi.z) <= 0) return T(0.0);
         Vec3<T> h = normalize(wo + wi);
-        return Ggx<T>{m_.roughness}.D_visible(wo, h) / (T(4.0) * dot(wo, h));
+        return microfacet().pdf(wo, h) / (T(4.0) * dot(wo, h));
       }
       case MaterialType::kRoughDielectric:
         return dielectric_pdf(wo, wi);
@@ -78,14 +79,16 @@ class Bsdf {
       }
       case MaterialType::kRoughConductor: {
         if (value(wo.z) <= 0) return s;
-        Vec3<T> m = Ggx<T>{m_.roughness}.sample_visible(wo, u1, u2);
+        Vec3<T> m;
+        if (!microfacet().sample(wo, u1, u2, m)) return s;
         s.wi = reflect(wo, m);
         if (value(s.wi.z) <= 0) return s;
         break;
       }
       case MaterialType::kRoughDielectric: {
         Vec3<T> wo_up = value(wo.z) < 0 ? -wo : wo;
-        Vec3<T> m = Ggx<T>{m_.roughness}.sample_visible(wo_up, u1, u2);
+        Vec3<T> m;
+        if (!microfacet().sample(wo_up, u1, u2, m)) return s;
         // Lobe choice by Fresnel at θ₀ (paper App. A: a detached decision; pdf() uses the same probability).
         double f = value(fresnel_dielectric(dot(wo, m), m_.ior));
         if (u_lobe < f) {
@@ -107,6 +110,8 @@ class Bsdf {
   }
 
  private:
+  Microfacet<T> microfacet() const { return {m_.distribution, m_.roughness}; }
+
   static T pdf_cosine_hemisphere_local(const Vec3<T>& w) { return value(w.z) > 0 ? w.z * T(kInvPi) : T(0.0); }
 
   // Half vector of a dielectric pair, oriented to +z; returns false for configurations with no density.
@@ -130,10 +135,10 @@ class Bsdf {
     T etap;
     bool reflection;
     if (!dielectric_half(wo, wi, m, etap, reflection)) return Vec3<T>();
-    Ggx<T> ggx{m_.roughness};
+    const Microfacet<T> mf = microfacet();
     T F = fresnel_dielectric(dot(wo, m), m_.ior);
     Vec3<T> wo_up = value(wo.z) < 0 ? -wo : wo, wi_up = value(wi.z) < 0 ? -wi : wi;
-    T G = ggx.G2(wo_up, wi_up), D = ggx.D(m);
+    T G = mf.G2(wo_up, wi_up), D = mf.D(m);
     if (reflection) return Vec3<T>(D * G * F / abs(T(4.0) * wo.z));
     T denom = sqr(dot(wi, m) + dot(wo, m) / etap) * wi.z * wo.z;
     T ft = D * (T(1.0) - F) * G * abs(dot(wi, m) * dot(wo, m) / denom);
@@ -148,7 +153,7 @@ class Bsdf {
     if (!dielectric_half(wo, wi, m, etap, reflection)) return T(0.0);
     double f = value(fresnel_dielectric(dot(wo, m), m_.ior));
     Vec3<T> wo_up = value(wo.z) < 0 ? -wo : wo;
-    T dv = Ggx<T>{m_.roughness}.D_visible(wo_up, m);  // visible normals are sampled from the upper-side wo
+    T dv = microfacet().pdf(wo_up, m);  // normals are sampled for the upper-side wo
     if (reflection) return dv / (T(4.0) * abs(dot(wo, m))) * T(f);
     T dm_dwi = abs(dot(wi, m)) / sqr(dot(wi, m) + dot(wo, m) / etap);
     return dv * dm_dwi * T(1.0 - f);

@@ -65,7 +65,7 @@ std::vector<Parameter> list_parameters(const Scene& scene) {
     if (mat.type == MaterialType::kDiffuse)
       out.push_back({mat.name + ".albedo", ParamKind::kAlbedo, int(i), 0, false, "albedo"});
     else
-      out.push_back({mat.name + ".roughness", ParamKind::kRoughness, int(i), 0, false, "GGX alpha"});
+      out.push_back({mat.name + ".roughness", ParamKind::kRoughness, int(i), 0, false, "microfacet alpha"});
   }
   for (size_t i = 0; i < scene.emitters.size(); ++i) {
     const Emitter& e = scene.emitters[i];

@@ -15,7 +15,7 @@ enum class ParamKind {
   kObjectRotate,      ///< <object>.rotate.{x,y,z}: degrees about the object's centre
   kObjectScale,       ///< <object>.scale: uniform factor 1 + θ about the object's centre
   kAlbedo,            ///< <material>.albedo: + θ on every channel
-  kRoughness,         ///< <material>.roughness: + θ on GGX α
+  kRoughness,         ///< <material>.roughness: + θ on the microfacet α
   kRadiance,          ///< <emitter>.radiance: factor 1 + θ
   kEmitterTranslate,  ///< <emitter>.translate.{x,y,z} (point lights; area lights move with their object)
   kCameraTranslate,   ///< camera.translate.{x,y,z}

@@ -33,13 +33,18 @@ struct Mesh {
 
 enum class MaterialType { kDiffuse, kRoughConductor, kRoughDielectric };
 
+/// The microfacet normal distribution of the rough materials (render/microfacet.h).
+enum class MicrofacetDistribution { kGgx, kBeckmann };
+
 struct Material {
   std::string name;
   MaterialType type = MaterialType::kDiffuse;
   Color albedo{0.5};     ///< diffuse
-  double roughness = 0;  ///< GGX α (roughconductor, roughdielectric)
+  double roughness = 0;  ///< microfacet α (roughconductor, roughdielectric)
   Color specular{1.0};   ///< roughconductor: Fresnel reflectance at normal incidence (Schlick)
   double ior = 1.5;      ///< roughdielectric: interior / exterior index of refraction
+  /// roughconductor, roughdielectric
+  MicrofacetDistribution distribution = MicrofacetDistribution::kGgx;
 };
 
 enum class EmitterType { kSmoothArea, kArea, kVmfDirectional, kConstant, kPoint };

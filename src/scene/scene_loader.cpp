@@ -198,9 +198,16 @@ Material read_material(JsonObject m, const std::string& name) {
     mat.type = MaterialType::kDiffuse;
     mat.albedo = m.color("albedo", Color(0.5));
     in_unit("albedo", mat.albedo);
+    if (m.has("distribution")) m.fail("distribution", "only roughconductor and roughdielectric have one");
   } else if (type == "roughconductor" || type == "roughdielectric") {
     mat.roughness = m.number("roughness");
-    if (mat.roughness < 1e-3 || mat.roughness > 1) m.fail("roughness", "GGX alpha must be in [0.001, 1]");
+    if (mat.roughness < 1e-3 || mat.roughness > 1)
+      m.fail("roughness", "microfacet alpha must be in [0.001, 1]");
+    const std::string distribution = m.string("distribution", "ggx");
+    if (distribution == "beckmann")
+      mat.distribution = MicrofacetDistribution::kBeckmann;
+    else if (distribution != "ggx")
+      m.fail("distribution", "unknown distribution '" + distribution + "' (ggx, beckmann)");
     if (type == "roughconductor") {
       mat.type = MaterialType::kRoughConductor;
       mat.specular = m.color("specular", Color(1.0));

@@ -13,6 +13,9 @@ template <class T>
 struct MaterialState {
   Vec3<T> albedo, specular;
   T roughness, ior;
+  /// Not a quantity θ moves, but every Bsdf<T> is built from a MaterialState: carried here, the
+  /// distribution reaches every integrator that shades with the state.
+  MicrofacetDistribution distribution = MicrofacetDistribution::kGgx;
 };
 
 template <class T>
@@ -66,7 +69,8 @@ std::vector<char> moving_meshes(const SceneState<T>& s) {
 /// may evaluate it in double.
 template <class T>
 bool only_geometry_moves(const SceneState<T>& s) {
-  static_assert(sizeof(MaterialState<double>) == 8 * sizeof(double) &&
+  // MaterialState: 8 numbers and the microfacet distribution (a discrete choice no parameter moves).
+  static_assert(sizeof(MaterialState<double>) == 9 * sizeof(double) &&
                     sizeof(EmitterState<double>) == 6 * sizeof(double) &&
                     sizeof(CameraState<double>) == 14 * sizeof(double),
                 "a new material, emitter or camera quantity must be checked here");
@@ -93,7 +97,8 @@ SceneState<T> lift(const Scene& scene) {
     for (size_t i = 0; i < mesh.normals.size(); ++i) s.normals[m][i] = Vec3<T>(mesh.normals[i]);
   }
   for (const auto& mat : scene.materials)
-    s.materials.push_back({Vec3<T>(mat.albedo), Vec3<T>(mat.specular), T(mat.roughness), T(mat.ior)});
+    s.materials.push_back(
+        {Vec3<T>(mat.albedo), Vec3<T>(mat.specular), T(mat.roughness), T(mat.ior), mat.distribution});
   for (const auto& e : scene.emitters) s.emitters.push_back({Vec3<T>(e.radiance), Vec3<T>(e.position)});
   CameraState<double> basis = camera_basis(scene.camera);
   s.camera.origin = Vec3<T>(basis.origin);
@@ -114,7 +119,8 @@ SceneState<double> values_of(const SceneState<T>& s) {
   for (const auto& m : s.positions) v.positions.push_back(vec(m));
   for (const auto& m : s.normals) v.normals.push_back(vec(m));
   for (const MaterialState<T>& m : s.materials)
-    v.materials.push_back({value(m.albedo), value(m.specular), value(m.roughness), value(m.ior)});
+    v.materials.push_back(
+        {value(m.albedo), value(m.specular), value(m.roughness), value(m.ior), m.distribution});
   for (const EmitterState<T>& e : s.emitters) v.emitters.push_back({value(e.radiance), value(e.position)});
   v.camera.origin = value(s.camera.origin);
   v.camera.forward = s.camera.forward, v.camera.right = s.camera.right, v.camera.up = s.camera.up;

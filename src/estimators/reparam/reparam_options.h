@@ -6,7 +6,7 @@ namespace vg {
 struct ReparamOptions {
   int aux_rays = 4;     ///< auxiliary rays per small-support integral (pixel, emitter, BSDF), 1–8
   double kappa = 1000;  ///< vMF concentration of the convolution kernel (§4.2)
-  double roughness_threshold = 0.15;  ///< GGX α above which a BSDF integral is convolved (diffuse always is)
+  double roughness_threshold = 0.15;  ///< α above which a BSDF integral is convolved (diffuse always is)
   bool control_variates = true;       ///< path-pair control variates (§5.3–5.4)
   bool convolution = true;            ///< spherical convolution of large-support BSDF integrals (§4.2)
   /// Reparameterize the pixel integral (§4.1). Off in `hybrid`, where primary edge sampling supplies the
