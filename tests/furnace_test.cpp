@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -168,8 +169,11 @@ TEST(FurnaceTest, HalfAlbedoSphereIsHalf) {
   EXPECT_LT(mean, 1.0);
 }
 
-TEST(FurnaceTest, RoughConductorSphereConservesEnergy) {
-  FurnaceRender fr = render_furnace(R"({"type": "roughconductor", "specular": 1, "roughness": 0.3})");
+/// A white rough conductor sphere: no pixel above 1 (single scattering only loses energy), none below
+/// `floor`, and the pixels at the centre, seen almost at normal incidence, equal `albedo`, the directional
+/// albedo at normal incidence from an independent 1-D integral.
+void expect_conductor_furnace(const std::string& material, double albedo, double floor) {
+  FurnaceRender fr = render_furnace(material);
   EXPECT_EQ(fr.nonfinite, 0u);
   double lo = 1e300, hi = -1e300;
   for (int y = 0; y < kSize; ++y)
@@ -177,15 +181,27 @@ TEST(FurnaceTest, RoughConductorSphereConservesEnergy) {
       const Color c = fr.image.get(x, y);
       const double se = fr.std_error[y * kSize + x];
       for (int ch = 0; ch < 3; ++ch) {
-        // A single-scattering microfacet model can only lose energy.
         EXPECT_LE(c[ch], 1 + std::max(5 * se, 2e-3)) << "pixel (" << x << ", " << y << ") se " << se;
-        EXPECT_GT(c[ch], 0.8) << "pixel (" << x << ", " << y << ")";
+        EXPECT_GT(c[ch], floor) << "pixel (" << x << ", " << y << ")";
         lo = std::min(lo, c[ch]), hi = std::max(hi, c[ch]);
       }
     }
-  // Near the centre the view is almost normal: the pixel is the directional albedo at normal incidence, from
-  // an independent 1-D integral (see BsdfEnergy): with x = t / (α² + t), t = tan² θm,
-  // E = ∫_0^{1/(1+α²)} G1(θi) dx, tan² θi = 4t / (1 - t)². About 8% is lost at α = 0.3 (facets beyond 45°).
+  double centre = 0;
+  for (int y = kSize / 2 - 1; y <= kSize / 2; ++y)
+    for (int x = kSize / 2 - 1; x <= kSize / 2; ++x) {
+      const double se = fr.std_error[y * kSize + x];
+      EXPECT_NEAR(fr.image.get(x, y).y, albedo, 0.005 + 5 * se) << "centre pixel (" << x << ", " << y << ")";
+      centre += fr.image.get(x, y).y / 4;
+    }
+  std::printf("[ measured ] %s: centre %.4f (expected %.4f), pixels in [%.4f, %.4f]\n", material.c_str(),
+              centre, albedo, lo, hi);
+  ::testing::Test::RecordProperty("min_pixel", std::to_string(lo));
+  ::testing::Test::RecordProperty("max_pixel", std::to_string(hi));
+}
+
+TEST(FurnaceTest, RoughConductorSphereConservesEnergy) {
+  // GGX (see BsdfEnergy): with x = t / (α² + t), t = tan² θm, E = ∫_0^{1/(1+α²)} G1(θi) dx,
+  // tan² θi = 4t / (1 - t)². About 12% is lost at α = 0.3 (facets beyond 45°).
   const double a2 = 0.3 * 0.3, x_max = 1 / (1 + a2);
   const int n = 20000;
   double albedo = 0;
@@ -194,13 +210,26 @@ TEST(FurnaceTest, RoughConductorSphereConservesEnergy) {
     albedo += 2 / (1 + std::sqrt(1 + a2 * tan2_i));
   }
   albedo *= x_max / n;
-  for (int y = kSize / 2 - 1; y <= kSize / 2; ++y)
-    for (int x = kSize / 2 - 1; x <= kSize / 2; ++x) {
-      const double se = fr.std_error[y * kSize + x];
-      EXPECT_NEAR(fr.image.get(x, y).y, albedo, 0.005 + 5 * se) << "centre pixel (" << x << ", " << y << ")";
-    }
-  RecordProperty("min_pixel", std::to_string(lo));
-  RecordProperty("max_pixel", std::to_string(hi));
+  expect_conductor_furnace(R"({"type": "roughconductor", "specular": 1, "roughness": 0.3})", albedo, 0.8);
+}
+
+TEST(FurnaceTest, BeckmannConductorSphereConservesEnergy) {
+  // Beckmann: D(m) cos θm dωm = e^{−t/α²} dt / α², so with x = 1 − e^{−t/α²}, t = −α² ln(1 − x):
+  // E = ∫_0^{1 − e^{−1/α²}} G1(θi) dx, G1 = 1 / (1 + Λ), Λ = (erf(a) − 1) / 2 + e^{−a²} / (2a√π),
+  // a = 1 / (α tan θi). At α = 0.5 it is 0.943, where GGX's is 0.688: the render must be Beckmann's.
+  const double alpha = 0.5, a2 = alpha * alpha, x_max = -std::expm1(-1 / a2);
+  const int n = 20000;
+  double albedo = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = x_max * (i + 0.5) / n, t = -a2 * std::log1p(-x), tan2_i = 4 * t / ((1 - t) * (1 - t));
+    const double a = 1 / (alpha * std::sqrt(tan2_i));
+    albedo += 1 / (1 + (std::erf(a) - 1) / 2 + std::exp(-a * a) / (2 * a * std::sqrt(kPi)));
+  }
+  albedo *= x_max / n;
+  EXPECT_NEAR(albedo, 0.943, 1e-3);
+  expect_conductor_furnace(
+      R"({"type": "roughconductor", "specular": 1, "roughness": 0.5, "distribution": "beckmann"})", albedo,
+      0.6);
 }
 
 }  // namespace

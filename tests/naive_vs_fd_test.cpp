@@ -38,4 +38,44 @@ TEST(NaiveVsFd, NaiveMissesTheBoundaryTermOfTheShadow) {
   EXPECT_LT(fd_err, 0.1);     // an independent fd run agrees with the reference: the reference is not noise
 }
 
+// A rough metal floor and the highlight of a smooth area light in its mirror direction, seen from 45°:
+// nothing occludes the lobe. (Where something does, as the sphere in fig3_glossy's floor, naive is biased for
+// the roughness with either distribution: the sampled directions move with α and the occluder's outline,
+// fixed in directions, moves across the random numbers; measured 0.066 MAE_rel for GGX at 1024 spp, where
+// fd's is 0.025.)
+std::string highlight_scene(const std::string& distribution) {
+  return R"({
+    "camera": {"look_at": {"origin": [0, -2, 2], "target": [0, 0, 0], "up": [0, 0, 1]}, "fov": 40, "size": [32, 32]},
+    "render": {"max_depth": 2},
+    "materials": {"metal": {"type": "roughconductor", "roughness": 0.15, "specular": 0.9, "distribution": ")" +
+         distribution + R"("}},
+    "objects": {
+      "floor": {"shape": {"generator": "rectangle"}, "transform": {"scale": 3}, "material": "metal"},
+      "light": {"shape": {"generator": "rectangle"},
+                "transform": {"translate": [0, 2, 2], "rotate": [135, 0, 0], "scale": 0.4},
+                "emitter": {"type": "smooth_area", "radiance": 10, "band": 0.2}}}})";
+}
+
+TEST(NaiveVsFd, AgreeForBeckmannRoughness) {
+  // naive is the Jet through Beckmann's D, its Λ with erf and its sampled normals; fd at α = 0.15 ± 0.005.
+  const Scene scene = load_scene_from_text(highlight_scene("beckmann"), "highlight_beckmann.json");
+  const Scene ggx = load_scene_from_text(highlight_scene("ggx"), "highlight_ggx.json");
+  const Parameter p = find_parameter(scene, "metal.roughness");
+  Image ref = test::fd_reference_image(scene, p, 4096, 0.005);
+  Estimate naive = test::estimate(scene, "naive", &p, 256, 1);
+  const double err = mae_rel(naive.gradient, ref);
+  // The key reaches the renderer: in GGX the same scene has another image and another gradient.
+  Estimate naive_ggx = test::estimate(ggx, "naive", &p, 256, 1);
+  const double gradient_gap = mae_rel(naive_ggx.gradient, ref);
+  const double primal_gap = mae_rel(naive_ggx.primal, naive.primal);
+  std::printf(
+      "[ measured ] Beckmann highlight, metal.roughness: naive MAE_rel %.4f (256 spp vs fd 4096 spp); GGX's "
+      "gradient %.3f and primal %.3f from Beckmann's\n",
+      err, gradient_gap, primal_gap);
+  EXPECT_EQ(naive.nonfinite, 0u);
+  EXPECT_LT(err, 0.03);
+  EXPECT_GT(gradient_gap, 5 * err);
+  EXPECT_GT(primal_gap, 0.03);  // the cores agree at α = 0.15; the tails differ
+}
+
 }  // namespace vg

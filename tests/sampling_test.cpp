@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <numeric>
@@ -321,7 +322,19 @@ struct BsdfCase {
   double roughness, ior;
   Vec3d wo;
   std::string name;
+  MicrofacetDistribution distribution = MicrofacetDistribution::kGgx;
+  /// Finer bins for narrow lobes: extra cos θ edges, and the number of φ bins.
+  std::vector<double> extra_edges = {};
+  int n_phi = 24;
 };
+
+/// 21 bin edges in cos θ spanning ±width about z (clipped to the sphere): Beckmann's lobes at α = 0.1 are
+/// narrow enough (no GGX-like tails) that the default grid leaves too few cells with 5 expected samples.
+std::vector<double> edges_about(double z, double width) {
+  std::vector<double> e;
+  for (int k = -10; k <= 10; ++k) e.push_back(std::clamp(z + width * k / 10, -1.0, 1.0));
+  return e;
+}
 
 MaterialState<double> material_for(const BsdfCase& c) {
   MaterialState<double> m;
@@ -329,7 +342,14 @@ MaterialState<double> material_for(const BsdfCase& c) {
   m.specular = Vec3d(1.0, 0.8, 0.6);
   m.roughness = c.roughness;
   m.ior = c.ior;
+  m.distribution = c.distribution;
   return m;
+}
+
+/// Upper tail probability of the chi-square distribution (Wilson–Hilferty), for the measured lines.
+double chi2_p_value(double statistic, int k) {
+  const double a = 2.0 / (9.0 * k), z = (std::cbrt(statistic / k) - (1 - a)) / std::sqrt(a);
+  return 0.5 * std::erfc(z / std::sqrt(2.0));
 }
 
 void check_bsdf_sampling(const BsdfCase& c, uint64_t stream) {
@@ -350,11 +370,13 @@ void check_bsdf_sampling(const BsdfCase& c, uint64_t stream) {
   const double power = c.roughness < 0.2 ? 3 : 1.5;
   // The dielectric's transmission pdf jumps where the generalised half vector etap wi + wo turns horizontal
   // (D(m) does not vanish as m.z -> 0+): at wi.z = -wo.z / etap. Make that a bin edge.
-  std::vector<double> jumps;
+  std::vector<double> jumps = c.extra_edges;
   if (c.type == MaterialType::kRoughDielectric)
     jumps.push_back(c.wo.z > 0 ? -c.wo.z / c.ior : -c.wo.z * c.ior);
-  DirectionFit fit = fit_directions(sampler, pdf, n, cos_edges(10, power, jumps), 24);
+  DirectionFit fit = fit_directions(sampler, pdf, n, cos_edges(10, power, jumps), c.n_phi);
   expect_fit(fit, c.name);
+  std::printf("[ measured ] %s: chi2 %.1f, %d dof, p %.3f, valid %.4f\n", c.name.c_str(), fit.chi2.statistic,
+              fit.chi2.dof, chi2_p_value(fit.chi2.statistic, fit.chi2.dof), fit.valid_fraction);
   // The pdf must integrate to the probability that sample() returns a valid direction (the quadrature is
   // accurate to ~1e-6; the valid fraction has binomial noise sigma).
   const double sigma = std::sqrt(fit.valid_fraction * (1 - fit.valid_fraction) / double(n));
@@ -386,6 +408,68 @@ TEST(SamplingBsdf, RoughConductorMatchesPdf) {
                  "roughconductor alpha " + std::to_string(alpha) + " cos_o " + std::to_string(ct)};
       check_bsdf_sampling(c, stream++);
     }
+}
+
+TEST(SamplingBsdf, BeckmannConductorMatchesPdf) {
+  uint64_t stream = 400;
+  for (double alpha : {0.1, 0.5})
+    for (double ct : {1.0, 0.7, 0.2, 0.05}) {
+      BsdfCase c{MaterialType::kRoughConductor,
+                 alpha,
+                 1.5,
+                 direction_at(ct, 1.1),
+                 "beckmann roughconductor alpha " + std::to_string(alpha) + " cos_o " + std::to_string(ct),
+                 MicrofacetDistribution::kBeckmann};
+      if (alpha < 0.2) c.extra_edges = edges_about(ct, 0.25), c.n_phi = 72;  // about the mirror direction
+      check_bsdf_sampling(c, stream++);
+    }
+}
+
+TEST(SamplingBsdf, BeckmannDielectricMatchesPdf) {
+  uint64_t stream = 500;
+  // Both lobes: from outside, and from inside, where -0.5 is beyond the critical angle. At α = 1, about 1% of
+  // the normals would face away from wo and still refract into a direction of non-zero pdf (another normal's
+  // density): sample() must reject them.
+  for (double alpha : {0.1, 0.5, 1.0})
+    for (double ct : {1.0, 0.6, 0.1, -0.95, -0.8, -0.5}) {
+      BsdfCase c{MaterialType::kRoughDielectric,
+                 alpha,
+                 1.5,
+                 direction_at(ct, 2.0),
+                 "beckmann roughdielectric alpha " + std::to_string(alpha) + " cos_o " + std::to_string(ct),
+                 MicrofacetDistribution::kBeckmann};
+      if (alpha < 0.2) {
+        // About the mirror direction and, short of total internal reflection, the refracted one.
+        c.extra_edges = edges_about(ct, 0.25), c.n_phi = 72;
+        const double eta = ct > 0 ? 1 / c.ior : c.ior, sin2_t = eta * eta * (1 - ct * ct);
+        if (sin2_t < 1) {
+          const std::vector<double> t =
+              edges_about(ct > 0 ? -std::sqrt(1 - sin2_t) : std::sqrt(1 - sin2_t), 0.25);
+          c.extra_edges.insert(c.extra_edges.end(), t.begin(), t.end());
+        }
+      }
+      check_bsdf_sampling(c, stream++);
+    }
+}
+
+TEST(SamplingMicrofacet, BeckmannNormalsFollowDTimesCosine) {
+  // The normals themselves, before any BSDF: density D(m) cos θm, whatever wo (all accepted for wo = +z).
+  for (double alpha : {0.05, 0.3, 1.0}) {
+    const Microfacet<double> mf{MicrofacetDistribution::kBeckmann, alpha};
+    auto sampler = [&](uint64_t i) -> std::optional<Vec3d> {
+      SampleRng rng(kSeed, 600 + uint64_t(alpha * 100), i);
+      Vec3d m;
+      if (!mf.sample(Vec3d(0, 0, 1), rng.get(0), rng.get(1), m)) return std::nullopt;
+      return m;
+    };
+    auto pdf = [&](const Vec3d& m) { return mf.pdf(Vec3d(0, 0, 1), m); };
+    DirectionFit fit = fit_directions(sampler, pdf, 1'000'000, cos_edges(10, alpha < 0.2 ? 4 : 2), 20);
+    expect_fit(fit, "beckmann normals alpha " + std::to_string(alpha));
+    std::printf("[ measured ] beckmann normals alpha %.2f: chi2 %.1f, %d dof, p %.3f\n", alpha,
+                fit.chi2.statistic, fit.chi2.dof, chi2_p_value(fit.chi2.statistic, fit.chi2.dof));
+    EXPECT_NEAR(fit.pdf_integral, 1.0, 1e-6) << "alpha " << alpha;
+    EXPECT_EQ(fit.valid_fraction, 1.0);
+  }
 }
 
 TEST(SamplingBsdf, RoughDielectricMatchesPdf) {

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include "scene/json_reader.h"
+#include "scene/parameters.h"
+#include "scene/scene_state.h"
 #include "scene/shapes.h"
 #include "test_util.h"
 
@@ -109,6 +111,52 @@ TEST(SceneLoader, ErrorsNameFileAndKey) {
           R"("o": {"shape": {"generator": "cube"}, "material": "m"}, "l": {"shape": {"generator": "cube"}, "emitter": {"type": "smooth_area"}}}})")
           .find("smooth_area needs a rectangle or disk"),
       std::string::npos);
+}
+
+TEST(SceneLoader, MicrofacetDistributionKey) {
+  auto scene_with = [](const std::string& material) {
+    return R"({"camera": {"look_at": {"origin": [0, -3, 1], "target": [0, 0, 0]}},
+      "materials": {"mat": )" +
+           material + R"(}, "objects": {"o": {"shape": {"generator": "cube"}, "material": "mat"}, )" +
+           kLight + "}}";
+  };
+  auto distribution_of = [&](const std::string& material) {
+    return load_scene_from_text(scene_with(material), "d.json").materials.at(0).distribution;
+  };
+  EXPECT_EQ(distribution_of(R"({"type": "roughconductor", "roughness": 0.1})"), MicrofacetDistribution::kGgx);
+  EXPECT_EQ(distribution_of(R"({"type": "roughconductor", "roughness": 0.1, "distribution": "ggx"})"),
+            MicrofacetDistribution::kGgx);
+  EXPECT_EQ(distribution_of(R"({"type": "roughconductor", "roughness": 0.1, "distribution": "beckmann"})"),
+            MicrofacetDistribution::kBeckmann);
+  EXPECT_EQ(distribution_of(R"({"type": "roughdielectric", "roughness": 0.1, "distribution": "beckmann"})"),
+            MicrofacetDistribution::kBeckmann);
+  EXPECT_EQ(error_of(scene_with(R"({"type": "roughdielectric", "roughness": 0.1, "distribution": "phong"})")),
+            "bad.json: materials.mat.distribution: unknown distribution 'phong' (ggx, beckmann)");
+  EXPECT_EQ(error_of(scene_with(R"({"type": "roughconductor", "roughness": 0.1, "distribution": 2})"))
+                .find("bad.json: materials.mat.distribution: "),
+            0u);
+  EXPECT_EQ(error_of(scene_with(R"({"type": "diffuse", "distribution": "beckmann"})")),
+            "bad.json: materials.mat.distribution: only roughconductor and roughdielectric have one");
+  EXPECT_EQ(error_of(scene_with(R"({"type": "roughconductor", "roughness": 2, "distribution": "beckmann"})")),
+            "bad.json: materials.mat.roughness: microfacet alpha must be in [0.001, 1]");
+}
+
+TEST(SceneLoader, MicrofacetDistributionReachesEveryState) {
+  // Every Bsdf<T> is built from a MaterialState: the distribution must survive lift, values_of and
+  // apply_parameter (a parameter moving the roughness itself included).
+  Scene scene = load_scene(test::scene_path("fig3_glossy.json"));
+  const int metal = scene.find_material("metal");
+  ASSERT_GE(metal, 0);
+  scene.materials[metal].distribution = MicrofacetDistribution::kBeckmann;
+  const Parameter p = find_parameter(scene, "metal.roughness");
+  EXPECT_EQ(lift<double>(scene).materials[metal].distribution, MicrofacetDistribution::kBeckmann);
+  EXPECT_EQ(values_of(lift<Dual>(scene)).materials[metal].distribution, MicrofacetDistribution::kBeckmann);
+  EXPECT_EQ(scene_state_at<Dual>(scene, &p, Dual(0.0, 0)).materials[metal].distribution,
+            MicrofacetDistribution::kBeckmann);
+  EXPECT_EQ(scene_state_at<double>(scene, &p, 0.01).materials[metal].distribution,
+            MicrofacetDistribution::kBeckmann);
+  EXPECT_EQ(lift<double>(scene).materials[scene.find_material("object_red")].distribution,
+            MicrofacetDistribution::kGgx);
 }
 
 }  // namespace vg
