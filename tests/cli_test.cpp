@@ -88,7 +88,7 @@ TEST(Cli, CompareJsonFollowsTheContract) {
   ASSERT_EQ(j["results"].size(), 2u);
   for (const auto& res : j["results"]) {
     for (const char* k : {"estimator", "spp", "runs", "time_s", "mae_rel", "rmse", "bias_rel", "std_rel",
-                          "max_rel", "nonfinite"})
+                          "max_rel", "proj", "nonfinite"})
       EXPECT_TRUE(res.contains(k)) << k;
     EXPECT_EQ(res["runs"], 2);
     EXPECT_TRUE(res["std_rel"].is_number());

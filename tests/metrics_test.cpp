@@ -21,6 +21,9 @@ TEST(Metrics, MaeRelFollowsTheDefinition) {
   EXPECT_NEAR(rmse(g, ref), std::sqrt((25 + 0.25 + 0 + 1e-4 + 49) / 6), 1e-12);
   // The worst value counts wherever it is, masked or not: |7 − 0| / 2.
   EXPECT_DOUBLE_EQ(max_rel(g, ref), 3.5);
+  // ⟨g, ref⟩ / ⟨ref, ref⟩ = (1.5 + 4) / (1 + 4 + 1e-4).
+  EXPECT_DOUBLE_EQ(projection(g, ref), 5.5 / 5.0001);
+  EXPECT_DOUBLE_EQ(projection(ref, ref), 1.0);
 }
 
 TEST(Metrics, ZeroEstimatorOnAFlatReferenceHasErrorOne) {

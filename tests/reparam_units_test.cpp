@@ -103,6 +103,18 @@ TEST(ReparamOccluder, SelectsAsFigure13) {
   auto b = choose_occluder<double>(x, Hits{near_hit, far_hit});
   EXPECT_EQ(b.which, OccluderCase::kFirstMasksSecond);
   EXPECT_DOUBLE_EQ(b.p.z, 1);
+  // Every ray on one plane of one object (a receiver seen whole, for the pixel integral): nothing to follow.
+  // A miss among them (its border), another plane of it (a crease), another object or a single ray does not.
+  const H plane_a{true, 3, {1, 0, 2}, {0, 0, -1}}, plane_b{true, 3, {-1, 0.5, 2}, {0, 0, -1}},
+      plane_c{true, 3, {0, -1, 2}, {0, 0, 1}};
+  EXPECT_TRUE(on_one_plane<double>(Hits{plane_a, plane_b, plane_c}));
+  EXPECT_FALSE(on_one_plane<double>(Hits{plane_a, plane_b, H{}}));
+  const H crease{true, 3, {0, 0, 2.5}, normalize(Vec3d(1, 0, -1))}, step{true, 3, {0, 0, 2.5}, {0, 0, -1}},
+      other{true, 4, {0, 1, 2}, {0, 0, -1}};
+  EXPECT_FALSE(on_one_plane<double>(Hits{plane_a, crease}));
+  EXPECT_FALSE(on_one_plane<double>(Hits{plane_a, step}));
+  EXPECT_FALSE(on_one_plane<double>(Hits{plane_a, other}));
+  EXPECT_FALSE(on_one_plane<double>(Hits{plane_a}));
   // Coplanar neighbours (two objects tiling one plane): nothing masks, the normals are parallel: first point.
   const H step_low{true, 0, {1, 0, 2}, {0, 0, -1}}, step_high{true, 1, {-1, 0, 2.0}, {0, 0, -1}};
   EXPECT_EQ(choose_occluder<double>(x, Hits{step_low, step_high}).which, OccluderCase::kParallel);

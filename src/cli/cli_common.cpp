@@ -28,6 +28,8 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
                  "reparam: microfacet alpha above which BSDF integrals are convolved (default 0.15)")
       ->check(CLI::Range(0.0, 1.0));
   cmd.add_flag("--no-cv", o.no_cv, "reparam: no path-pair control variates");
+  cmd.add_flag("--no-light-border", o.no_light_border,
+               "reparam: no term for the border of uniform planar lights, which rotated light samples cross");
   cmd.add_flag("--no-convolution", o.no_convolution,
                "reparam: no spherical convolution of large-support lobes");
   cmd.add_flag(
@@ -78,6 +80,7 @@ EstimatorOptions estimator_options(const CommonOptions& o) {
   e.fd_eps = o.fd_eps;
   e.reparam = o.reparam;
   e.reparam.control_variates = !o.no_cv;
+  e.reparam.light_border = !o.no_light_border;
   e.reparam.convolution = !o.no_convolution;
   e.edge = o.edge;
   e.edge.primary = !o.no_primary_edges;
@@ -97,6 +100,11 @@ void make_output_dir(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create output folder (" + ec.message() + ")");
+}
+
+void print_warnings(const Estimator& estimator, const Scene& scene) {
+  for (const std::string& w : estimator.warnings(scene))
+    std::fprintf(stderr, "visgrad: warning: %s\n", w.c_str());
 }
 
 }  // namespace vg::cli

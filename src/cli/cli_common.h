@@ -15,7 +15,7 @@ struct CommonOptions {
   int threads = 0;
   double fd_eps = 1e-3;
   ReparamOptions reparam;
-  bool no_cv = false, no_convolution = false;
+  bool no_cv = false, no_light_border = false, no_convolution = false;
   EdgeOptions edge;
   bool no_primary_edges = false, no_secondary_edges = false, edge_linear_scan = false;
   bool quiet = false;
@@ -34,6 +34,8 @@ TileOptions tile_options(const CommonOptions& o);
 
 /// Creates the output folder (after every input was checked, so failures leave nothing behind).
 void make_output_dir(const std::string& dir);
+/// The estimator's warnings about this scene on stderr, "visgrad: warning: …", one line each.
+void print_warnings(const Estimator& estimator, const Scene& scene);
 
 void add_render_command(CLI::App& app);
 void add_compare_command(CLI::App& app);

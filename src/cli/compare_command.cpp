@@ -51,6 +51,7 @@ void run_compare(const CompareOptions& o) {
     if (!e.differentiates()) throw std::runtime_error("--estimators: '" + name + "' produces no gradient");
     try {
       e.check_supported(scene, &param);
+      print_warnings(e, scene);
       refusals.emplace_back();
     } catch (const Unsupported& why) {
       if (!o.record_refusals) throw;
@@ -138,6 +139,7 @@ void run_compare(const CompareOptions& o) {
                               {"bias_rel", nullptr},
                               {"std_rel", nullptr},
                               {"max_rel", nullptr},
+                              {"proj", nullptr},
                               {"nonfinite", 0},
                               {"refused", r.refused}});
       continue;
@@ -151,6 +153,7 @@ void run_compare(const CompareOptions& o) {
                             {"bias_rel", r.stats.bias_rel},
                             {"std_rel", or_null(r.stats.std_rel)},
                             {"max_rel", r.stats.max_rel},
+                            {"proj", r.stats.projection},
                             {"nonfinite", r.nonfinite}});
   }
   std::vector<const EstimatorResult*> ran;
@@ -163,29 +166,29 @@ void run_compare(const CompareOptions& o) {
     const fs::path dir(o.common.out);
     write_text_file((dir / "compare.json").string(), j.dump(2) + "\n");
     std::ostringstream csv, md;
-    csv << "estimator,spp,runs,time_s,mae_rel,rmse,bias_rel,std_rel,max_rel,nonfinite,refused\n";
+    csv << "estimator,spp,runs,time_s,mae_rel,rmse,bias_rel,std_rel,max_rel,proj,nonfinite,refused\n";
     md << "# " << param.name << " on " << o.common.scene_path << "\n\n"
        << "Reference: " << (o.reference_file.empty() ? "fd at " + std::to_string(ref_spp) + " spp" : ref.path)
        << ", eps " << o.common.fd_eps << ", " << scene.camera.width << "x" << scene.camera.height << ".\n\n"
-       << "| estimator | spp | runs | time (s) | MAE_rel | RMSE | bias_rel | std_rel | max_rel | non-finite "
-          "|\n"
-       << "|---|---|---|---|---|---|---|---|---|---|\n";
+       << "| estimator | spp | runs | time (s) | MAE_rel | RMSE | bias_rel | std_rel | max_rel | proj | "
+          "non-finite |\n"
+       << "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& r : results) {
       if (!r.refused.empty()) {
-        csv << r.name << ',' << r.spp << ",0,,,,,,,0," << csv_quoted(r.refused) << "\n";
-        md << "| " << r.name << " | " << r.spp << " | 0 | - | refused | - | - | - | - | - |\n";
+        csv << r.name << ',' << r.spp << ",0,,,,,,,,0," << csv_quoted(r.refused) << "\n";
+        md << "| " << r.name << " | " << r.spp << " | 0 | - | refused | - | - | - | - | - | - |\n";
         continue;
       }
       std::string std_rel = r.stats.std_rel >= 0 ? std::to_string(r.stats.std_rel) : "";
       csv << r.name << ',' << r.spp << ',' << r.stats.runs << ',' << r.time_s << ',' << r.stats.mae_rel << ','
           << r.stats.rmse << ',' << r.stats.bias_rel << ',' << std_rel << ',' << r.stats.max_rel << ','
-          << r.nonfinite << ",\n";
+          << r.stats.projection << ',' << r.nonfinite << ",\n";
       char line[512];
-      std::snprintf(line, sizeof line, "| %s | %d | %d | %.3f | %.4f | %.4g | %.4f | %s | %.3g | %llu |\n",
-                    r.name.c_str(), r.spp, r.stats.runs, r.time_s, r.stats.mae_rel, r.stats.rmse,
-                    r.stats.bias_rel,
-                    r.stats.std_rel >= 0 ? std::to_string(r.stats.std_rel).substr(0, 6).c_str() : "-",
-                    r.stats.max_rel, (unsigned long long)r.nonfinite);
+      std::snprintf(
+          line, sizeof line, "| %s | %d | %d | %.3f | %.4f | %.4g | %.4f | %s | %.3g | %.3f | %llu |\n",
+          r.name.c_str(), r.spp, r.stats.runs, r.time_s, r.stats.mae_rel, r.stats.rmse, r.stats.bias_rel,
+          r.stats.std_rel >= 0 ? std::to_string(r.stats.std_rel).substr(0, 6).c_str() : "-", r.stats.max_rel,
+          r.stats.projection, (unsigned long long)r.nonfinite);
       md << line;
     }
     for (const auto& r : results)
@@ -217,16 +220,16 @@ void run_compare(const CompareOptions& o) {
     std::printf(
         "%s  %s  (reference: %s)\n", o.common.scene_path.c_str(), param.name.c_str(),
         o.reference_file.empty() ? ("fd " + std::to_string(ref_spp) + " spp").c_str() : ref.path.c_str());
-    std::printf("%-10s %6s %5s %10s %9s %10s %9s %9s %9s %9s\n", "estimator", "spp", "runs", "time_s",
-                "MAE_rel", "RMSE", "bias_rel", "std_rel", "max_rel", "nonfinite");
+    std::printf("%-10s %6s %5s %10s %9s %10s %9s %9s %9s %7s %9s\n", "estimator", "spp", "runs", "time_s",
+                "MAE_rel", "RMSE", "bias_rel", "std_rel", "max_rel", "proj", "nonfinite");
     for (const auto& r : results)
       if (!r.refused.empty())
         std::printf("%-10s %6d refused: %s\n", r.name.c_str(), r.spp, r.refused.c_str());
       else
-        std::printf("%-10s %6d %5d %10.3f %9.4f %10.4g %9.4f %9s %9.3g %9llu\n", r.name.c_str(), r.spp,
+        std::printf("%-10s %6d %5d %10.3f %9.4f %10.4g %9.4f %9s %9.3g %7.3f %9llu\n", r.name.c_str(), r.spp,
                     r.stats.runs, r.time_s, r.stats.mae_rel, r.stats.rmse, r.stats.bias_rel,
                     r.stats.std_rel >= 0 ? std::to_string(r.stats.std_rel).substr(0, 7).c_str() : "-",
-                    r.stats.max_rel, (unsigned long long)r.nonfinite);
+                    r.stats.max_rel, r.stats.projection, (unsigned long long)r.nonfinite);
   }
 }
 

@@ -92,6 +92,7 @@ void run_optimize(const OptimizeOptions& o) {
     const Estimator& e = find_estimator(name);
     if (!e.differentiates()) throw std::runtime_error("estimator '" + name + "' produces no gradient");
     e.check_supported(staged ? first_stage : truth, &checked);
+    print_warnings(e, staged ? first_stage : truth);
   }
   const std::string out = o.out.empty() ? "results/optimize/" + spec.name + (o.quick ? "-quick" : "") : o.out;
 

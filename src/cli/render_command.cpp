@@ -31,6 +31,7 @@ void run_render(const RenderOptions& o) {
   if (!est.differentiates() && has_param)
     throw std::runtime_error("estimator 'none' renders no gradient: drop --param or choose an estimator");
   est.check_supported(scene, has_param ? &param : nullptr);
+  print_warnings(est, scene);
 
   EstimateRequest req;
   req.scene = &scene;

@@ -55,11 +55,17 @@ class Estimator {
   /// Throws Unsupported with a clear message naming the object when the scene or parameter is out of its
   /// scope.
   virtual void check_supported(const Scene& scene, const Parameter* param) const {}
+  /// What the estimator takes but does poorly on this scene, one line each (the CLI prints them on stderr).
+  virtual std::vector<std::string> warnings(const Scene& scene) const { return {}; }
   virtual Estimate run(const EstimateRequest& request) const = 0;
 };
 
 /// Throws Unsupported("<estimator>: emitter 'X' is a point light; <why>") for the scene's first point light.
 void refuse_point_lights(const Scene& scene, const std::string& estimator, const std::string& why);
+
+/// "<estimator>: emitter 'X' is a uniform area light; …" for each uniform area light: the reparameterized
+/// emitter integrals follow occluders, and a light with a hard border breaks their smooth-emitter assumption.
+std::vector<std::string> uniform_area_light_warnings(const Scene& scene, const std::string& estimator);
 
 /// An Estimate from a render: its primal, its first derivative image (if any), and its counters.
 Estimate estimate_from(RenderOutput&& out);

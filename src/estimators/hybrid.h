@@ -14,6 +14,9 @@ class HybridEstimator : public Estimator {
     return "primary edge sampling for the pixel integral + reparameterization of every other integral";
   }
   void check_supported(const Scene& scene, const Parameter* param) const override;
+  std::vector<std::string> warnings(const Scene& scene) const override {
+    return uniform_area_light_warnings(scene, "hybrid");
+  }
   Estimate run(const EstimateRequest& request) const override;
 };
 

@@ -39,6 +39,19 @@ void refuse_point_lights(const Scene& scene, const std::string& estimator, const
     if (e.is_delta()) throw Unsupported(estimator + ": emitter '" + e.name + "' is a point light; " + why);
 }
 
+std::vector<std::string> uniform_area_light_warnings(const Scene& scene, const std::string& estimator) {
+  std::vector<std::string> out;
+  for (const auto& e : scene.emitters)
+    if (e.type == EmitterType::kArea)
+      out.push_back(
+          estimator + ": emitter '" + e.name +
+          "' is a uniform area light: reparameterization assumes emitters that fade to zero at their "
+          "border (paper §6); an extra term for the border (--no-light-border drops it) recovers "
+          "planar lights' shadows but not all of a sphere light's (results/README.md § stability); "
+          "smooth_area, or the edge estimator, avoids it");
+  return out;
+}
+
 Estimate estimate_from(RenderOutput&& out) {
   Estimate e;
   e.primal = std::move(out.primal);

@@ -54,18 +54,16 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
                              " (first: " + first_missing + "); run them first");
 
   std::ostringstream csv, md;
-  csv << "scene,param,spp,estimator,runs,time_s,mae_rel,rmse,bias_rel,std_rel,max_rel,nonfinite,reference_"
-         "spp,"
-         "reference_time_s,images,refused,triangles,edges\n";
+  csv << "scene,param,spp,estimator,runs,time_s,mae_rel,rmse,bias_rel,std_rel,max_rel,proj,nonfinite,"
+         "reference_spp,reference_time_s,images,refused,triangles,edges\n";
   md << "# " << spec.name << "\n\n";
   if (!spec.description.empty()) md << spec.description << "\n\n";
   md << spec.width << "×" << spec.height << ", fd reference at " << spec.reference_spp << " spp (eps "
      << spec.fd_eps << "), " << spec.runs << (spec.runs == 1 ? " run" : " runs") << " per estimator"
      << (spec.settings.value("quick_mode", false) ? " (--quick)" : "") << ".\n\n"
-     << "| scene | param | spp | estimator | MAE_rel | bias_rel | std_rel | max_rel | time (s) | non-finite "
-        "| "
-        "images |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "| scene | param | spp | estimator | MAE_rel | bias_rel | std_rel | max_rel | proj | time (s) | "
+        "non-finite | images |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   size_t rows = 0;
   std::vector<std::string> refusals;
   for (size_t i = 0; i < cells.size(); ++i) {
@@ -84,19 +82,20 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
       csv << c.scene->name << ',' << c.param << ',' << c.spp << ',' << v->label << ',' << r.at("runs") << ','
           << csv_value(r.at("time_s")) << ',' << csv_value(r.at("mae_rel")) << ',' << csv_value(r.at("rmse"))
           << ',' << csv_value(r.at("bias_rel")) << ',' << csv_value(r.at("std_rel")) << ','
-          << csv_value(r.value("max_rel", json())) << ',' << r.at("nonfinite") << ',' << ref.at("spp") << ','
-          << ref.at("time_s") << ',' << (refused.empty() ? images : "") << ','
-          << (refused.empty() ? "" : csv_value(refused)) << ','
+          << csv_value(r.value("max_rel", json())) << ',' << csv_value(r.value("proj", json())) << ','
+          << r.at("nonfinite") << ',' << ref.at("spp") << ',' << ref.at("time_s") << ','
+          << (refused.empty() ? images : "") << ',' << (refused.empty() ? "" : csv_value(refused)) << ','
           << csv_value(results[i].value("triangles", json())) << ','
           << csv_value(results[i].value("edges", json())) << "\n";
       md << "| " << c.scene->name << " | " << c.param << " | " << c.spp << " | " << v->label << " | ";
       if (!refused.empty()) {
         refusals.push_back(c.scene->name + ", " + v->label + ": " + refused);
-        md << "refused [" << refusals.size() << "] | - | - | - | - | - | - |\n";
+        md << "refused [" << refusals.size() << "] | - | - | - | - | - | - | - |\n";
       } else {
         md << number(r.at("mae_rel"), "%.4f") << " | " << number(r.at("bias_rel"), "%.4f") << " | "
            << (r.at("std_rel").is_null() ? "-" : number(r.at("std_rel"), "%.4f")) << " | "
            << (r.value("max_rel", json()).is_null() ? "-" : number(r.at("max_rel"), "%.3g")) << " | "
+           << (r.value("proj", json()).is_null() ? "-" : number(r.at("proj"), "%.3f")) << " | "
            << number(r.at("time_s"), "%.3f") << " | " << r.at("nonfinite") << " | [png](" << images
            << ") |\n";
       }

@@ -53,6 +53,15 @@ double max_rel(const Image& g, const Image& ref) {
   return worst / m;
 }
 
+double projection(const Image& g, const Image& ref) {
+  check_sizes(g, ref);
+  reference_max(ref);  // refuses an all-zero reference
+  double along = 0, norm = 0;
+  for (size_t i = 0; i < ref.values().size(); ++i)
+    along += g.values()[i] * ref.values()[i], norm += ref.values()[i] * ref.values()[i];
+  return along / norm;
+}
+
 RunStatistics run_statistics(const std::vector<Image>& runs, const Image& ref) {
   if (runs.empty()) throw std::invalid_argument("no runs");
   RunStatistics s;
@@ -62,6 +71,7 @@ RunStatistics run_statistics(const std::vector<Image>& runs, const Image& ref) {
     s.mae_rel += mae_rel(r, ref) / runs.size();
     s.rmse += rmse(r, ref) / runs.size();
     s.max_rel = std::max(s.max_rel, max_rel(r, ref));
+    s.projection += projection(r, ref) / runs.size();
     for (size_t i = 0; i < r.values().size(); ++i) mean.values()[i] += r.values()[i] / runs.size();
   }
   s.bias_rel = mae_rel(mean, ref);

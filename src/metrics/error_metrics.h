@@ -14,6 +14,9 @@ double rmse(const Image& g, const Image& ref);
 /// The worst value: max |g − g_ref| over every value, divided by max |g_ref| (a single pixel 14× off the
 /// reference's scale reads 14, however few there are).
 double max_rel(const Image& g, const Image& ref);
+/// How much of the reference g points along: ⟨g, g_ref⟩ / ⟨g_ref, g_ref⟩ over every value (1 for the
+/// reference itself, 0 for an estimate that misses it, negative for the wrong sign; noise averages out).
+double projection(const Image& g, const Image& ref);
 
 struct RunStatistics {
   int runs = 0;
@@ -21,7 +24,8 @@ struct RunStatistics {
   double rmse = 0;      ///< mean over runs
   double bias_rel = 0;  ///< MAE_rel of the mean image of the runs (noise averages out, bias stays)
   double std_rel = -1;  ///< mean over the masked values of the std across runs, / max |g_ref|; −1 if runs < 2
-  double max_rel = 0;  ///< the largest max_rel of any run
+  double max_rel = 0;     ///< the largest max_rel of any run
+  double projection = 0;  ///< mean over runs
 };
 RunStatistics run_statistics(const std::vector<Image>& runs, const Image& ref);
 

@@ -40,11 +40,33 @@ struct OccluderChoice {
   Vec3<T> p;
 };
 
+/// Whether at least two rays hit, none missed, and every hit lies on one plane of one object (parallel
+/// normals, coplanar points). No silhouette, crease or border of that object lies between them then, so the
+/// kernel holds none of its discontinuities; following the point would instead drag the static ones drawn on
+/// it (a still occluder's shadow, a still light's reflection) wherever the surface slides within its plane,
+/// as a receiver translating under a still occluder does, and those would then move in the reparameterized
+/// integral with no boundary term for them.
+template <class T>
+bool on_one_plane(std::span<const AuxHit<T>> hits) {
+  if (hits.size() < 2) return false;
+  const AuxHit<T>& h0 = hits[0];
+  if (!h0.hit) return false;
+  const Vec3d p0 = value(h0.p), n0 = value(h0.n);
+  for (const auto& h : hits.subspan(1)) {
+    if (!h.hit || h.object != h0.object) return false;
+    const Vec3d p = value(h.p);
+    if (std::abs(dot(n0, value(h.n))) <= 1 - kParallelNormals) return false;
+    if (std::abs(dot(n0, p - p0)) > kCoplanarTolerance * length(p - p0)) return false;
+  }
+  return true;
+}
+
 /// Selection for pixel and BSDF integrals, seen from x: ray 0's hit (or the first hit) and a hit on a
-/// different object. One object only: its point. Otherwise tangent planes decide: if x and the second point
-/// lie on opposite sides of the first point's plane, the first surface masks the second (and vice versa);
-/// nearly parallel planes keep the first point; otherwise the objects interpenetrate and P is where the two
-/// planes meet the plane through x and both points (an implicit edge).
+/// different object. One object only: its
+/// point. Otherwise tangent planes decide: if x and the second point lie on opposite sides of the first
+/// point's plane, the first surface masks the second (and vice versa); nearly parallel planes keep the first
+/// point; otherwise the objects interpenetrate and P is where the two planes meet the plane through x and
+/// both points (an implicit edge).
 template <class T>
 OccluderChoice<T> choose_occluder(const Vec3<T>& x, std::span<const AuxHit<std::type_identity_t<T>>> hits) {
   OccluderChoice<T> out;

@@ -32,10 +32,14 @@ class PathContributions {
       slots_[i].W = W;
   }
   int light_samples() const { return per_depth_ - 1; }
+  /// A term of the path's derivative alone (zero value), outside the slots and their control variates.
+  void add_derivative(const Vec3<T>& d) { derivative_ += d; }
+  const Vec3<T>& derivative() const { return derivative_; }
 
  private:
   int per_depth_;
   std::vector<Contribution<T>> slots_;
+  Vec3<T> derivative_;
 };
 
 /// Eq. 28: ½ Σ_l [f0 W0 − f1 (W0 − W0(θ₀))] + ½ Σ_l [f1 W1 − f0 (W1 − W1(θ₀))]. The primal is the mean of the
@@ -44,7 +48,7 @@ class PathContributions {
 /// one sample (so the control keeps its zero mean), closer to this slot's expectation (so it cancels more).
 template <class T>
 Vec3<T> combine_pair(const PathContributions<T>& a, const PathContributions<T>& b, bool control_variates) {
-  Vec3<T> r;
+  Vec3<T> r = a.derivative() + b.derivative();
   const int per_depth = 1 + a.light_samples();
   Vec3d mean0, mean1;  // the light samples' mean f at the current depth, for its next-event slots
   for (size_t l = 0; l < a.slots().size(); ++l) {

@@ -14,6 +14,9 @@ class ReparamEstimator : public Estimator {
     return "Loubet et al. 2019: rotation reparameterization, vMF convolution, path-pair control variates";
   }
   void check_supported(const Scene& scene, const Parameter* param) const override;
+  std::vector<std::string> warnings(const Scene& scene) const override {
+    return uniform_area_light_warnings(scene, "reparam");
+  }
   Estimate run(const EstimateRequest& request) const override;
 };
 

@@ -21,6 +21,9 @@ struct ReparamOptions {
   /// emitter is a rectangle. Off by default: it removes the bias of a wide light's shadow but its kernel
   /// weight adds variance, which costs more than that bias at the low sample counts of an optimization.
   bool emitter_convolution = false;
+  /// Add the term of a uniform planar light's own border (light_border.h), which rotated light samples cross:
+  /// without it the shadows of such lights lose most of their boundary term.
+  bool light_border = true;
   /// With emitter_convolution: shadow rays on a ring around the outer sample that only look for occluders.
   int emitter_search_rays = 6;
   /// Evaluate in double the integrals that are constant in θ (their inputs carry no derivative and their

@@ -7,6 +7,7 @@
 // inputs carry no derivative and whose auxiliary rays found only meshes the parameter does not move is
 // constant in θ: it is evaluated in double (the value the Jet would compute, without its derivative half).
 #include <algorithm>
+#include <atomic>
 #include <boost/container/small_vector.hpp>
 #include <optional>
 #include <span>
@@ -14,6 +15,7 @@
 #include "core/rng.h"
 #include "estimators/reparam/emitter_kernel.h"
 #include "estimators/reparam/hemisphere_correction.h"
+#include "estimators/reparam/light_border.h"
 #include "estimators/reparam/occluder.h"
 #include "estimators/reparam/path_pair.h"
 #include "estimators/reparam/reparam_options.h"
@@ -33,6 +35,7 @@ constexpr uint32_t kFirstBounce = 64, kPerBounce = 64;
 constexpr uint32_t kLightSamples = 0;  // 4 per light sample
 constexpr uint32_t kBsdfSamples = 32;  // 3 per BSDF / vMF sample
 constexpr uint32_t kSearchTurn = 56;   // the turn of the emitter convolution's ring of search rays
+constexpr uint32_t kLightBorder = 57;  // 3: the light, the border edge, the point along it
 inline uint32_t bounce(int depth, uint32_t offset) { return kFirstBounce + depth * kPerBounce + offset; }
 }  // namespace reparam_dims
 
@@ -65,6 +68,14 @@ class ReparamTracer {
         correction_(correction),
         moves_(moving_meshes(state)),
         only_geometry_moves_(options.double_where_constant && only_geometry_moves(state)) {
+    // Uniform area lights: their outline is a discontinuity of the emitter integral that the rotations do
+    // not follow (light_border.h).
+    if (opt_.light_border)
+      for (size_t i = 0; i < scene.emitters.size(); ++i) {
+        const Emitter& e = scene.emitters[i];
+        if (e.type != EmitterType::kArea) continue;
+        borders_.push_back({int(i), LightBorder(scene.meshes[e.mesh])});
+      }
     // Emitter integrals are convolved when every emitter is a rectangle (the choice of emitter is then the
     // outer sample's); otherwise they are all left as light samples.
     if (!opt_.emitter_convolution) return;
@@ -186,12 +197,15 @@ class ReparamTracer {
     return filter_.eval_normalized(fx - U(px + 0.5), fy - U(py + 0.5)) / (c * c * c);
   }
 
-  // The camera ray dir0 rotated to follow the occluder the other camera rays found, and its weight: Eq. 15
-  // with the filter as kernel, W = density(Rω, θ) / density(ω, θ₀).
+  // The camera ray dir0 rotated to follow the occluder that `finders` (the other camera rays and the
+  // pixel's probes) found, and its weight: Eq. 15 with the filter as kernel, W = density(Rω, θ) /
+  // density(ω, θ₀).
   template <class U>
-  void rotate_camera_ray(const Vec3<U>& origin, const Vec3d& dir0, std::span<const AuxHit<U>> aux, int px,
+  void rotate_camera_ray(const Vec3<U>& origin, const Vec3d& dir0, std::span<const AuxHit<U>> finders, int px,
                          int py, Vec3<U>& dir, U& W) const {
-    dir = follow(origin, choose_occluder(origin, others(aux))).apply(Vec3<U>(dir0));
+    // A pixel whose rays and probes all met one plane of one object holds no edge of it: nothing to follow.
+    dir = on_one_plane(finders) ? Vec3<U>(dir0)
+                                : follow(origin, choose_occluder(origin, finders)).apply(Vec3<U>(dir0));
     const U density0 = pixel_density(Vec3<U>(dir0), px, py);
     W = value(density0) > 0 ? pixel_density(dir, px, py) / detach(density0) : U(1.0);
   }
@@ -228,18 +242,57 @@ class ReparamTracer {
       path(origin, Vec3<T>(dir0), first, Vec3<T>(T(fis_weight)), T(1.0), shared, own, out, rays);
       return;
     }
+    // What chooses the occluder: the other camera rays, and the pixel's fixed probes.
+    const PixelProbes& probes = probes_of(px, py, rays);
+    Scratch<AuxHit<T>> finders(aux.begin() + (n > 1 ? 1 : 0), aux.end());
+    finders.insert(finders.end(), probes.aux.begin(), probes.aux.end());
     Vec3<T> dir;
     T W;
-    if (only_geometry_moves_ && found_only_still(hits)) {  // the camera does not move either
-      const Scratch<AuxHit<double>> aux0 = values_of(aux);
+    if (only_geometry_moves_ && found_only_still(hits) && found_only_still(probes.hits)) {
+      const Scratch<AuxHit<double>> finders0 = values_of(finders);  // the camera does not move either
       Vec3d d;
       double w;
-      rotate_camera_ray<double>(value(origin), dir0, view(aux0), px, py, d, w);
+      rotate_camera_ray<double>(value(origin), dir0, view(finders0), px, py, d, w);
       dir = Vec3<T>(d), W = T(w);
     } else {
-      rotate_camera_ray<T>(origin, dir0, view(aux), px, py, dir, W);
+      rotate_camera_ray<T>(origin, dir0, view(finders), px, py, dir, W);
     }
     path(origin, dir, first, Vec3<T>(T(fis_weight)), W, shared, own, out, rays);
+  }
+
+  // A fixed 4 × 4 grid of camera rays over a pixel's filter footprint, traced once per pixel, that help the
+  // other camera rays find what the pixel's kernel holds. The leave-one-out choice sees only n − 1 rays: a
+  // silhouette whose side covers a fraction q of the footprint goes unseen with probability (1 − q)^(n−1),
+  // and ray 0, if it crossed, then loses the boundary term (shown on a receiver sliding under a still
+  // occluder, its border: 16 % of the term lost with the 3 other rays alone). The probes do not depend on any
+  // sample, so the rotation still does not depend on the ray it turns.
+  static constexpr int kProbesPerSide = 4;
+  struct PixelProbes {
+    uint64_t tracer = 0;  ///< which tracer filled it (its id_)
+    int px = -1, py = -1;
+    Scratch<AuxHit<T>> aux;
+    Scratch<RayHit> hits;
+  };
+  const PixelProbes& probes_of(int px, int py, uint64_t& rays) const {
+    // One pixel's samples are traced one after another by one thread: a per-thread cache of its probes.
+    static thread_local PixelProbes cache;
+    if (cache.tracer == id_ && cache.px == px && cache.py == py) return cache;
+    cache.tracer = id_, cache.px = px, cache.py = py;
+    constexpr int m = kProbesPerSide * kProbesPerSide;
+    cache.aux.assign(m, AuxHit<T>{});
+    cache.hits.assign(m, RayHit{});
+    Scratch<AuxRay> batch;
+    const double reach = 0.9 * filter_.radius();
+    for (int j = 0; j < kProbesPerSide; ++j)
+      for (int i = 0; i < kProbesPerSide; ++i) {
+        const double dx = ((i + 0.5) / kProbesPerSide * 2 - 1) * reach,
+                     dy = ((j + 0.5) / kProbesPerSide * 2 - 1) * reach;
+        batch.push_back({Ray{value(state_.camera.origin),
+                             camera_direction(state_.camera, scene_.camera, px + 0.5 + dx, py + 0.5 + dy)},
+                         j * kProbesPerSide + i});
+      }
+    trace_aux_rays(batch, cache.aux, cache.hits, rays);
+    return cache;
   }
 
   void path(Vec3<T> origin, Vec3<T> dir, RayHit rh, Vec3<T> beta, T W, const SampleRng& shared,
@@ -360,9 +413,63 @@ class ReparamTracer {
       light_samples<double>(at0.hit, at0.sf, at0.bsdf, value(beta), value(W), view(occluders0), samples,
                             visible, view(directions), depth, out);
     } else {
+      Scratch<Rotation<T>> rotations(n, Rotation<T>::identity());
       light_samples<T>(hit, sf, bsdf, beta, W, view(occluders), samples, visible, view(directions), depth,
-                       out);
+                       out, borders_.empty() ? nullptr : &rotations);
+      if (!borders_.empty()) add_light_border_term(hit, sf, bsdf, beta, rotations, own, depth, out, rays);
     }
+  }
+
+  // The term of the uniform area lights' own outlines that the rotated light samples cross (light_border.h):
+  // ∮ g(ω) (∂ω_y − (1/n) Σ_k ∂R_k ω) · ν dℓ over the outline of one such light (chosen uniformly), at one
+  // point of it uniform in arc length, with a shadow ray for its visibility at θ₀; g is the light
+  // strategy's integrand f · Le · w_mis. A term of the derivative alone.
+  void add_light_border_term(const SurfaceHit<T>& hit, const ShadingFrame<T>& sf, const Bsdf<T>& bsdf,
+                             const Vec3<T>& beta, const Scratch<Rotation<T>>& rotations, const SampleRng& own,
+                             int depth, PathContributions<T>& out, uint64_t& rays) const {
+    const int m = int(borders_.size());
+    const uint32_t d = reparam_dims::bounce(depth, reparam_dims::kLightBorder);
+    const Border& b = borders_[std::min(m - 1, int(own.get(d) * m))];
+    const Emitter& e = scene_.emitters[b.emitter];
+    // Zero where nothing moves: no rotation (nothing occluded the other samples: most lit points), a still
+    // shading point and a still light.
+    if (!has_derivative(hit.p) && !moves_[e.mesh] &&
+        std::none_of(rotations.begin(), rotations.end(), [](const Rotation<T>& R) {
+          return has_derivative(R.row[0]) || has_derivative(R.row[1]) || has_derivative(R.row[2]);
+        }))
+      return;
+    const Vec3d x = value(hit.p);
+    const std::optional<LightBorder::Sample> s = b.outline.sample(x, own.get(d + 1), own.get(d + 2));
+    if (!s) return;
+    const auto& P = state0_.positions[e.mesh];
+    const auto& tri = scene_.meshes[e.mesh].triangles[s->triangle];
+    const Vec3d c = cross(P[tri[1]] - P[tri[0]], P[tri[2]] - P[tri[0]]);
+    const double cos_light = -dot(normalize(c), s->w);
+    if (!(cos_light > 0) || !geometry_allows(bsdf, sf.ng, sf.frame.to_world(sf.wo), Vec3<T>(s->w))) return;
+    const Vec3<T> wi_local = sf.frame.to_local(Vec3<T>(s->w));
+    const Vec3d f = value(bsdf.eval(sf.wo, wi_local));
+    if (!(max_component(f) > 0)) return;
+    const std::optional<Ray> r = shadow_ray_towards(hit, sf, s->w, s->distance);
+    if (!r) return;
+    ++rays;
+    if (accel_.occluded(r->o, r->d, r->tmin, r->tmax)) return;
+    const int n = opt_.aux_rays;
+    // MIS as the light samples have it: n samples of this density against the BSDF's.
+    const double light_pdf = emitter_choice_probability(scene_) *
+                             triangle_choice_probability(e, s->triangle) / (0.5 * length(c)) * s->distance *
+                             s->distance / cos_light;
+    const double w_mis = value(power_heuristic(T(n * light_pdf), bsdf.pdf(sf.wo, wi_local)));
+    const Vec3d g = f * value(state_.emitters[b.emitter].radiance) * w_mis;
+    // (∂ω_y − (1/n) Σ_k ∂R_k ω) · ν, as a T whose value is zero.
+    const Vec3<T> nu(s->nu);
+    const auto& Q = state_.positions[e.mesh];
+    const T outline = dot(normalize(Q[s->a] * T(1 - s->t) + Q[s->b] * T(s->t) - hit.p), nu);
+    T velocity = outline - detach(outline);
+    for (const Rotation<T>& R : rotations) {
+      const T along = dot(R.apply(Vec3<T>(s->w)), nu);
+      velocity -= (along - detach(along)) * T(1.0 / n);
+    }
+    out.add_derivative(Vec3<T>(value(beta) * g * (double(m) / s->pdf)) * velocity);
   }
 
   // The light samples of emitter_integral, each rotated to follow the occluders the others found, into
@@ -371,17 +478,22 @@ class ReparamTracer {
   void light_samples(const SurfaceHit<U>& hit, const ShadingFrame<U>& sf, const Bsdf<U>& bsdf,
                      const Vec3<U>& beta, const U& W, std::span<const AuxHit<U>> occluders,
                      const Scratch<EmitterSample<double>>& samples, const Scratch<char>& visible,
-                     std::span<const Vec3d> directions, int depth, PathContributions<T>& out) const {
+                     std::span<const Vec3d> directions, int depth, PathContributions<T>& out,
+                     Scratch<Rotation<U>>* rotations = nullptr) const {
     const int n = opt_.aux_rays;
     for (int k = 0; k < n; ++k) {
       const EmitterSample<double>& es = samples[k];
-      if (!es.valid) continue;
+      // The light border's term needs every sample's rotation, the ones that missed the light too: it is the
+      // rotation's, whatever this sample drew.
+      if (!es.valid && !rotations) continue;
       // Leave-one-out: sample k is rotated by the occluders the other samples found, so its rotation does not
       // depend on where it landed and E[∂W_k/∂θ] = 0 holds. Occluded samples contribute nothing but keep
       // their weight, which the other path's control variate needs.
       const auto p = opt_.grazing_emitter_occluder ? most_grazing_occluder<U>(occluders, directions, k)
                                                    : mean_of_occluders<U>(occluders, k);
       const Rotation<U> R = p ? rotation_following(hit.p, *p) : Rotation<U>::identity();
+      if (rotations) (*rotations)[k] = R;
+      if (!es.valid) continue;
       const Emitter& e = scene_.emitters[es.emitter];
       const Vec3<U> wi = R.apply(Vec3<U>(es.wi));
       // The integrand at the rotated direction: the emitter is re-intersected along it.
@@ -670,8 +782,18 @@ class ReparamTracer {
   const ReparamOptions& opt_;
   const HemisphereCorrection& correction_;
   std::vector<EmitterPlane> planes_;  ///< per emitter when emitter integrals are convolved, else empty
-  std::vector<char> moves_;           ///< per mesh: whether the parameter moves it (moving_meshes)
+  struct Border {
+    int emitter;
+    LightBorder outline;
+  };
+  std::vector<Border> borders_;  ///< the uniform area lights (with light_border)
+  std::vector<char> moves_;      ///< per mesh: whether the parameter moves it (moving_meshes)
   bool only_geometry_moves_;  ///< θ moves mesh vertices only (only_geometry_moves), and double_where_constant
+  uint64_t id_ = next_id();   ///< tells this tracer's cached pixel probes from another's
+  static uint64_t next_id() {
+    static std::atomic<uint64_t> counter{0};
+    return ++counter;
+  }
 };
 
 }  // namespace vg
