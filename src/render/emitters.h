@@ -127,6 +127,12 @@ struct EmitterSample {
   int triangle = -1;  ///< area emitters: which triangle
 };
 
+/// Light leaving an emitter closer to grazing than this counts as none. It carries nothing measurable, and
+/// below it the cosine's sign is rounding: an emissive object that reflects, sampling its own triangle from a
+/// point of it, saw a cosine of 1e-17, and reparam's density of that sample, ∝ (plane distance)² / cos³,
+/// was 0 / 0 (a non-finite sample).
+constexpr double kMinLightCosine = 1e-9;
+
 /// Next-event estimation from x, reading random dimensions dim_base + kEmitterChoice … kEmitterTriangle.
 template <class T>
 EmitterSample<T> sample_emitter(const Scene& scene, const SceneState<T>& state, const Vec3<T>& x,
@@ -155,7 +161,7 @@ EmitterSample<T> sample_emitter(const Scene& scene, const SceneState<T>& state, 
       s.distance = sqrt(dist2);
       s.wi = d / s.distance;
       T cos_light = -dot(y.ng, s.wi);
-      if (!(value(cos_light) > 0) || !(value(dist2) > 0)) return s;
+      if (!(value(cos_light) > kMinLightCosine) || !(value(dist2) > 0)) return s;
       s.radiance = es.radiance * falloff_profile(e, y.u, y.v);
       s.pdf = area_emitter_pdf(scene, e, y, dist2, cos_light);
       break;

@@ -74,7 +74,7 @@ class ReparamTracer {
       for (size_t i = 0; i < scene.emitters.size(); ++i) {
         const Emitter& e = scene.emitters[i];
         if (e.type != EmitterType::kArea) continue;
-        borders_.push_back({int(i), LightBorder(scene.meshes[e.mesh])});
+        borders_.push_back({int(i), LightBorder(scene, e.mesh)});
       }
     // Emitter integrals are convolved when every emitter is a rectangle (the choice of emitter is then the
     // outer sample's); otherwise they are all left as light samples.
@@ -441,11 +441,10 @@ class ReparamTracer {
     const Vec3d x = value(hit.p);
     const std::optional<LightBorder::Sample> s = b.outline.sample(x, own.get(d + 1), own.get(d + 2));
     if (!s) return;
-    const auto& P = state0_.positions[e.mesh];
-    const auto& tri = scene_.meshes[e.mesh].triangles[s->triangle];
-    const Vec3d c = cross(P[tri[1]] - P[tri[0]], P[tri[2]] - P[tri[0]]);
-    const double cos_light = -dot(normalize(c), s->w);
-    if (!(cos_light > 0) || !geometry_allows(bsdf, sf.ng, sf.frame.to_world(sf.wo), Vec3<T>(s->w))) return;
+    const double cos_light = -dot(s->face_normal, s->w);
+    if (!(cos_light > kMinLightCosine) ||
+        !geometry_allows(bsdf, sf.ng, sf.frame.to_world(sf.wo), Vec3<T>(s->w)))
+      return;
     const Vec3<T> wi_local = sf.frame.to_local(Vec3<T>(s->w));
     const Vec3d f = value(bsdf.eval(sf.wo, wi_local));
     if (!(max_component(f) > 0)) return;
@@ -455,9 +454,9 @@ class ReparamTracer {
     if (accel_.occluded(r->o, r->d, r->tmin, r->tmax)) return;
     const int n = opt_.aux_rays;
     // MIS as the light samples have it: n samples of this density against the BSDF's.
-    const double light_pdf = emitter_choice_probability(scene_) *
-                             triangle_choice_probability(e, s->triangle) / (0.5 * length(c)) * s->distance *
-                             s->distance / cos_light;
+    // (Triangles are chosen by area: P(triangle) / its area is 1 / the light's area.)
+    const double light_pdf =
+        emitter_choice_probability(scene_) / e.total_area * s->distance * s->distance / cos_light;
     const double w_mis = value(power_heuristic(T(n * light_pdf), bsdf.pdf(sf.wo, wi_local)));
     const Vec3d g = f * value(state_.emitters[b.emitter].radiance) * w_mis;
     // (∂ω_y − (1/n) Σ_k ∂R_k ω) · ν, as a T whose value is zero.
@@ -562,7 +561,8 @@ class ReparamTracer {
       const double dist = length(to);
       dirs[k] = to / dist;
       // Off the square the emitter sends nothing, but the ray still looks for occluders.
-      if (!(dot(plane.normal, dirs[k]) < 0) || !geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, dirs[k]))
+      if (!(-dot(plane.normal, dirs[k]) > kMinLightCosine) ||
+          !geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, dirs[k]))
         continue;
       valid[k] = 1;
       if (const std::optional<Ray> r = shadow_ray_towards(hit, sf, dirs[k], dist)) batch.push_back({*r, k});
