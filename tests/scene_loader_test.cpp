@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "scene/json_reader.h"
 #include "scene/shapes.h"
 #include "test_util.h"
@@ -109,6 +111,86 @@ TEST(SceneLoader, ErrorsNameFileAndKey) {
           R"("o": {"shape": {"generator": "cube"}, "material": "m"}, "l": {"shape": {"generator": "cube"}, "emitter": {"type": "smooth_area"}}}})")
           .find("smooth_area needs a rectangle or disk"),
       std::string::npos);
+}
+
+TEST(SceneLoader, CoordinatesBeyondTheTraceableBoundAreRefused) {
+  // Camera points of 1e19 and more aborted the process inside Embree (its ray.valid() assertion). Every
+  // coordinate the renderer traces is refused beyond kMaxCoordinate, with the key and the bound named.
+  const std::string head = R"({"materials": {"m": {"type": "diffuse"}}, )";
+  const std::string light = R"("l": {"shape": {"generator": "rectangle"}, "emitter": {"type": "area"}})";
+  const std::string camera = R"("camera": {"look_at": {"origin": [0, -3, 1], "target": [0, 0, 0]}}, )";
+  auto scene_with = [&](const std::string& cam, const std::string& object, const std::string& emitters = "") {
+    return head + cam + R"("objects": {"o": )" + object + ", " + light + "}" + emitters + "}";
+  };
+  const std::string cube = R"({"shape": {"generator": "cube"}, "material": "m"})";
+  const struct {
+    std::string text, message;
+  } cases[] = {
+      {scene_with(
+           R"("camera": {"look_at": {"origin": [-9223372036854775808, -4.2, 3], "target": [0, 0, 0]}}, )",
+           cube),
+       "camera.look_at.origin: -9.22337e+18 is beyond ±1e11"},
+      {scene_with(R"("camera": {"look_at": {"origin": [0, -3, 1], "target": [1e308, 0, 0]}}, )", cube),
+       "camera.look_at.target: 1e+308 is beyond ±1e11"},
+      {scene_with(
+           R"("camera": {"look_at": {"origin": [0, -3, 1], "target": [0, 0, 0], "up": [0, 0, 2e11]}}, )",
+           cube),
+       "camera.look_at.up: 2e+11 is beyond ±1e11"},
+      {scene_with(
+           camera,
+           R"({"shape": {"generator": "cube"}, "material": "m", "transform": {"translate": [0, 0, -1e19]}})"),
+       "objects.o.transform.translate: -1e+19 is beyond ±1e11"},
+      {scene_with(camera,
+                  R"({"shape": {"generator": "cube"}, "material": "m", "transform": {"scale": 1e300}})"),
+       "objects.o.transform.scale: 1e+300 is beyond ±1e11"},
+      // Each within the bound, together beyond it: the world-space vertices are checked.
+      {scene_with(
+           camera,
+           R"({"shape": {"generator": "cube"}, "material": "m", "transform": {"scale": 1e6, "translate": [1e11, 0, 0]}})"),
+       "objects.o.transform: vertex 1 in world space: 1.00001e+11 is beyond ±1e11"},
+      {scene_with(
+           camera,
+           R"({"shape": {"generator": "heightfield", "resolution": [2, 2], "heights": [0, 0, 1e300, 0]}, "material": "m"})"),
+       "objects.o.shape.heights: 1e+300 is beyond ±1e11"},
+      {scene_with(camera, cube, R"(, "emitters": {"bulb": {"type": "point", "position": [0, 0, 1e20]}})"),
+       "emitters.bulb.position: 1e+20 is beyond ±1e11"},
+      {scene_with(
+           camera, cube,
+           R"(, "emitters": {"sun": {"type": "vmf_directional", "direction": [1e308, 1e308, 1e308]}})"),
+       "emitters.sun.direction: 1e+308 is beyond ±1e11"},
+      // Integers beyond int64 are not wrapped around into range.
+      {scene_with(
+           R"("camera": {"look_at": {"origin": [0, -3, 1], "target": [0, 0, 0]}, "size": [18446744073709551615, 8]}, )",
+           cube),
+       "camera.size: width and height must be between 1 and 8192"},
+      {scene_with(
+           R"("camera": {"look_at": {"origin": [0, -3, 1], "target": [0, 0, 0]}, "size": [4294967304, 8]}, )",
+           cube),
+       "camera.size: width and height must be between 1 and 8192"},
+      {scene_with(camera,
+                  R"({"shape": {"generator": "disk", "segments": 65536, "rings": 4096}, "material": "m"})"),
+       "objects.o.shape.segments: 65536 segments and 4096 rings would make 536805376 triangles"},
+  };
+  for (const auto& c : cases) {
+    const std::string error = error_of(c.text);
+    EXPECT_EQ(error.rfind("bad.json: ", 0), 0u) << error;
+    EXPECT_NE(error.find(c.message), std::string::npos) << "expected '" << c.message << "', got: " << error;
+  }
+  EXPECT_NE(
+      error_of(scene_with(R"("camera": {"look_at": {"origin": [1e19, 0, 0], "target": [0, 0, 0]}}, )", cube))
+          .find("the largest coordinate the renderer can trace (Embree intersects in float"),
+      std::string::npos);
+  // At the bound, and with angles of any size, the scene loads and every world-space value is finite.
+  const Scene ok = load_scene_from_text(
+      scene_with(
+          R"("camera": {"look_at": {"origin": [0, -1e11, 0], "target": [0, 0, 0], "up": [0, 0, 1]}}, )",
+          R"({"shape": {"generator": "sphere", "subdivisions": 1}, "material": "m",
+                     "transform": {"rotate": [1e308, -1.7976931348623157e308, 4e300], "scale": [1e-8, 1e11, 1]}})"),
+      "ok.json");
+  for (const Mesh& m : ok.meshes) {
+    for (const Vec3d& p : m.positions) EXPECT_TRUE(std::isfinite(length(p)));
+    for (const Vec3d& n : m.normals) EXPECT_NEAR(length(n), 1.0, 1e-12);
+  }
 }
 
 }  // namespace vg

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/atomic_file.h"
+#include "scene/coordinate_bound.h"
 
 namespace vg {
 
@@ -48,9 +49,19 @@ int JsonObject::integer(const std::string& key, int fallback, int lo, int hi) {
   const nlohmann::json* v = get(key);
   if (!v) return fallback;
   if (!v->is_number_integer()) fail(key, "expected an integer");
-  long long i = v->get<long long>();
-  if (i < lo || i > hi) fail(key, "must be between " + std::to_string(lo) + " and " + std::to_string(hi));
-  return int(i);
+  if (!integer_in(*v, lo, hi))
+    fail(key, "must be between " + std::to_string(lo) + " and " + std::to_string(hi));
+  return v->get<int>();
+}
+
+bool integer_in(const nlohmann::json& v, long long lo, long long hi) {
+  if (!v.is_number_integer()) return false;
+  if (v.is_number_unsigned()) {
+    const unsigned long long u = v.get<unsigned long long>();
+    return hi >= 0 && u <= (unsigned long long)hi && (lo <= 0 || u >= (unsigned long long)lo);
+  }
+  const long long i = v.get<long long>();
+  return i >= lo && i <= hi;
 }
 
 std::string JsonObject::string(const std::string& key) {
@@ -80,6 +91,15 @@ Vec3d JsonObject::vec3(const std::string& key, const Vec3d& fallback) {
   return has(key) ? vec3(key) : (get(key), fallback);
 }
 
+Vec3d JsonObject::coordinates(const std::string& key) {
+  const Vec3d v = vec3(key);
+  if (!traceable(v)) fail(key, untraceable_message(v));
+  return v;
+}
+Vec3d JsonObject::coordinates(const std::string& key, const Vec3d& fallback) {
+  return has(key) ? coordinates(key) : (get(key), fallback);
+}
+
 Color JsonObject::color(const std::string& key, const Color& fallback) {
   const nlohmann::json* v = get(key);
   if (!v) return fallback;
@@ -106,7 +126,7 @@ nlohmann::json read_json_object(const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(read_text_file(path));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for numbers like 1e999
     throw std::runtime_error(path + ": not valid JSON (" + std::string(e.what()) + ")");
   }
   if (!j.is_object()) throw std::runtime_error(path + ": expected a JSON object");

@@ -27,6 +27,10 @@ class JsonObject {
   bool boolean(const std::string& key, bool fallback);
   Vec3d vec3(const std::string& key);
   Vec3d vec3(const std::string& key, const Vec3d& fallback);
+  /// vec3 whose components are coordinates the renderer can trace (coordinate_bound.h): camera points,
+  /// translations, light positions and directions.
+  Vec3d coordinates(const std::string& key);
+  Vec3d coordinates(const std::string& key, const Vec3d& fallback);
   /// A colour: three numbers, or one number for grey.
   Color color(const std::string& key, const Color& fallback);
   JsonObject object(const std::string& key);
@@ -44,6 +48,10 @@ class JsonObject {
   std::string file_, where_;
   std::set<std::string> known_;
 };
+
+/// Whether v is an integer in [lo, hi] (JSON integers beyond int64, read as unsigned, included: no
+/// wrap-around on the way).
+bool integer_in(const nlohmann::json& v, long long lo, long long hi);
 
 /// The JSON object in file `path`; throws "<path>: not valid JSON (…)" or "<path>: expected a JSON object".
 nlohmann::json read_json_object(const std::string& path);

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "scene/coordinate_bound.h"
 #include "scene/openmesh_messages.h"
 
 namespace vg {
@@ -43,6 +44,8 @@ int first_non_finite_line(const std::string& path) {
 
 ShapeData read_mesh_file(const std::string& path) {
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": mesh file not found");
+  // A folder (an empty "mesh" name) or a device such as /dev/zero, which would be read without end.
+  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": not a regular file");
   if (int line = first_non_finite_line(path))
     throw std::runtime_error(path + ": line " + std::to_string(line) + " has a non-finite number");
   TriMesh mesh;
@@ -85,6 +88,9 @@ void validate_shape(const ShapeData& s, const std::string& what) {
     for (int c = 0; c < 3; ++c)
       if (!std::isfinite(s.positions[i][c]))
         throw std::runtime_error(what + ": vertex " + std::to_string(i) + " is not finite");
+      else if (!traceable(s.positions[i][c]))  // also keeps the areas below finite
+        throw std::runtime_error(what + ": vertex " + std::to_string(i) + ": " +
+                                 untraceable_message(s.positions[i][c]));
   for (size_t i = 0; i < s.normals.size(); ++i) {
     double l = length(s.normals[i]);
     if (!std::isfinite(l) || l < 1e-12)

@@ -10,7 +10,8 @@ namespace vg {
 /// file.
 ShapeData read_mesh_file(const std::string& path);
 
-/// Checks that every position (and normal) is finite and every triangle has non-zero area; throws
+/// Checks that every position is finite and within the coordinate bound (coordinate_bound.h), every normal
+/// finite and every triangle of non-zero area; throws
 /// std::runtime_error("<what>: vertex 12 is not finite") and the like.
 void validate_shape(const ShapeData& shape, const std::string& what);
 

@@ -6,9 +6,11 @@
 #include <set>
 
 #include "core/atomic_file.h"
+#include "scene/coordinate_bound.h"
 #include "scene/displace.h"
 #include "scene/json_reader.h"
 #include "scene/mesh_file.h"
+#include "scene/scene_state.h"
 #include "scene/subdivide.h"
 #include "scene/teapot.h"
 #include "scene/tree_shape.h"
@@ -24,11 +26,12 @@ namespace {
 
 using nlohmann::json;
 
-// Rotation by Euler angles in degrees, applied about x, then y, then z.
+// Rotation by Euler angles in degrees, applied about x, then y, then z. Angles are reduced to (−360, 360)
+// first (exactly: fmod is), so that an angle of any finite size is a rotation, not ∞ radians and NaN.
 Vec3d rotate_euler(const Vec3d& v, const Vec3d& deg) {
   Vec3d r = v;
   for (int axis = 0; axis < 3; ++axis) {
-    double a = deg_to_rad(deg[axis]), c = std::cos(a), s = std::sin(a);
+    double a = deg_to_rad(std::fmod(deg[axis], 360.0)), c = std::cos(a), s = std::sin(a);
     int i = (axis + 1) % 3, j = (axis + 2) % 3;
     double ri = c * r[i] - s * r[j], rj = s * r[i] + c * r[j];
     r[i] = ri, r[j] = rj;
@@ -44,7 +47,7 @@ Transform read_transform(JsonObject& obj) {
   Transform t;
   if (!obj.get("transform")) return t;
   JsonObject tr = obj.object("transform");
-  t.translate = tr.vec3("translate", Vec3d(0.0));
+  t.translate = tr.coordinates("translate", Vec3d(0.0));
   t.rotate = tr.vec3("rotate", Vec3d(0.0));
   if (const json* s = tr.get("scale")) {
     if (s->is_number())
@@ -53,6 +56,7 @@ Transform read_transform(JsonObject& obj) {
       t.scale = tr.vec3("scale");
     for (int c = 0; c < 3; ++c)
       if (!(std::abs(t.scale[c]) > 1e-9)) tr.fail("scale", "must be non-zero");
+    if (!traceable(t.scale)) tr.fail("scale", untraceable_message(t.scale));
   }
   tr.finish();
   return t;
@@ -122,9 +126,16 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
   const ShapeModifiers modifiers = read_modifiers(sh);
   if (gen == "rectangle")
     s = make_rectangle();
-  else if (gen == "disk")
-    s = make_disk(sh.integer("segments", 64, 3, 1 << 16), sh.integer("rings", 4, 1, 1 << 12));
-  else if (gen == "cube")
+  else if (gen == "disk") {
+    const int segments = sh.integer("segments", 64, 3, 1 << 16), rings = sh.integer("rings", 4, 1, 1 << 12);
+    // Each key's range alone allows 536M triangles: cap the product as subdivision is capped.
+    const int64_t triangles = int64_t(segments) * (2 * int64_t(rings) - 1);
+    if (triangles > int64_t(kMaxSubdividedTriangles))
+      sh.fail("segments", std::to_string(segments) + " segments and " + std::to_string(rings) +
+                              " rings would make " + std::to_string(triangles) + " triangles (at most " +
+                              std::to_string(kMaxSubdividedTriangles) + ")");
+    s = make_disk(segments, rings);
+  } else if (gen == "cube")
     s = make_cube();
   else if (gen == "sphere") {
     if (sh.has("frequency") && sh.has("subdivisions"))
@@ -137,21 +148,21 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
     const json& res = sh.require("resolution");
     if (!res.is_array() || res.size() != 2 || !res[0].is_number_integer() || !res[1].is_number_integer())
       sh.fail("resolution", "expected [nx, ny] (integers)");
-    int nx = res[0].get<int>(), ny = res[1].get<int>();
-    if (nx < 2 || ny < 2 || nx > 4096 || ny > 4096) sh.fail("resolution", "each must be between 2 and 4096");
+    if (!integer_in(res[0], 2, 4096) || !integer_in(res[1], 2, 4096))
+      sh.fail("resolution", "each must be between 2 and 4096");
+    const int nx = res[0].get<int>(), ny = res[1].get<int>();
     const json& h = sh.require("heights");
     if (!h.is_array() || h.size() != size_t(nx) * ny)
       sh.fail("heights", "expected an array of nx * ny = " + std::to_string(nx * ny) + " numbers");
     std::vector<double> heights;
     for (const auto& v : h) {
       if (!v.is_number() || !std::isfinite(v.get<double>())) sh.fail("heights", "expected finite numbers");
+      if (!traceable(v.get<double>())) sh.fail("heights", untraceable_message(v.get<double>()));
       heights.push_back(v.get<double>());
     }
     s = make_heightfield(nx, ny, heights);
     if (const json* c = sh.get("controls")) {
-      if (!c->is_array() || c->size() != 2 || !(*c)[0].is_number_integer() || !(*c)[1].is_number_integer() ||
-          (*c)[0].get<int>() < 2 || (*c)[1].get<int>() < 2 || (*c)[0].get<int>() > 64 ||
-          (*c)[1].get<int>() > 64)
+      if (!c->is_array() || c->size() != 2 || !integer_in((*c)[0], 2, 64) || !integer_in((*c)[1], 2, 64))
         sh.fail("controls", "expected [cx, cy], control nodes per side, each 2–64");
       if (modifiers.subdivide > 0 || modifiers.displace)
         sh.fail("controls", "height controls need the grid's uvs: no \"subdivide\" or \"displace\"");
@@ -170,10 +181,19 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
   return apply_modifiers(sh, modifiers, std::move(s));
 }
 
+// A normal under the scale (the inverse transpose: n / scale), of unit length. A very large or small scale
+// can take |n / scale|² out of double's range, so such a vector is divided by its largest component first.
+Vec3d scaled_normal(const Vec3d& n, const Vec3d& scale) {
+  Vec3d v = n / scale;
+  const double largest = std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+  if (!(largest > 1e-100 && largest < 1e100)) v = v / largest;
+  return normalize(v);
+}
+
 Mesh to_world(const ShapeData& s, const Transform& t) {
   Mesh m;
   for (const auto& p : s.positions) m.positions.push_back(rotate_euler(p * t.scale, t.rotate) + t.translate);
-  for (const auto& n : s.normals) m.normals.push_back(normalize(rotate_euler(n / t.scale, t.rotate)));
+  for (const auto& n : s.normals) m.normals.push_back(rotate_euler(scaled_normal(n, t.scale), t.rotate));
   m.uvs = s.uvs;
   m.triangles = s.triangles;
   // A mirroring scale flips the winding: restore outward-facing geometric normals.
@@ -262,7 +282,7 @@ Emitter read_scene_emitter(JsonObject e, const std::string& name) {
   } else if (type == "vmf_directional") {
     em.type = EmitterType::kVmfDirectional;
     em.radiance = read_radiance(e, "irradiance");
-    Vec3d d = e.vec3("direction");
+    Vec3d d = e.coordinates("direction");
     if (!(length(d) > 1e-9)) e.fail("direction", "must be non-zero");
     em.direction = normalize(d);
     em.kappa = e.number("kappa", 100);
@@ -270,7 +290,7 @@ Emitter read_scene_emitter(JsonObject e, const std::string& name) {
   } else if (type == "point") {
     em.type = EmitterType::kPoint;
     em.radiance = read_radiance(e, "intensity");
-    em.position = e.vec3("position");
+    em.position = e.coordinates("position");
   } else {
     e.fail("type",
            "unknown emitter type '" + type + "' (constant, vmf_directional, point; area lights are objects)");
@@ -306,12 +326,16 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
   {
     JsonObject cam = top.object("camera");
     JsonObject look = cam.object("look_at");
-    scene.camera.origin = look.vec3("origin");
-    scene.camera.target = look.vec3("target");
-    scene.camera.up = look.vec3("up", Vec3d(0, 1, 0));
+    scene.camera.origin = look.coordinates("origin");
+    scene.camera.target = look.coordinates("target");
+    scene.camera.up = look.coordinates("up", Vec3d(0, 1, 0));
     look.finish();
     if (!(length(cross(scene.camera.target - scene.camera.origin, scene.camera.up)) > 1e-9))
       cam.fail("look_at", "origin, target and up must not be collinear");
+    const CameraState<double> basis = camera_basis(scene.camera);
+    for (const Vec3d& axis : {basis.forward, basis.right, basis.up})
+      if (!(std::abs(length(axis) - 1) < 1e-6))
+        cam.fail("look_at", "origin, target and up do not give a camera frame (nearly collinear)");
     scene.camera.fov_deg = cam.number("fov", 40);
     if (scene.camera.fov_deg <= 0.01 || scene.camera.fov_deg >= 179)
       cam.fail("fov", "must be in (0.01, 179) degrees");
@@ -319,10 +343,9 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
       if (!size->is_array() || size->size() != 2 || !(*size)[0].is_number_integer() ||
           !(*size)[1].is_number_integer())
         cam.fail("size", "expected [width, height] (integers)");
-      scene.camera.width = (*size)[0].get<int>(), scene.camera.height = (*size)[1].get<int>();
-      if (scene.camera.width < 1 || scene.camera.height < 1 || scene.camera.width > 8192 ||
-          scene.camera.height > 8192)
+      if (!integer_in((*size)[0], 1, 8192) || !integer_in((*size)[1], 1, 8192))
         cam.fail("size", "width and height must be between 1 and 8192");
+      scene.camera.width = (*size)[0].get<int>(), scene.camera.height = (*size)[1].get<int>();
     }
     if (cam.get("filter")) {
       JsonObject f = cam.object("filter");
@@ -368,6 +391,15 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
     }
     const Transform transform = read_transform(o);
     Mesh mesh = to_world(shape, transform);
+    // The shape is within the bound in object space (validate_shape), but scale and translation can take it
+    // out: check what Embree will trace.
+    for (size_t i = 0; i < mesh.positions.size(); ++i)
+      if (!traceable(mesh.positions[i]))
+        o.fail(o.has("transform") ? "transform" : "shape",
+               "vertex " + std::to_string(i) + " in world space: " + untraceable_message(mesh.positions[i]));
+    for (size_t i = 0; i < mesh.normals.size(); ++i)
+      if (!std::isfinite(length(mesh.normals[i])))
+        o.fail("transform", "vertex normal " + std::to_string(i) + " is not finite in world space");
     if (controls.nx > 0) {
       controls.up = rotate_euler(Vec3d(0, 0, 1) * transform.scale, transform.rotate);
       mesh.height_controls = controls;
@@ -401,7 +433,11 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
     top.fail("objects", "the scene has no emitter (an object with \"emitter\", or \"emitters\")");
   top.finish();
   scene.content_hash = hash;
-  prepare_emitters(scene);
+  try {
+    prepare_emitters(scene);
+  } catch (const std::exception& e) {
+    throw SceneError(path + ": " + e.what());
+  }
   return scene;
 }
 
