@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     std::fprintf(stderr, "visgrad: error: %s\n", e.what());
     return 1;
+  } catch (...) {  // nothing throws anything else, but an escaping exception would abort without a word
+    std::fprintf(stderr, "visgrad: error: unknown exception\n");
+    return 1;
   }
   return 0;
 }

@@ -1,8 +1,10 @@
 #include "estimators/fd.h"
 
+#include <cstdio>
 #include <stdexcept>
 
 #include "render/render_image.h"
+#include "scene/coordinate_bound.h"
 
 namespace vg {
 
@@ -14,6 +16,13 @@ Estimate FiniteDifferenceEstimator::run(const EstimateRequest& r) const {
   for (int k = 0; k < 2; ++k) {
     const double theta = k == 0 ? h : -h;
     SceneState<double> state = scene_state_at<double>(scene, r.param, theta);
+    const std::string beyond = first_untraceable(scene, state);
+    if (!beyond.empty()) {
+      char eps[32];
+      std::snprintf(eps, sizeof eps, "%g", h);
+      throw std::runtime_error(std::string("--fd-eps ") + eps + ": " + r.param->name + " at θ = " +
+                               (k == 0 ? "+h" : "-h") + " moves the scene out of range: " + beyond);
+    }
     Accel accel(scene, state.positions);
     TileOptions tiles = r.tiles;
     tiles.label = "fd " + r.param->name + (k == 0 ? " (+h)" : " (-h)");

@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
@@ -15,8 +16,18 @@ namespace {
 // Embree's far limit for tmax (1e30 and beyond: unbounded).
 float embree_tfar(double tmax) { return tmax > 3e38 ? std::numeric_limits<float>::infinity() : float(tmax); }
 
-// One Embree ray from o + t d, t in (tmin, tmax).
-void fill_ray(RTCRay& ray, const Vec3d& o, const Vec3d& d, double tmin, double tmax) {
+// Embree asserts that every ray it is given is valid — |origin| and |direction| per component at most its
+// FLT_LARGE (1.844e18), tnear ≥ 0, no NaN — and aborts the process otherwise. The scene loader keeps every
+// coordinate far inside that (coordinate_bound.h), but a NaN from a degenerate sample or a scene moved far
+// by a parameter must not abort a render: such a ray is not cast, and misses (is not occluded).
+bool embree_accepts(float ox, float oy, float oz, float dx, float dy, float dz, float tnear, float tfar) {
+  constexpr float kLarge = 1.844e18f;
+  const auto ok = [](float v) { return std::abs(v) <= kLarge; };
+  return ok(ox) && ok(oy) && ok(oz) && ok(dx) && ok(dy) && ok(dz) && tnear >= 0 && !std::isnan(tfar);
+}
+
+// One Embree ray from o + t d, t in (tmin, tmax); false if Embree would refuse it (embree_accepts).
+bool fill_ray(RTCRay& ray, const Vec3d& o, const Vec3d& d, double tmin, double tmax) {
   ray.org_x = float(o.x), ray.org_y = float(o.y), ray.org_z = float(o.z);
   ray.dir_x = float(d.x), ray.dir_y = float(d.y), ray.dir_z = float(d.z);
   ray.tnear = float(tmin);
@@ -25,12 +36,14 @@ void fill_ray(RTCRay& ray, const Vec3d& o, const Vec3d& d, double tmin, double t
   ray.flags = 0;
   ray.time = 0;
   ray.id = 0;
+  return embree_accepts(ray.org_x, ray.org_y, ray.org_z, ray.dir_x, ray.dir_y, ray.dir_z, ray.tnear,
+                        ray.tfar);
 }
 
-// A packet of rays[0 … count) (count ≤ 4); the unused lanes are invalid copies of ray 0.
+// A packet of rays[0 … count) (count ≤ 4); the unused lanes, and rays Embree would refuse, are invalid
+// (the unused ones copies of ray 0).
 void fill_packet(RTCRay4& ray, int* valid, const Ray* rays, int count) {
   for (int k = 0; k < 4; ++k) {
-    valid[k] = k < count ? -1 : 0;
     const Ray& r = rays[k < count ? k : 0];
     ray.org_x[k] = float(r.o.x), ray.org_y[k] = float(r.o.y), ray.org_z[k] = float(r.o.z);
     ray.dir_x[k] = float(r.d.x), ray.dir_y[k] = float(r.d.y), ray.dir_z[k] = float(r.d.z);
@@ -40,6 +53,10 @@ void fill_packet(RTCRay4& ray, int* valid, const Ray* rays, int count) {
     ray.flags[k] = 0;
     ray.time[k] = 0;
     ray.id[k] = unsigned(k);
+    valid[k] = k < count && embree_accepts(ray.org_x[k], ray.org_y[k], ray.org_z[k], ray.dir_x[k],
+                                           ray.dir_y[k], ray.dir_z[k], ray.tnear[k], ray.tfar[k])
+                   ? -1
+                   : 0;
   }
 }
 
@@ -126,11 +143,12 @@ RayHit Accel::intersect_one(const Ray& r) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRayHit rh;
-  fill_ray(rh.ray, r.o, r.d, r.tmin, r.tmax);
+  RayHit out;
+  if (!fill_ray(rh.ray, r.o, r.d, r.tmin, r.tmax)) [[unlikely]]
+    return out;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(scene_, &ctx, &rh);
-  RayHit out;
   if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
     out.mesh = int(rh.hit.geomID);
     out.triangle = int(rh.hit.primID);
@@ -170,7 +188,7 @@ void Accel::occluded4(const Ray* rays, int count, bool* out) const {
   alignas(16) int valid[4];
   fill_packet(ray, valid, rays, count);
   rtcOccluded4(valid, scene_, &ctx, &ray);
-  for (int k = 0; k < count; ++k) out[k] = ray.tfar[k] < 0;
+  for (int k = 0; k < count; ++k) out[k] = valid[k] && ray.tfar[k] < 0;
 }
 
 void Accel::intersect(const Ray* rays, int count, RayHit* out) const {
@@ -198,7 +216,8 @@ bool Accel::occluded_one(const Ray& r) const {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRay ray;
-  fill_ray(ray, r.o, r.d, r.tmin, r.tmax);
+  if (!fill_ray(ray, r.o, r.d, r.tmin, r.tmax)) [[unlikely]]
+    return false;
   rtcOccluded1(scene_, &ctx, &ray);
   return ray.tfar < 0;
 }
