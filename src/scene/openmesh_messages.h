@@ -1,40 +1,31 @@
 #pragma once
 // OpenMesh reports problems (invalid indices, non-manifold "complex edges") on its own error stream and goes
 // on. While one of these is alive its messages are collected instead, so callers can turn them into one clear
-// error.
-#include <OpenMesh/Core/System/omstream.hh>
-#include <iostream>
+// error; outside any, they go to std::cerr as OpenMesh's own would.
+//
+// The stream is redirected once per process: its buffer is replaced by a process-wide sink. Connecting and
+// disconnecting targets of OpenMesh's multiplexed stream, as this once did per scope, leaks the disconnected
+// target (16 bytes a call, once per mesh load and edge extraction: unbounded over a long optimisation).
 #include <mutex>
-#include <sstream>
 #include <string>
 
 namespace vg {
 
 class OpenMeshMessages {
  public:
-  OpenMeshMessages() : lock_(mutex()) {
-    omerr().disconnect(std::cerr);
-    omerr().connect(messages_);
-  }
-  ~OpenMeshMessages() {
-    omerr().flush();
-    omerr().disconnect(messages_);
-    omerr().connect(std::cerr);
-  }
+  OpenMeshMessages();
+  ~OpenMeshMessages();
+  OpenMeshMessages(const OpenMeshMessages&) = delete;
+  OpenMeshMessages& operator=(const OpenMeshMessages&) = delete;
+
   /// The first message so far, or "".
-  std::string first() {
-    omerr().flush();
-    std::string m = messages_.str();
-    return m.substr(0, m.find('\n'));
-  }
+  std::string first() const;
+
+  /// How many times this process has changed OpenMesh's error stream (1 once any scope was opened).
+  static int redirections();
 
  private:
-  static std::mutex& mutex() {
-    static std::mutex m;
-    return m;
-  }
-  std::lock_guard<std::mutex> lock_;
-  std::ostringstream messages_;
+  std::unique_lock<std::mutex> lock_;  // one scope at a time: the messages are the process's
 };
 
 }  // namespace vg

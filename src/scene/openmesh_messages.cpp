@@ -1,0 +1,84 @@
+#include "scene/openmesh_messages.h"
+
+#include <OpenMesh/Core/System/omstream.hh>
+#include <atomic>
+#include <iostream>
+#include <streambuf>
+
+namespace vg {
+
+namespace {
+
+// Everything OpenMesh writes to omerr() once installed: collected while a scope is open, passed on to
+// std::cerr otherwise.
+class Sink : public std::streambuf {
+ public:
+  void collect(bool on) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    collecting_ = on;
+    text_.clear();
+  }
+  std::string text() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return text_;
+  }
+
+ protected:
+  std::streamsize xsputn(const char* s, std::streamsize n) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (collecting_)
+      text_.append(s, size_t(n));
+    else
+      std::cerr.write(s, n);
+    return n;
+  }
+  int_type overflow(int_type c) override {
+    if (traits_type::eq_int_type(c, traits_type::eof())) return traits_type::not_eof(c);
+    const char ch = traits_type::to_char_type(c);
+    xsputn(&ch, 1);
+    return c;
+  }
+
+ private:
+  std::mutex mutex_;
+  bool collecting_ = false;
+  std::string text_;
+};
+
+std::atomic<int> redirection_count{0};
+
+Sink& sink() {
+  // Never destroyed: OpenMesh's stream is a static of its own library and may outlive any of ours.
+  static Sink* const installed = [] {
+    Sink* s = new Sink;
+    ::omerr().flush();
+    ::omerr().rdbuf(s);
+    ++redirection_count;
+    return s;
+  }();
+  return *installed;
+}
+
+std::mutex& scope_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+}  // namespace
+
+OpenMeshMessages::OpenMeshMessages() : lock_(scope_mutex()) { sink().collect(true); }
+
+OpenMeshMessages::~OpenMeshMessages() {
+  ::omerr().flush();
+  sink().collect(false);
+}
+
+std::string OpenMeshMessages::first() const {
+  ::omerr().flush();
+  const std::string m = sink().text();
+  return m.substr(0, m.find('\n'));
+}
+
+int OpenMeshMessages::redirections() { return redirection_count.load(); }
+
+}  // namespace vg

@@ -1,0 +1,54 @@
+// OpenMesh's complaints become one error, nothing reaches stderr, and collecting them costs no memory that
+// outlives the scope (each scope once left a 16-byte stream target behind).
+#include "scene/openmesh_messages.h"
+
+#include <gtest/gtest.h>
+#include <malloc.h>
+
+#include <OpenMesh/Core/System/omstream.hh>
+#include <fstream>
+
+#include "scene/mesh_file.h"
+#include "test_util.h"
+
+namespace vg {
+
+TEST(OpenMeshMessages, CollectedPerScopeAndRedirectedOncePerProcess) {
+  const auto dir = test::fresh_dir("openmesh-messages");
+  const std::string bad = (dir / "bad.obj").string();
+  std::ofstream(bad) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n";  // index 7 does not exist
+  for (int k = 0; k < 3; ++k) {
+    testing::internal::CaptureStderr();
+    try {
+      read_mesh_file(bad);
+      ADD_FAILURE() << "the invalid index was not refused";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("cannot use mesh"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  }
+  {
+    OpenMeshMessages scope;
+    omerr() << "first complaint" << std::endl << "second" << std::endl;
+    EXPECT_EQ(scope.first(), "first complaint");
+  }
+  {
+    OpenMeshMessages scope;  // a new scope starts empty
+    EXPECT_EQ(scope.first(), "");
+  }
+  EXPECT_EQ(OpenMeshMessages::redirections(), 1);
+
+  // The heap in use does not grow with the number of scopes (glibc's count; under a sanitizer, which
+  // replaces malloc, this reads 0 and LeakSanitizer checks instead).
+  auto in_use = [] { return mallinfo2().uordblks; };
+  const size_t before = in_use();
+  for (int k = 0; k < 2000; ++k) {
+    OpenMeshMessages scope;
+    omerr() << "complaint " << k << std::endl;
+  }
+  const size_t after = in_use();
+  EXPECT_LT(after, before + 2000) << "grew by " << (after - before) << " bytes over 2000 scopes";
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace vg
