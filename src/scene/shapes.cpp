@@ -75,7 +75,9 @@ Icosahedron unit_icosahedron() {
 
 ShapeData make_icosphere(int subdivisions) {
   ShapeData s;
-  auto [v, f] = unit_icosahedron();
+  Icosahedron ico = unit_icosahedron();  // named, not a structured binding: lambdas capture it (clang 14)
+  std::vector<Vec3d>& v = ico.v;
+  std::vector<std::array<uint32_t, 3>>& f = ico.f;
   for (int level = 0; level < subdivisions; ++level) {
     std::map<std::pair<uint32_t, uint32_t>, uint32_t> midpoint;
     auto mid = [&](uint32_t a, uint32_t b) {
@@ -103,7 +105,9 @@ ShapeData make_icosphere(int subdivisions) {
 }
 
 ShapeData make_geodesic_sphere(int frequency) {
-  const auto [corner, faces] = unit_icosahedron();
+  const Icosahedron ico = unit_icosahedron();
+  const std::vector<Vec3d>& corner = ico.v;
+  const std::vector<std::array<uint32_t, 3>>& faces = ico.f;
   const int n = frequency;
   ShapeData s;
   s.positions = corner;
