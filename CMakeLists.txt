@@ -9,6 +9,18 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
+# The libFuzzer target for the scene loader (scripts/fuzz; off by default, outside CI): everything built with
+# clang's coverage instrumentation, AddressSanitizer and UndefinedBehaviorSanitizer, any report fatal.
+option(VISGRAD_FUZZ "build the libFuzzer target visgrad_scene_loader_fuzz (clang)" OFF)
+if(VISGRAD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VISGRAD_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Every dependency comes from Debian 12 packages (scripts/install-deps).
 find_package(embree 3 REQUIRED)
 find_package(OpenMesh REQUIRED)
@@ -65,3 +77,10 @@ file(GLOB VISGRAD_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
 add_executable(visgrad_bench ${VISGRAD_BENCH_SOURCES})
 target_link_libraries(visgrad_bench PRIVATE visgrad_core benchmark::benchmark)
 target_compile_definitions(visgrad_bench PRIVATE VISGRAD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+if(VISGRAD_FUZZ)
+  add_executable(visgrad_scene_loader_fuzz fuzz/scene_loader_fuzz.cpp)
+  target_link_libraries(visgrad_scene_loader_fuzz PRIVATE visgrad_core)
+  target_link_options(visgrad_scene_loader_fuzz PRIVATE -fsanitize=fuzzer)
+  target_compile_definitions(visgrad_scene_loader_fuzz PRIVATE VISGRAD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
