@@ -2,11 +2,19 @@
 // error or a Scene, and a Scene renders (4×4, 1 spp, the primal), with no crash, abort, memory error, leak
 // or undefined behaviour. The scene path lies in experiments/scenes/, so the shipped scenes' relative mesh
 // files resolve.
+//
+// Half of the mutations are libFuzzer's own, on bytes; the other half are on the JSON tree (a value at a
+// random place replaced by an extreme one, scaled, deleted, or copied from elsewhere), which keeps the rest
+// of the scene valid: byte mutations alone ran a million inputs on the code before the coordinate bound
+// without once giving a valid scene a camera origin beyond Embree's 1.8e18.
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <exception>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <string>
+#include <vector>
 
 #include "estimators/estimator.h"
 #include "scene/scene_loader.h"
@@ -37,7 +45,105 @@ bool cheap_enough(const std::string& text) {
   return true;
 }
 
+using nlohmann::json;
+
+void collect_places(const json& j, const json::json_pointer& at, std::vector<json::json_pointer>& out) {
+  if (!at.empty()) out.push_back(at);
+  if (j.is_object())
+    for (auto it = j.begin(); it != j.end(); ++it) collect_places(*it, at / it.key(), out);
+  else if (j.is_array())
+    for (size_t i = 0; i < j.size(); ++i) collect_places(j[i], at / i, out);
+}
+
+json extreme_value(std::minstd_rand& rng) {
+  static const json values[] = {0,
+                                -1,
+                                0.5,
+                                1,
+                                2,
+                                3,
+                                -0.0,
+                                1e-308,
+                                5e-324,
+                                1e-9,
+                                1e10,
+                                -1e10,
+                                1e11,
+                                -1e11,
+                                1.5e11,
+                                1e12,
+                                1e19,
+                                -1e19,
+                                1e308,
+                                -1e308,
+                                uint64_t(1) << 63,
+                                std::numeric_limits<int64_t>::min(),
+                                ~uint64_t(0),
+                                uint64_t(1) << 31,
+                                (uint64_t(1) << 32) + 8,
+                                "",
+                                "rectangle",
+                                "tree",
+                                nullptr,
+                                true,
+                                json::array(),
+                                json::object()};
+  const json& v = values[rng() % std::size(values)];
+  if (rng() % 4 == 0) return json::array({v, v, values[rng() % std::size(values)]});
+  return v;
+}
+
+// One structural mutation of a JSON document; false if there is nothing to mutate.
+bool mutate_tree(json& doc, std::minstd_rand& rng) {
+  std::vector<json::json_pointer> places;
+  collect_places(doc, json::json_pointer(), places);
+  if (places.empty()) return false;
+  const json::json_pointer at = places[rng() % places.size()];
+  json& node = doc[at];
+  switch (rng() % 6) {
+    case 0: {  // delete
+      json& parent = doc[at.parent_pointer()];
+      if (parent.is_object())
+        parent.erase(at.back());
+      else
+        parent.erase(size_t(std::stoul(at.back())));
+      return true;
+    }
+    case 1:  // a copy of another place
+      node = json(doc[places[rng() % places.size()]]);
+      return true;
+    case 2:  // a number scaled by a power of ten, or negated
+      if (node.is_number()) {
+        const double scale[] = {-1, 10, 0.1, 1e6, 1e-6, 1e18, 1e-300};
+        node = node.get<double>() * scale[rng() % std::size(scale)];
+        return true;
+      }
+      [[fallthrough]];
+    default:
+      node = extreme_value(rng);
+      return true;
+  }
+}
+
 }  // namespace
+
+extern "C" size_t LLVMFuzzerMutate(uint8_t* data, size_t size, size_t max_size);
+
+extern "C" size_t LLVMFuzzerCustomMutator(uint8_t* data, size_t size, size_t max_size, unsigned int seed) {
+  std::minstd_rand rng(seed);
+  if (rng() % 2 == 0) return LLVMFuzzerMutate(data, size, max_size);
+  json doc = json::parse(data, data + size, nullptr, /*allow_exceptions=*/false);
+  std::string text;
+  try {
+    if (doc.is_discarded() || !mutate_tree(doc, rng)) return LLVMFuzzerMutate(data, size, max_size);
+    text = doc.dump();
+  } catch (const json::exception&) {  // whatever the library refuses to write
+    return LLVMFuzzerMutate(data, size, max_size);
+  }
+  if (text.size() > max_size) return LLVMFuzzerMutate(data, size, max_size);
+  std::memcpy(data, text.data(), text.size());
+  return text.size();
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
