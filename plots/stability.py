@@ -13,7 +13,7 @@ if rows is not None:
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
     estimators = list(dict.fromkeys(r["estimator"] for r in rows))
     width = 0.8 / len(estimators)
-    fig, ax = plt.subplots(figsize=(9, 3.8))
+    fig, ax = plt.subplots(figsize=(max(9, 0.8 * len(scenes)), 3.8))
     labelled = set()
     for k, est in enumerate(estimators):
         color = f"C{k}"

@@ -125,10 +125,12 @@ TEST(Experiment, EveryShippedSpecRunsQuick) {
     ASSERT_LT(refused, header.size());
     for (size_t i = 1; i < rows.size(); ++i) {
       ASSERT_EQ(rows[i].size(), header.size()) << entry.path() << " row " << i;
-      if (!rows[i][refused].empty()) {  // a recorded refusal has no numbers, and names the point light
+      if (!rows[i][refused].empty()) {  // a recorded refusal has no numbers, and names what it refuses
         refusals.push_back(rows[i][0] + " " + rows[i][3]);
         EXPECT_EQ(rows[i][mae], "");
-        EXPECT_NE(rows[i][refused].find("point light"), std::string::npos) << rows[i][refused];
+        EXPECT_TRUE(rows[i][refused].find("point light") != std::string::npos ||
+                    rows[i][refused].find("pixel filter") != std::string::npos)
+            << rows[i][refused];
         continue;
       }
       const double v = std::stod(rows[i][mae]);
@@ -139,8 +141,9 @@ TEST(Experiment, EveryShippedSpecRunsQuick) {
     EXPECT_TRUE(fs::exists(out / "meta.json"));
   }
   EXPECT_GE(specs, 6);
-  // Only the boundary methods refuse, and only the point light.
-  EXPECT_EQ(refusals, (std::vector<std::string>{"stab_point_light reparam", "stab_point_light edge",
+  // Only the boundary methods refuse: the point light, and reparam the box and the steep Gaussian.
+  EXPECT_EQ(refusals, (std::vector<std::string>{"filter_box reparam", "filter_gaussian_steep reparam",
+                                                "stab_point_light reparam", "stab_point_light edge",
                                                 "stab_point_light hybrid"}));
   // The charts are drawn from those tables.
   const std::string plots = "VISGRAD_RESULTS=" + dir.string() + " VISGRAD_PLOTS=" + dir.string() + " " +
