@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "../tests/json_places.h"
 #include "estimators/estimator.h"
 #include "scene/scene_loader.h"
 
@@ -47,13 +48,7 @@ bool cheap_enough(const std::string& text) {
 
 using nlohmann::json;
 
-void collect_places(const json& j, const json::json_pointer& at, std::vector<json::json_pointer>& out) {
-  if (!at.empty()) out.push_back(at);
-  if (j.is_object())
-    for (auto it = j.begin(); it != j.end(); ++it) collect_places(*it, at / it.key(), out);
-  else if (j.is_array())
-    for (size_t i = 0; i < j.size(); ++i) collect_places(j[i], at / i, out);
-}
+using vg::test::collect_places;
 
 json extreme_value(std::minstd_rand& rng) {
   static const json values[] = {0,

@@ -19,6 +19,7 @@
 #include <set>
 
 #include "core/atomic_file.h"
+#include "json_places.h"
 #include "scene/accel.h"
 #include "test_util.h"
 
@@ -78,14 +79,7 @@ json replacement(std::mt19937_64& rng) {
   }
 }
 
-// All places of the document but the root, as JSON pointers.
-void collect_places(const json& j, const json::json_pointer& at, std::vector<json::json_pointer>& out) {
-  if (!at.empty()) out.push_back(at);
-  if (j.is_object())
-    for (auto it = j.begin(); it != j.end(); ++it) collect_places(*it, at / it.key(), out);
-  else if (j.is_array())
-    for (size_t i = 0; i < j.size(); ++i) collect_places(j[i], at / i, out);
-}
+using test::collect_places;
 
 // A place drawn either uniformly over all places, or by a random descent from the root that stops at each
 // level with probability 1/3 (so that a long array, such as a heightfield's heights, does not take most
