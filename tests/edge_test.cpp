@@ -185,6 +185,24 @@ TEST(EdgeSampling, SplitNormalCreaseOfACylinderMatchesFd) {
   EXPECT_LT(edge, 0.5 * naive);
 }
 
+// A coarse smooth-shaded sphere (320 triangles) against the sky: its interpolated normals turn away from the
+// viewer in a thin band inside the silhouette, which a wo-dependent diffuse BSDF rendered black, a
+// discontinuity on no mesh edge: edge read 1.32× fd's gradient here (1.19–1.43 at 5120 triangles). With a
+// diffuse BSDF that does not look at wo (bsdf.h) edge matches fd; naive recovers nothing.
+TEST(EdgeSampling, CoarseSmoothSphereAgainstTheSkyMatchesFd) {
+  const Scene scene = scene_with(R"("object": {"shape": {"generator": "sphere", "subdivisions": 2},
+                                               "material": "red", "transform": {"scale": 0.6}})",
+                                 R"("sky": {"type": "constant", "radiance": 1})");
+  const Parameter p = find_parameter(scene, "object.translate.x");
+  const Image ref = test::fd_reference_image(scene, p, 8192, 0.02);
+  const double edge = projection(test::estimate(scene, "edge", &p, 256, 1).gradient, ref);
+  const double naive = projection(test::estimate(scene, "naive", &p, 256, 1).gradient, ref);
+  std::printf("[ measured ] coarse sphere against the sky, translate.x: projection on fd edge %.4f, naive %.4f\n",
+              edge, naive);
+  EXPECT_NEAR(edge, 1.0, 0.05);
+  EXPECT_LT(std::abs(naive), 0.1);
+}
+
 // Unbiased: four times the secondary samples bring the error against the reference down (variance halves).
 TEST(EdgeSampling, SecondaryErrorFallsWithMoreSamples) {
   Scene scene = test::small_scene("shadow.json", 32);

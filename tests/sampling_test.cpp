@@ -393,11 +393,23 @@ TEST(SamplingBsdf, DiffuseMatchesPdf) {
   }
 }
 
-TEST(SamplingBsdf, DiffuseIsRejectedBelowTheSurface) {
+// Lambertian reflection does not depend on wo, also where wo lies below the shading normal's horizon (inside
+// the silhouette of a coarse smooth-shaded mesh; bsdf.h): the same value, pdf and sample as above it. Light
+// from below the shading horizon is still none.
+TEST(SamplingBsdf, DiffuseDoesNotDependOnWo) {
   MaterialState<double> state{Vec3d(0.5), Vec3d(1.0), 0.5, 1.5};
   const Bsdf<double> bsdf(MaterialType::kDiffuse, state);
-  EXPECT_FALSE(bsdf.sample(Vec3d(0, 0.6, -0.8), 0.5, 0.3, 0.7).valid);
-  EXPECT_EQ(bsdf.pdf(Vec3d(0, 0.6, -0.8), Vec3d(0, 0, 1)), 0.0);
+  const Vec3d below(0, 0.6, -0.8), above(0, 0.6, 0.8), wi = normalize(Vec3d(0.3, -0.2, 0.9));
+  const BsdfSample<double> a = bsdf.sample(below, 0.5, 0.3, 0.7), b = bsdf.sample(above, 0.5, 0.3, 0.7);
+  ASSERT_TRUE(a.valid && b.valid);
+  auto same = [](const Vec3d& u, const Vec3d& v) { return u.x == v.x && u.y == v.y && u.z == v.z; };
+  EXPECT_TRUE(same(a.wi, b.wi));
+  EXPECT_TRUE(same(a.weight, b.weight));
+  EXPECT_EQ(bsdf.pdf(below, wi), bsdf.pdf(above, wi));
+  EXPECT_GT(bsdf.pdf(below, wi), 0.0);
+  EXPECT_TRUE(same(bsdf.eval(below, wi), bsdf.eval(above, wi)));
+  EXPECT_GT(bsdf.eval(below, wi).x, 0.0);
+  EXPECT_TRUE(same(bsdf.eval(above, Vec3d(0, 0.6, -0.8)), Vec3d(0.0)));
 }
 
 TEST(SamplingBsdf, RoughConductorMatchesPdf) {

@@ -11,8 +11,10 @@ namespace vg {
 
 std::string reference_key(const Scene& scene, const Parameter& param, const ReferenceSettings& s) {
   char buf[512];
+  // The version changes whenever the renderer's images change, so that no cached reference of the old images
+  // is read: v3 since the diffuse BSDF stopped depending on wo (bsdf.h).
   std::snprintf(buf, sizeof buf,
-                "fd-reference v2|%016llx|%s|%dx%d|depth %d|filter %s|eps %.17g|spp %d|seed %llu",
+                "fd-reference v3|%016llx|%s|%dx%d|depth %d|filter %s|eps %.17g|spp %d|seed %llu",
                 (unsigned long long)scene.content_hash, param.name.c_str(), scene.camera.width,
                 scene.camera.height, scene.render.max_depth, scene.camera.filter.describe().c_str(), s.eps,
                 s.spp, (unsigned long long)s.seed);

@@ -29,7 +29,13 @@ class Bsdf {
   Vec3<T> eval(const Vec3<T>& wo, const Vec3<T>& wi) const {
     switch (type_) {
       case MaterialType::kDiffuse:
-        if (value(wo.z) <= 0 || value(wi.z) <= 0) return Vec3<T>();
+        // Lambertian reflection does not depend on wo, and wo is not checked against the shading normal: on a
+        // coarse smooth-shaded mesh the interpolated normal turns away from the viewer in a thin band inside
+        // every silhouette, and a wo.z <= 0 test made that band black, a discontinuity on no mesh edge,
+        // which edge sampling cannot see (it read 0.65 of fd's gradient on fig3_shadow's scale and 1.5 on a
+        // 320-triangle sphere against the sky). Which side of the surface wo is on is the geometric normal's
+        // business (shading_frame, geometry_allows).
+        if (value(wi.z) <= 0) return Vec3<T>();
         return m_.albedo * (wi.z * T(kInvPi));
       case MaterialType::kRoughConductor: {
         if (value(wo.z) <= 0 || value(wi.z) <= 0) return Vec3<T>();
@@ -47,8 +53,7 @@ class Bsdf {
   /// pdf of sample() per solid angle.
   T pdf(const Vec3<T>& wo, const Vec3<T>& wi) const {
     switch (type_) {
-      case MaterialType::kDiffuse:
-        if (value(wo.z) <= 0) return T(0.0);
+      case MaterialType::kDiffuse:  // whatever wo (see eval)
         return pdf_cosine_hemisphere_local(wi);
       case MaterialType::kRoughConductor: {
         if (value(wo.z) <= 0 || value(wi.z) <= 0) return T(0.0);
@@ -65,8 +70,7 @@ class Bsdf {
   BsdfSample<T> sample(const Vec3<T>& wo, double u_lobe, double u1, double u2) const {
     BsdfSample<T> s;
     switch (type_) {
-      case MaterialType::kDiffuse: {
-        if (value(wo.z) <= 0) return s;
+      case MaterialType::kDiffuse: {  // whatever wo (see eval)
         double a = 2 * u1 - 1, b = 2 * u2 - 1, r, phi;
         if (a == 0 && b == 0) return s;
         if (std::abs(a) > std::abs(b))
