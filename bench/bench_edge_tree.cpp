@@ -83,11 +83,11 @@ void secondary_pass(benchmark::State& state, bool use_tree) {
   tiles.progress = false;
   const int spp = 16;
   for (auto _ : state) {
-    vg::Image gradient(16, 16);
-    vg::BoundaryStats stats;
+    std::vector<vg::Image> gradient(1, vg::Image(16, 16));
+    vg::RenderStats stats;
     vg::add_secondary_boundary(s.scene, s.set, use_tree ? s.tree.get() : nullptr, dual, state0, accel, spp, 1,
-                               tiles, gradient, stats);
-    benchmark::DoNotOptimize(gradient.values().data());
+                               tiles, std::span<vg::Image>(gradient), stats);
+    benchmark::DoNotOptimize(gradient[0].values().data());
   }
   state.counters["edges"] = double(s.set.edges.size());
   state.SetItemsProcessed(int64_t(state.iterations()) * 16 * 16 * spp);

@@ -153,7 +153,7 @@ const vg::RayLog& recorded_rays(const std::string& name, const std::string& para
   } else {
     const vg::Parameter p = vg::find_parameter(b.scene, param);
     vg::EstimateRequest req;
-    req.scene = &b.scene, req.param = &p, req.spp = 4, req.tiles = one_thread;
+    req.scene = &b.scene, req.params = {p}, req.spp = 4, req.tiles = one_thread;
     traced = vg::run_reparam(req, req.options.reparam, b.accel.get()).rays;
   }
   b.accel->log_rays_into(nullptr);

@@ -57,7 +57,7 @@ void render(benchmark::State& state, const char* scene_name, const char* param_n
   const vg::Estimator& est = vg::find_estimator(estimator);
   vg::EstimateRequest req;
   req.scene = &scene;
-  req.param = est.differentiates() ? &param : nullptr;
+  if (est.differentiates()) req.params = {param};
   req.spp = 4;
   req.tiles.threads = int(state.range(0));
   if (tweak) tweak(req.options);

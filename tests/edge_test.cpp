@@ -110,8 +110,8 @@ TEST(EdgeSampling, PrimaryTermMatchesFdWhereNaiveFails) {
   for (const char* name : {"object.translate.x", "object.scale"}) {
     const Parameter p = find_parameter(scene, name);
     const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
-    const double edge = mae_rel(test::estimate(scene, "edge", &p, 64, 1).gradient, ref);
-    const double naive = mae_rel(test::estimate(scene, "naive", &p, 64, 1).gradient, ref);
+    const double edge = mae_rel(test::estimate(scene, "edge", &p, 64, 1).gradient(), ref);
+    const double naive = mae_rel(test::estimate(scene, "naive", &p, 64, 1).gradient(), ref);
     std::printf("[ measured ] cube under sky %s at 64 spp: naive MAE_rel %.4f, edge %.4f\n", name, naive,
                 edge);
     EXPECT_LT(edge, 0.03);  // measured 0.0125 (translate.x), 0.0108 (scale)
@@ -126,12 +126,12 @@ TEST(EdgeSampling, ErrorFallsWithMoreSamples) {
   const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
   EstimateRequest req;
   req.scene = &scene;
-  req.param = &p;
+  req.params = {p};
   req.spp = 64;
   double err[2];
   for (int i = 0; i < 2; ++i) {
     req.options.edge.primary_spp = i == 0 ? 4 : 16;
-    err[i] = mae_rel(run_estimator(find_estimator("edge"), req).gradient, ref);
+    err[i] = mae_rel(run_estimator(find_estimator("edge"), req).gradient(), ref);
   }
   std::printf("[ measured ] primary edge samples 4 -> 16 per pixel: MAE_rel %.4f -> %.4f\n", err[0], err[1]);
   EXPECT_LT(err[1], 0.75 * err[0]);
@@ -142,8 +142,8 @@ TEST(EdgeSampling, ShadowOnlySceneMatchesFd) {
   Scene scene = test::small_scene("shadow.json", 32);
   const Parameter p = find_parameter(scene, "occluder.translate.x");
   const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
-  const double edge = mae_rel(test::estimate(scene, "edge", &p, 2048, 1).gradient, ref);
-  const double naive = mae_rel(test::estimate(scene, "naive", &p, 256, 1).gradient, ref);
+  const double edge = mae_rel(test::estimate(scene, "edge", &p, 2048, 1).gradient(), ref);
+  const double naive = mae_rel(test::estimate(scene, "naive", &p, 256, 1).gradient(), ref);
   std::printf("[ measured ] shadow.json occluder.translate.x: edge (2048 spp) MAE_rel %.4f, naive %.4f\n",
               edge, naive);
   EXPECT_LT(edge, 0.05);  // measured 0.0508 at 1024 spp with the hierarchy, 0.0385 with the linear scan
@@ -155,8 +155,8 @@ TEST(EdgeSampling, SharpObjectAndShadowSceneMatchFd) {
     Scene scene = test::small_scene(name, 32);
     const Parameter p = find_parameter(scene, "object.translate.x");
     const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
-    const double edge = mae_rel(test::estimate(scene, "edge", &p, 128, 1).gradient, ref);
-    const double naive = mae_rel(test::estimate(scene, "naive", &p, 128, 1).gradient, ref);
+    const double edge = mae_rel(test::estimate(scene, "edge", &p, 128, 1).gradient(), ref);
+    const double naive = mae_rel(test::estimate(scene, "naive", &p, 128, 1).gradient(), ref);
     // MAE_rel divides by max |ref|, so an all-zero gradient already scores mean|ref|/max|ref| over the mask
     // (0.091 and 0.088 here): that, not 0.3, is what "misses the boundary term entirely" means on these
     // scenes.
@@ -177,8 +177,8 @@ TEST(EdgeSampling, SplitNormalCreaseOfACylinderMatchesFd) {
   Scene scene = test::small_scene("fig11_cylinder.json", 32);
   const Parameter p = find_parameter(scene, "object.translate.z");
   const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
-  const double edge = mae_rel(test::estimate(scene, "edge", &p, 128, 1).gradient, ref);
-  const double naive = mae_rel(test::estimate(scene, "naive", &p, 128, 1).gradient, ref);
+  const double edge = mae_rel(test::estimate(scene, "edge", &p, 128, 1).gradient(), ref);
+  const double naive = mae_rel(test::estimate(scene, "naive", &p, 128, 1).gradient(), ref);
   std::printf("[ measured ] fig11_cylinder object.translate.z at 128 spp: edge MAE_rel %.4f, naive %.4f\n",
               edge, naive);
   EXPECT_LT(edge, 0.04);
@@ -190,8 +190,8 @@ TEST(EdgeSampling, SecondaryErrorFallsWithMoreSamples) {
   Scene scene = test::small_scene("shadow.json", 32);
   const Parameter p = find_parameter(scene, "occluder.translate.x");
   const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
-  const double few = mae_rel(test::estimate(scene, "edge", &p, 64, 2).gradient, ref);
-  const double many = mae_rel(test::estimate(scene, "edge", &p, 256, 2).gradient, ref);
+  const double few = mae_rel(test::estimate(scene, "edge", &p, 64, 2).gradient(), ref);
+  const double many = mae_rel(test::estimate(scene, "edge", &p, 256, 2).gradient(), ref);
   std::printf("[ measured ] shadow.json secondary edges 64 -> 256 spp: MAE_rel %.4f -> %.4f\n", few, many);
   EXPECT_LT(many, 0.7 * few);
 }
@@ -200,9 +200,9 @@ TEST(EdgeSampling, BitwiseIdenticalForOneAndTwoThreads) {
   Scene scene = scene_with(kCube, kSkyAndSun);
   const Parameter p = find_parameter(scene, "object.rotate.z");
   Estimate one = test::estimate(scene, "edge", &p, 2, 5, 1), two = test::estimate(scene, "edge", &p, 2, 5, 2);
-  ASSERT_EQ(one.gradient.values().size(), two.gradient.values().size());
-  EXPECT_EQ(std::memcmp(one.gradient.values().data(), two.gradient.values().data(),
-                        one.gradient.values().size() * sizeof(double)),
+  ASSERT_EQ(one.gradient().values().size(), two.gradient().values().size());
+  EXPECT_EQ(std::memcmp(one.gradient().values().data(), two.gradient().values().data(),
+                        one.gradient().values().size() * sizeof(double)),
             0);
 }
 

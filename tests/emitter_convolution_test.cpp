@@ -117,7 +117,7 @@ TEST(EmitterConvolution, LeavesScenesWithOtherEmittersAsTheyWere) {
                                      "disk_light.json");
   const Parameter p = find_parameter(scene, "box.translate.x");
   const Estimate on = reparam_estimate(scene, p, 4, 0, true), off = reparam_estimate(scene, p, 4, 0, false);
-  EXPECT_EQ(on.gradient.values(), off.gradient.values());
+  EXPECT_EQ(on.gradient().values(), off.gradient().values());
   EXPECT_EQ(on.rays, off.rays);
 }
 

@@ -21,7 +21,7 @@ Moments runs_of(const Scene& scene, const std::string& estimator, const Paramete
                 uint64_t first_seed) {
   Moments m;
   for (int k = 0; k < runs; ++k) {
-    const Image g = test::estimate(scene, estimator, &p, spp, first_seed + k).gradient;
+    const Image g = test::estimate(scene, estimator, &p, spp, first_seed + k).gradient();
     if (m.mean.empty()) m.mean.assign(g.values().size(), 0), m.var.assign(g.values().size(), 0);
     for (size_t i = 0; i < g.values().size(); ++i) {
       m.mean[i] += g.values()[i] / runs;
@@ -98,7 +98,7 @@ TEST(Hybrid, MatchesFdOnPrimaryAndSecondaryDiscontinuities) {
     Scene scene = test::small_scene(name, 32);
     const Parameter p = find_parameter(scene, "object.translate.x");
     const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
-    const double hybrid = mae_rel(test::estimate(scene, "hybrid", &p, 64, 1).gradient, ref);
+    const double hybrid = mae_rel(test::estimate(scene, "hybrid", &p, 64, 1).gradient(), ref);
     const double zero = mae_rel(Image(ref.width(), ref.height()), ref);
     std::printf("[ measured ] %s at 64 spp: hybrid MAE_rel %.4f (all-zero gradient %.4f)\n", name, hybrid,
                 zero);
@@ -130,8 +130,8 @@ TEST(Hybrid, OnAGlossyReflectionIsNotMuchNoisierThanNaive) {
 TEST(Hybrid, BitwiseIdenticalForOneAndTwoThreads) {
   Scene scene = test::small_scene("fig3_shadow.json", 12);
   const Parameter p = find_parameter(scene, "object.translate.x");
-  const Image one = test::estimate(scene, "hybrid", &p, 2, 5, 1).gradient;
-  const Image two = test::estimate(scene, "hybrid", &p, 2, 5, 2).gradient;
+  const Image one = test::estimate(scene, "hybrid", &p, 2, 5, 1).gradient();
+  const Image two = test::estimate(scene, "hybrid", &p, 2, 5, 2).gradient();
   EXPECT_EQ(one.values(), two.values());
 }
 

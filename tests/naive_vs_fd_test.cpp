@@ -19,7 +19,7 @@ TEST(NaiveVsFd, AgreeForContinuousParameters) {
     const Parameter p = find_parameter(scene, name);
     Image ref = test::fd_reference_image(scene, p, 4096, 0.01);
     Estimate naive = test::estimate(scene, "naive", &p, 256, 1);
-    const double err = mae_rel(naive.gradient, ref);
+    const double err = mae_rel(naive.gradient(), ref);
     std::printf("[ measured ] shadow.json %s: naive MAE_rel %.4f (256 spp vs fd 4096 spp)\n", name, err);
     EXPECT_LT(err, 0.05);
   }
@@ -31,7 +31,7 @@ TEST(NaiveVsFd, NaiveMissesTheBoundaryTermOfTheShadow) {
   Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
   Estimate naive = test::estimate(scene, "naive", &p, 256, 1);
   Estimate fd = test::estimate(scene, "fd", &p, 1024, 1, 0, 0.03);
-  const double naive_err = mae_rel(naive.gradient, ref), fd_err = mae_rel(fd.gradient, ref);
+  const double naive_err = mae_rel(naive.gradient(), ref), fd_err = mae_rel(fd.gradient(), ref);
   std::printf("[ measured ] shadow.json occluder.translate.x: naive MAE_rel %.4f, fd(1024 spp) %.4f\n",
               naive_err, fd_err);
   EXPECT_GT(naive_err, 0.3);  // the missing boundary term
@@ -63,16 +63,16 @@ TEST(NaiveVsFd, AgreeForBeckmannRoughness) {
   const Parameter p = find_parameter(scene, "metal.roughness");
   Image ref = test::fd_reference_image(scene, p, 4096, 0.005);
   Estimate naive = test::estimate(scene, "naive", &p, 256, 1);
-  const double err = mae_rel(naive.gradient, ref);
+  const double err = mae_rel(naive.gradient(), ref);
   // The key reaches the renderer: in GGX the same scene has another image and another gradient.
   Estimate naive_ggx = test::estimate(ggx, "naive", &p, 256, 1);
-  const double gradient_gap = mae_rel(naive_ggx.gradient, ref);
+  const double gradient_gap = mae_rel(naive_ggx.gradient(), ref);
   const double primal_gap = mae_rel(naive_ggx.primal, naive.primal);
   std::printf(
       "[ measured ] Beckmann highlight, metal.roughness: naive MAE_rel %.4f (256 spp vs fd 4096 spp); GGX's "
       "gradient %.3f and primal %.3f from Beckmann's\n",
       err, gradient_gap, primal_gap);
-  EXPECT_EQ(naive.nonfinite, 0u);
+  EXPECT_EQ(naive.nonfinite_total(), 0u);
   EXPECT_LT(err, 0.03);
   EXPECT_GT(gradient_gap, 5 * err);
   EXPECT_GT(primal_gap, 0.03);  // the cores agree at α = 0.15; the tails differ

@@ -40,7 +40,7 @@ TEST(PixelFilters, EveryEstimatorAgainstFdUnderEachFilter) {
     const Parameter p = find_parameter(scene, "object.translate.x");
     const Image ref = test::fd_reference_image(scene, p, 16384, 0.01);
     auto error = [&](const char* estimator, int spp) {
-      return mae_rel(test::estimate(scene, estimator, &p, spp, 1, 0, 0.01).gradient, ref);
+      return mae_rel(test::estimate(scene, estimator, &p, spp, 1, 0, 0.01).gradient(), ref);
     };
     EXPECT_GT(error("naive", 64), 0.1);
     EXPECT_LT(error("fd", 64), 0.1);

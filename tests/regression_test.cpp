@@ -60,7 +60,7 @@ TEST(Regression, EstimatorsStayWithinTheirRecordedError) {
     const Image ref = read_exr(kData + c.cell + ".exr");
     Scene scene = test::small_scene(c.scene + ".json", ref.width());
     const Parameter p = find_parameter(scene, c.param);
-    const double now = mae_rel(test::estimate(scene, c.estimator, &p, c.spp, 0).gradient, ref);
+    const double now = mae_rel(test::estimate(scene, c.estimator, &p, c.spp, 0).gradient(), ref);
     std::printf("[ measured ] %-16s %-20s %-8s MAE_rel %.4f (recorded %.4f)\n", c.scene.c_str(),
                 c.param.c_str(), c.estimator.c_str(), now, c.recorded);
     EXPECT_LE(now, allowed(c.recorded));

@@ -26,23 +26,23 @@ TEST(Render, BitwiseIdenticalForOneAndTwoThreads) {
     Estimate one = test::estimate(scene, "naive", &p, 4, 7, 1);
     Estimate two = test::estimate(scene, "naive", &p, 4, 7, 2);
     EXPECT_TRUE(bitwise_equal(one.primal, two.primal));
-    EXPECT_TRUE(bitwise_equal(one.gradient, two.gradient));
+    EXPECT_TRUE(bitwise_equal(one.gradient(), two.gradient()));
     EXPECT_EQ(one.rays, two.rays);
     Estimate fd1 = test::estimate(scene, "fd", &p, 4, 7, 1), fd2 = test::estimate(scene, "fd", &p, 4, 7, 2);
-    EXPECT_TRUE(bitwise_equal(fd1.gradient, fd2.gradient));
+    EXPECT_TRUE(bitwise_equal(fd1.gradient(), fd2.gradient()));
     // Edge's primary pass splats each wave beside the next wave's tracing, and beside the interior:
     // 24² pixels at 8 spp are 4,608 samples, two waves (a wave is at most 4,096).
     Estimate edge1 = test::estimate(scene, "edge", &p, 8, 7, 1),
              edge2 = test::estimate(scene, "edge", &p, 8, 7, 2);
-    EXPECT_TRUE(bitwise_equal(edge1.gradient, edge2.gradient));
+    EXPECT_TRUE(bitwise_equal(edge1.gradient(), edge2.gradient()));
     EXPECT_EQ(edge1.rays, edge2.rays);
     Estimate reparam1 = test::estimate(scene, "reparam", &p, 2, 7, 1),
              reparam2 = test::estimate(scene, "reparam", &p, 2, 7, 2);
-    EXPECT_TRUE(bitwise_equal(reparam1.gradient, reparam2.gradient));
+    EXPECT_TRUE(bitwise_equal(reparam1.gradient(), reparam2.gradient()));
     // Hybrid: the reparameterized render, then the same primary pass (two waves at 8 spp).
     Estimate hybrid1 = test::estimate(scene, "hybrid", &p, 8, 7, 1),
              hybrid2 = test::estimate(scene, "hybrid", &p, 8, 7, 2);
-    EXPECT_TRUE(bitwise_equal(hybrid1.gradient, hybrid2.gradient));
+    EXPECT_TRUE(bitwise_equal(hybrid1.gradient(), hybrid2.gradient()));
     // A different seed gives a different image (the seed is really used).
     Estimate other = test::estimate(scene, "naive", &p, 4, 8, 2);
     EXPECT_FALSE(bitwise_equal(one.primal, other.primal));
@@ -166,8 +166,8 @@ TEST(Render, FdUsesCommonRandomNumbers) {
   double max_value = 0, worst_fd = 0, worst_naive = 0;
   for (size_t i = 0; i < primal.primal.values().size(); ++i) {
     max_value = std::max(max_value, primal.primal.values()[i]);
-    worst_fd = std::max(worst_fd, std::abs(fd.gradient.values()[i] - primal.primal.values()[i]));
-    worst_naive = std::max(worst_naive, std::abs(naive.gradient.values()[i] - primal.primal.values()[i]));
+    worst_fd = std::max(worst_fd, std::abs(fd.gradient().values()[i] - primal.primal.values()[i]));
+    worst_naive = std::max(worst_naive, std::abs(naive.gradient().values()[i] - primal.primal.values()[i]));
   }
   EXPECT_GT(max_value, 0.05);
   EXPECT_LT(worst_fd, 1e-9 * max_value);
@@ -197,8 +197,8 @@ TEST(Render, FdIsExactlyZeroForAnUnseenObject) {
   double max_primal = 0;
   for (double v : fd.primal.values()) max_primal = std::max(max_primal, v);
   EXPECT_GT(max_primal, 0.05);
-  for (double v : fd.gradient.values()) ASSERT_EQ(v, 0.0);
-  for (double v : naive.gradient.values()) ASSERT_EQ(v, 0.0);
+  for (double v : fd.gradient().values()) ASSERT_EQ(v, 0.0);
+  for (double v : naive.gradient().values()) ASSERT_EQ(v, 0.0);
 }
 
 TEST(Render, NoNonFiniteValuesOnShippedScenes) {
@@ -209,8 +209,8 @@ TEST(Render, NoNonFiniteValuesOnShippedScenes) {
     for (const Parameter& p : list_parameters(scene)) {
       if (p.kind == ParamKind::kObjectRotate && p.axis != 1) continue;  // keep it quick: one rotation axis
       Estimate e = test::estimate(scene, "naive", &p, 2, 11);
-      EXPECT_EQ(e.nonfinite, 0u) << p.name;
-      for (double v : e.gradient.values()) ASSERT_TRUE(std::isfinite(v)) << p.name;
+      EXPECT_EQ(e.nonfinite_total(), 0u) << p.name;
+      for (double v : e.gradient().values()) ASSERT_TRUE(std::isfinite(v)) << p.name;
     }
   }
 }

@@ -22,8 +22,8 @@ Errors errors(const char* scene_name, const char* param_name, int spp) {
   Scene scene = test::small_scene(scene_name, 32);
   const Parameter p = find_parameter(scene, param_name);
   const Image ref = test::fd_reference_image(scene, p, 16384, 0.03);
-  Errors e{mae_rel(test::estimate(scene, "naive", &p, spp, 1).gradient, ref),
-           mae_rel(test::estimate(scene, "reparam", &p, spp, 1).gradient, ref)};
+  Errors e{mae_rel(test::estimate(scene, "naive", &p, spp, 1).gradient(), ref),
+           mae_rel(test::estimate(scene, "reparam", &p, spp, 1).gradient(), ref)};
   std::printf("[ measured ] %s %s at %d spp: naive MAE_rel %.4f, reparam %.4f\n", scene_name, param_name, spp,
               e.naive, e.reparam);
   return e;
@@ -78,8 +78,8 @@ TEST(ReparamIntegration, MeetsTheBarOnTheFig3ScenesAt512Spp) {
     const Scene scene = test::small_scene(std::string(c.scene) + ".json", 32);
     const Parameter p = find_parameter(scene, c.param);
     const Image ref = committed_reference(std::string(c.scene) + "__" + c.param);
-    const double naive = mae_rel(test::estimate(scene, "naive", &p, 512).gradient, ref);
-    const double reparam = mae_rel(test::estimate(scene, "reparam", &p, 512).gradient, ref);
+    const double naive = mae_rel(test::estimate(scene, "naive", &p, 512).gradient(), ref);
+    const double reparam = mae_rel(test::estimate(scene, "reparam", &p, 512).gradient(), ref);
     std::printf("[ measured ] %s %s at 512 spp: naive MAE_rel %.4f, reparam %.4f\n", c.scene, c.param, naive,
                 reparam);
     EXPECT_LT(reparam, 0.05) << c.scene << " " << c.param;
@@ -100,8 +100,8 @@ TEST(ReparamIntegration, MeetsTheBarOnShadowJsonWithTheEmitterConvolution) {
     const Image ref = committed_reference(std::string("shadow__") + param + "__65536spp");
     EstimatorOptions options;
     options.reparam.emitter_convolution = true;
-    const double reparam = mae_rel(test::estimate(scene, "reparam", &p, 2048, 0, options).gradient, ref);
-    const double naive = mae_rel(test::estimate(scene, "naive", &p, 2048).gradient, ref);
+    const double reparam = mae_rel(test::estimate(scene, "reparam", &p, 2048, 0, options).gradient(), ref);
+    const double naive = mae_rel(test::estimate(scene, "naive", &p, 2048).gradient(), ref);
     std::printf(
         "[ measured ] shadow.json %s at 2048 spp: naive %.4f, reparam with emitter convolution %.4f\n", param,
         naive, reparam);
@@ -116,7 +116,7 @@ TEST(ReparamIntegration, EmitterConvolutionAndItsSearchRaysRemoveTheWideLightsBi
   const Parameter p = find_parameter(scene, "occluder.scale");
   const Image ref = committed_reference("shadow__occluder.scale__65536spp");
   EstimatorOptions options;
-  auto error = [&] { return mae_rel(test::estimate(scene, "reparam", &p, 512, 0, options).gradient, ref); };
+  auto error = [&] { return mae_rel(test::estimate(scene, "reparam", &p, 512, 0, options).gradient(), ref); };
   const double light_samples = error();
   options.reparam.emitter_convolution = true;
   const double convolved = error();
@@ -135,7 +135,7 @@ TEST(ReparamIntegration, AgreesWithNaiveOnContinuousParameters) {
   Scene scene = test::small_scene("fig3_shadow.json", 32);
   const Parameter p = find_parameter(scene, "light.radiance");
   const Image ref = test::fd_reference_image(scene, p, 4096, 0.1);
-  EXPECT_LT(mae_rel(test::estimate(scene, "reparam", &p, 64, 1).gradient, ref), 0.05);
+  EXPECT_LT(mae_rel(test::estimate(scene, "reparam", &p, 64, 1).gradient(), ref), 0.05);
 }
 
 // §5.3: std across runs with and without the path-pair control variates (fig3_shadow, 16 pairs, 8 runs).
@@ -149,7 +149,7 @@ TEST(ReparamIntegration, ControlVariatesReduceVariance) {
     for (int k = 0; k < 8; ++k) {
       EstimatorOptions options;
       options.reparam.control_variates = cv == 1;
-      runs.push_back(test::estimate(scene, "reparam", &p, 16, uint64_t(k), options).gradient);
+      runs.push_back(test::estimate(scene, "reparam", &p, 16, uint64_t(k), options).gradient());
     }
     stdev[cv] = run_statistics(runs, ref).std_rel;
   }
@@ -176,7 +176,7 @@ TEST(ReparamIntegration, IntegralsEvaluatedInDoubleChangeNothing) {
     all_jet.reparam.double_where_constant = false;
     const Estimate a = test::estimate(scene, "reparam", &p, 4, 3, all_jet);
     const Estimate b = test::estimate(scene, "reparam", &p, 4, 3, EstimatorOptions{});
-    const test::RenderAgreement d = test::render_agreement(a.primal, a.gradient, b.primal, b.gradient);
+    const test::RenderAgreement d = test::render_agreement(a.primal, a.gradient(), b.primal, b.gradient());
     EXPECT_GT(d.gradient_peak, 0.01);  // a gradient to compare
     EXPECT_LE(d.worst, 1e-9 * std::max(d.primal_peak, d.gradient_peak))
         << "primal up to " << d.primal_peak << ", gradient " << d.gradient_peak;

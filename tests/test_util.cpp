@@ -41,8 +41,8 @@ void expect_finite_on_shipped_scenes(const std::string& estimator) {
     const Parameter p = find_parameter(
         scene, std::string(name) == "shadow.json" ? "occluder.translate.x" : "object.rotate.y");
     Estimate e = estimate(scene, estimator, &p, 2, 3);
-    EXPECT_EQ(e.nonfinite, 0u) << estimator << " on " << name;
-    for (double v : e.gradient.values()) ASSERT_TRUE(std::isfinite(v)) << estimator << " on " << name;
+    EXPECT_EQ(e.nonfinite_total(), 0u) << estimator << " on " << name;
+    for (double v : e.gradient().values()) ASSERT_TRUE(std::isfinite(v)) << estimator << " on " << name;
   }
 }
 

@@ -26,7 +26,7 @@ inline Estimate estimate(const Scene& scene, const std::string& estimator, const
                          uint64_t seed = 0, int threads = 0, double fd_eps = 1e-3) {
   EstimateRequest req;
   req.scene = &scene;
-  req.param = param;
+  if (param) req.params = {*param};
   req.spp = spp;
   req.seed = seed;
   req.tiles.threads = threads;
@@ -39,9 +39,22 @@ inline Estimate estimate(const Scene& scene, const std::string& estimator, const
                          uint64_t seed, const EstimatorOptions& options) {
   EstimateRequest req;
   req.scene = &scene;
-  req.param = param;
+  if (param) req.params = {*param};
   req.spp = spp;
   req.seed = seed;
+  req.options = options;
+  return run_estimator(find_estimator(estimator), req);
+}
+
+/// Several parameters at once (one request), with estimator options.
+inline Estimate estimate(const Scene& scene, const std::string& estimator, const std::vector<Parameter>& params,
+                         int spp, uint64_t seed, const EstimatorOptions& options = {}, int threads = 0) {
+  EstimateRequest req;
+  req.scene = &scene;
+  req.params = params;
+  req.spp = spp;
+  req.seed = seed;
+  req.tiles.threads = threads;
   req.options = options;
   return run_estimator(find_estimator(estimator), req);
 }

@@ -48,14 +48,13 @@ void check_cells(const ExperimentSpec& spec) {
   }
   for (const auto& s : spec.scenes) {
     const Scene scene = load_scene(s.path);
-    for (const auto& p : s.params) {
-      const Parameter param = find_parameter(scene, p);
-      for (const auto& v : spec.estimators) try {
-          find_estimator(v.estimator).check_supported(scene, &param);
-        } catch (const Unsupported&) {
-          if (!spec.record_refusals) throw;
-        }
-    }
+    std::vector<Parameter> params;
+    for (const auto& p : s.params) params.push_back(find_parameter(scene, p));
+    for (const auto& v : spec.estimators) try {
+        find_estimator(v.estimator).check_supported(scene, params);
+      } catch (const Unsupported&) {
+        if (!spec.record_refusals) throw;
+      }
   }
 }
 
@@ -94,7 +93,8 @@ nlohmann::json machine_and_commit() {
 }
 
 void run_experiment(const ExperimentOptions& o) {
-  const ExperimentSpec spec = load_experiment_spec(o.spec, o.quick);
+  ExperimentSpec spec = load_experiment_spec(o.spec, o.quick);
+  expand_param_globs(spec);
   const std::vector<Cell> cells = expand_cells(spec);
   const std::string out = !o.out.empty() ? o.out : "results/" + spec.name + (o.quick ? "-quick" : "");
   nlohmann::json run = machine_and_commit();

@@ -91,7 +91,7 @@ void run_optimize(const OptimizeOptions& o) {
   for (const auto& name : estimators) {
     const Estimator& e = find_estimator(name);
     if (!e.differentiates()) throw std::runtime_error("estimator '" + name + "' produces no gradient");
-    e.check_supported(staged ? first_stage : truth, &checked);
+    e.check_supported(staged ? first_stage : truth, std::span<const Parameter>(&checked, 1));
     print_warnings(e, staged ? first_stage : truth);
   }
   const std::string out = o.out.empty() ? "results/optimize/" + spec.name + (o.quick ? "-quick" : "") : o.out;

@@ -1,4 +1,5 @@
-// visgrad render SCENE [--estimator NAME] [--param P] ...: primal image and one gradient image.
+// visgrad render SCENE [--estimator NAME] [--param P,...] ...: primal image and a gradient image per
+// parameter.
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -22,20 +23,19 @@ void run_render(const RenderOptions& o) {
   Scene scene = prepare_scene(o.common);
   const std::string est_name = !o.estimator.empty() ? o.estimator : (o.param.empty() ? "none" : "naive");
   const Estimator& est = find_estimator(est_name);
-  Parameter param;
-  const bool has_param = !o.param.empty();
-  if (has_param) param = find_parameter(scene, o.param);
-  if (est.differentiates() && !has_param)
+  std::vector<Parameter> params;
+  if (!o.param.empty()) params = find_parameters(scene, o.param);
+  if (est.differentiates() && params.empty())
     throw std::runtime_error("estimator '" + est_name + "' needs --param (see 'visgrad params " +
                              o.common.scene_path + "')");
-  if (!est.differentiates() && has_param)
+  if (!est.differentiates() && !params.empty())
     throw std::runtime_error("estimator 'none' renders no gradient: drop --param or choose an estimator");
-  est.check_supported(scene, has_param ? &param : nullptr);
+  est.check_supported(scene, params);
   print_warnings(est, scene);
 
   EstimateRequest req;
   req.scene = &scene;
-  req.param = has_param ? &param : nullptr;
+  req.params = params;
   req.spp = effective_spp(o.common, scene);
   req.seed = o.common.seed;
   req.tiles = tile_options(o.common);
@@ -47,28 +47,36 @@ void run_render(const RenderOptions& o) {
   const fs::path dir(o.common.out);
   write_exr(e.primal, (dir / "primal.exr").string());
   write_png_radiance(e.primal, (dir / "primal.png").string());
-  if (!e.gradient.empty()) {
-    write_exr(e.gradient, (dir / "grad.exr").string());
-    write_png_gradient(e.gradient, (dir / "grad.png").string());
+  // One parameter: grad.exr / grad.png; several: grad_<param>.exr / .png each.
+  nlohmann::json names = nlohmann::json::array(), per_param = nlohmann::json::object();
+  for (size_t k = 0; k < params.size(); ++k) {
+    const std::string stem = params.size() == 1 ? "grad" : "grad_" + params[k].name;
+    write_exr(e.gradients[k], (dir / (stem + ".exr")).string());
+    write_png_gradient(e.gradients[k], (dir / (stem + ".png")).string());
+    names.push_back(params[k].name);
+    per_param[params[k].name] = e.nonfinite[k];
   }
-  nlohmann::json run = {{"scene", o.common.scene_path},
-                        {"estimator", est_name},
-                        {"param", has_param ? nlohmann::json(param.name) : nlohmann::json(nullptr)},
-                        {"spp", req.spp},
-                        {"seed", req.seed},
-                        {"size", {scene.camera.width, scene.camera.height}},
-                        {"max_depth", scene.render.max_depth},
-                        {"threads", o.common.threads},
-                        {"fd_eps", o.common.fd_eps},
-                        {"time_s", e.time_s},
-                        {"rays", e.rays},
-                        {"rays_per_s", e.time_s > 0 ? double(e.rays) / e.time_s : 0.0},
-                        {"peak_rss_mb", peak_rss_mb()},
-                        {"nonfinite", e.nonfinite}};
+  nlohmann::json run = {
+      {"scene", o.common.scene_path},
+      {"estimator", est_name},
+      {"param", params.size() == 1 ? nlohmann::json(params[0].name) : nlohmann::json(nullptr)},
+      {"params", names},
+      {"spp", req.spp},
+      {"seed", req.seed},
+      {"size", {scene.camera.width, scene.camera.height}},
+      {"max_depth", scene.render.max_depth},
+      {"threads", o.common.threads},
+      {"fd_eps", o.common.fd_eps},
+      {"time_s", e.time_s},
+      {"rays", e.rays},
+      {"rays_per_s", e.time_s > 0 ? double(e.rays) / e.time_s : 0.0},
+      {"peak_rss_mb", peak_rss_mb()},
+      {"nonfinite", e.nonfinite_total()},
+      {"nonfinite_per_param", per_param}};
   write_text_file((dir / "run.json").string(), run.dump(2) + "\n");
   if (!o.common.quiet)
     std::fprintf(stderr, "%s: %.3f s, %.3g rays/s, %llu non-finite, wrote %s\n", est_name.c_str(), e.time_s,
-                 e.time_s > 0 ? double(e.rays) / e.time_s : 0.0, (unsigned long long)e.nonfinite,
+                 e.time_s > 0 ? double(e.rays) / e.time_s : 0.0, (unsigned long long)e.nonfinite_total(),
                  o.common.out.c_str());
 }
 
@@ -80,7 +88,9 @@ void add_render_command(CLI::App& app) {
   add_common_options(*cmd, o.common, "results/render");
   cmd->add_option("--estimator", o.estimator,
                   "gradient estimator (see 'visgrad estimators'; default naive with --param, else none)");
-  cmd->add_option("--param", o.param, "parameter to differentiate (see 'visgrad params SCENE')");
+  cmd->add_option("--param", o.param,
+                  "parameters to differentiate, comma-separated, each a name or a shell-style glob such as "
+                  "'*.translate.*' (see 'visgrad params SCENE')");
   cmd->callback([] { run_render(o); });
 }
 

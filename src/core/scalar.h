@@ -4,6 +4,8 @@
 #include <ceres/jet.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <type_traits>
 
 namespace vg {
@@ -11,6 +13,25 @@ namespace vg {
 template <int N>
 using Jet = ceres::Jet<double, N>;
 using Dual = Jet<1>;  // one parameter: a gradient image
+
+/// The derivative widths the estimators are compiled for: a pass carries the derivatives of up to
+/// kMaxJetWidth parameters at once (many_params.h chooses the widths of a list's passes).
+inline constexpr int kJetWidths[] = {1, 4, 16};
+inline constexpr int kMaxJetWidth = 16;
+
+/// f(std::integral_constant<int, N>{}) for the compiled width N = n; throws on any other n.
+template <class F>
+decltype(auto) with_jet_width(int n, F&& f) {
+  switch (n) {
+    case 1:
+      return f(std::integral_constant<int, 1>{});
+    case 4:
+      return f(std::integral_constant<int, 4>{});
+    case 16:
+      return f(std::integral_constant<int, 16>{});
+  }
+  throw std::logic_error("no estimator is compiled for " + std::to_string(n) + " derivatives at once");
+}
 
 template <class T>
 struct is_jet : std::false_type {};

@@ -2,6 +2,7 @@
 // The estimator interface: one call renders the primal image and (for differentiating estimators) the
 // gradient image of one parameter. Runtime polymorphism here, templates in the hot loop (DESIGN.md).
 #include <memory>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,7 +25,7 @@ struct EstimatorOptions {
 
 struct EstimateRequest {
   const Scene* scene = nullptr;
-  const Parameter* param = nullptr;  ///< null: primal only
+  std::vector<Parameter> params;  ///< the parameters to differentiate; empty: primal only
   int spp = 16;
   uint64_t seed = 0;
   TileOptions tiles;
@@ -33,10 +34,17 @@ struct EstimateRequest {
 
 struct Estimate {
   Image primal;
-  Image gradient;  ///< d(pixel)/dθ, RGB; empty when no parameter was asked for
+  std::vector<Image> gradients;  ///< d(pixel)/dθ_k, RGB, one per requested parameter
   uint64_t rays = 0;
-  uint64_t nonfinite = 0;
+  /// Samples dropped from parameter k's gradient as non-finite (samples whose value was not finite count
+  /// for every parameter); without parameters, one entry: the primal's.
+  std::vector<uint64_t> nonfinite;
   double time_s = 0;  ///< wall time of run(), filled by run_estimator()
+
+  /// The first parameter's gradient (a one-parameter request's).
+  const Image& gradient() const { return gradients.at(0); }
+  /// Σ of nonfinite over the parameters.
+  uint64_t nonfinite_total() const;
 };
 
 /// An input out of an estimator's scope (a point light for the boundary methods): a clean refusal, which
@@ -52,9 +60,9 @@ class Estimator {
   virtual std::string description() const = 0;
   /// Whether it produces a gradient (false for `none`).
   virtual bool differentiates() const { return true; }
-  /// Throws Unsupported with a clear message naming the object when the scene or parameter is out of its
-  /// scope.
-  virtual void check_supported(const Scene& scene, const Parameter* param) const {}
+  /// Throws Unsupported with a clear message naming the object when the scene or a parameter is out of
+  /// its scope.
+  virtual void check_supported(const Scene& scene, std::span<const Parameter> params) const {}
   /// What the estimator takes but does poorly on this scene, one line each (the CLI prints them on stderr).
   virtual std::vector<std::string> warnings(const Scene& scene) const { return {}; }
   virtual Estimate run(const EstimateRequest& request) const = 0;
@@ -67,8 +75,13 @@ void refuse_point_lights(const Scene& scene, const std::string& estimator, const
 /// emitter integrals follow occluders, and a light with a hard border breaks their smooth-emitter assumption.
 std::vector<std::string> uniform_area_light_warnings(const Scene& scene, const std::string& estimator);
 
-/// An Estimate from a render: its primal, its first derivative image (if any), and its counters.
-Estimate estimate_from(RenderOutput&& out);
+/// The Estimate of params[first, first + count) from one pass that carried their derivatives as components
+/// 0 … count − 1 (render_image's output), added into e: the primal from the first pass, the gradients and
+/// non-finite counts of those parameters, the rays. e.gradients and e.nonfinite must be sized to the
+/// whole request.
+void add_pass(Estimate& e, RenderOutput&& out, size_t first, size_t count);
+/// An empty Estimate for k parameters: k gradient slots, k non-finite counts (one without parameters).
+Estimate estimate_for(size_t k);
 
 /// Every estimator, in a fixed order (the explicit registry).
 const std::vector<std::unique_ptr<Estimator>>& estimator_registry();

@@ -6,12 +6,13 @@
 
 #include "estimators/edge/edge_set.h"
 #include "estimators/edge/primary_edges.h"
+#include "estimators/param_passes.h"
 #include "estimators/reparam/reparam.h"
 #include "render/render_image.h"
 
 namespace vg {
 
-void HybridEstimator::check_supported(const Scene& scene, const Parameter* param) const {
+void HybridEstimator::check_supported(const Scene& scene, std::span<const Parameter> params) const {
   refuse_point_lights(scene, "hybrid",
                       "its reparameterized emitter integrals and its edges need emitters of finite extent");
 }
@@ -26,25 +27,27 @@ Estimate HybridEstimator::run(const EstimateRequest& r) const {
   const EdgeOptions& opt = r.options.edge;
   // The edge pass's serial set-up is built beside the reparameterized render (as in edge.cpp).
   Estimate e;
-  std::optional<SceneState<Dual>> state;
   std::optional<SceneState<double>> state0;
   std::optional<EdgeSet> set;
   tbb::parallel_invoke([&] { e = run_reparam(r, reparam, &accel); },
                        [&] {
                          if (!opt.primary) return;
                          set = extract_edges(scene);  // refuses non-manifold meshes by name
-                         state = scene_state_at<Dual>(scene, r.param, Dual(0.0, 0));
                          state0 = lift<double>(scene);
                        });
   // The pixel integral's boundary term, exactly as the edge estimator computes it (same samples for a seed).
   if (!opt.primary) return e;
-  TileOptions tiles = r.tiles;
-  tiles.label = "hybrid primary edges " + r.param->name;
-  BoundaryStats stats;
-  add_primary_boundary(scene, *set, *state, *state0, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp,
-                       r.seed, tiles, e.gradient, stats);
-  e.rays += stats.rays;
-  e.nonfinite += stats.nonfinite;
+  for_each_param_pass(r.params, [&](auto width, const ParamPass& pass, std::span<const Parameter> params) {
+    using T = Jet<decltype(width)::value>;
+    const SceneState<T> state = scene_state_seeded<T>(scene, params);
+    TileOptions tiles = r.tiles;
+    tiles.label = "hybrid primary edges " + params_label(params);
+    RenderStats stats;
+    add_primary_boundary(scene, *set, state, *state0, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp,
+                         r.seed, tiles, std::span<Image>(e.gradients).subspan(pass.first, pass.count), stats);
+    e.rays += stats.rays;
+    for (size_t k = 0; k < pass.count; ++k) e.nonfinite[pass.first + k] += stats.nonfinite_of(int(k));
+  });
   return e;
 }
 

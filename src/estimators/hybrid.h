@@ -13,7 +13,7 @@ class HybridEstimator : public Estimator {
   std::string description() const override {
     return "primary edge sampling for the pixel integral + reparameterization of every other integral";
   }
-  void check_supported(const Scene& scene, const Parameter* param) const override;
+  void check_supported(const Scene& scene, std::span<const Parameter> params) const override;
   std::vector<std::string> warnings(const Scene& scene) const override {
     return uniform_area_light_warnings(scene, "hybrid");
   }

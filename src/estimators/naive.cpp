@@ -1,18 +1,24 @@
 #include "estimators/naive.h"
 
+#include "estimators/param_passes.h"
 #include "render/render_image.h"
 
 namespace vg {
 
 Estimate NaiveEstimator::run(const EstimateRequest& r) const {
   const Scene& scene = *r.scene;
-  // θ is the dual variable: every quantity the parameter moves carries its tangent at θ₀ = 0.
-  SceneState<Dual> state = scene_state_at<Dual>(scene, r.param, Dual(0.0, 0));
   Accel accel(scene);
-  TileOptions tiles = r.tiles;
-  tiles.label = "naive " + r.param->name;
-  RenderOutput out = render_image(scene, state, accel, r.spp, r.seed, tiles);
-  return estimate_from(std::move(out));
+  Estimate e = estimate_for(r.params.size());
+  // Each pass carries up to its width of the parameters as dual variables: every quantity one of them moves
+  // carries that tangent at θ₀ = 0, in its own derivative component.
+  for_each_param_pass(r.params, [&](auto width, const ParamPass& pass, std::span<const Parameter> params) {
+    using T = Jet<decltype(width)::value>;
+    const SceneState<T> state = scene_state_seeded<T>(scene, params);
+    TileOptions tiles = r.tiles;
+    tiles.label = "naive " + params_label(params);
+    add_pass(e, render_image(scene, state, accel, r.spp, r.seed, tiles), pass.first, pass.count);
+  });
+  return e;
 }
 
 }  // namespace vg

@@ -10,8 +10,9 @@ Estimate PrimalOnlyEstimator::run(const EstimateRequest& r) const {
   Accel accel(scene);
   TileOptions tiles = r.tiles;
   tiles.label = "render primal";
-  RenderOutput out = render_image(scene, state, accel, r.spp, r.seed, tiles);
-  return estimate_from(std::move(out));
+  Estimate e = estimate_for(0);
+  add_pass(e, render_image(scene, state, accel, r.spp, r.seed, tiles), 0, 0);
+  return e;
 }
 
 }  // namespace vg

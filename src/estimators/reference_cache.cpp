@@ -41,13 +41,13 @@ Reference fd_reference(const Scene& scene, const Parameter& param, const Referen
   }
   EstimateRequest req;
   req.scene = &scene;
-  req.param = &param;
+  req.params = {param};
   req.spp = s.spp;
   req.seed = s.seed;
   req.tiles = tiles;
   req.options.fd_eps = s.eps;
   Estimate e = run_estimator(find_estimator("fd"), req);
-  ref.gradient = std::move(e.gradient);
+  ref.gradient = std::move(e.gradients[0]);
   // Round to float as the cache stores it, so a fresh and a cached reference give identical errors.
   for (double& v : ref.gradient.values()) v = double(float(v));
   ref.time_s = e.time_s;
@@ -65,7 +65,7 @@ Reference fd_reference(const Scene& scene, const Parameter& param, const Referen
                         {"spp", s.spp},
                         {"seed", s.seed},
                         {"time_s", e.time_s},
-                        {"nonfinite", e.nonfinite}};
+                        {"nonfinite", e.nonfinite[0]}};
     write_text_file(meta.string(), m.dump(2) + "\n");
     ref.path = exr.string();
   }

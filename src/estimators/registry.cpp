@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -52,19 +53,33 @@ std::vector<std::string> uniform_area_light_warnings(const Scene& scene, const s
   return out;
 }
 
-Estimate estimate_from(RenderOutput&& out) {
+uint64_t Estimate::nonfinite_total() const {
+  uint64_t n = 0;
+  for (uint64_t v : nonfinite) n += v;
+  return n;
+}
+
+Estimate estimate_for(size_t k) {
   Estimate e;
-  e.primal = std::move(out.primal);
-  if (!out.derivatives.empty()) e.gradient = std::move(out.derivatives[0]);
-  e.rays = out.stats.rays;
-  e.nonfinite = out.stats.nonfinite;
+  e.gradients.resize(k);
+  e.nonfinite.assign(std::max<size_t>(k, 1), 0);
   return e;
 }
 
+void add_pass(Estimate& e, RenderOutput&& out, size_t first, size_t count) {
+  if (e.primal.empty()) e.primal = std::move(out.primal);
+  for (size_t k = 0; k < count; ++k) {
+    e.gradients[first + k] = std::move(out.derivatives[k]);
+    e.nonfinite[first + k] += out.stats.nonfinite_of(int(k));
+  }
+  if (count == 0) e.nonfinite[0] += out.stats.nonfinite;
+  e.rays += out.stats.rays;
+}
+
 Estimate run_estimator(const Estimator& estimator, const EstimateRequest& request) {
-  if (estimator.differentiates() && !request.param)
+  if (estimator.differentiates() && request.params.empty())
     throw std::runtime_error("estimator '" + estimator.name() + "' needs --param");
-  estimator.check_supported(*request.scene, request.param);
+  estimator.check_supported(*request.scene, request.params);
   auto start = std::chrono::steady_clock::now();
   Estimate e;
   with_thread_limit(request.tiles.threads, [&] { e = estimator.run(request); });

@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "scene/json_reader.h"
+#include "scene/parameters.h"
+#include "scene/scene_loader.h"
 
 namespace vg {
 
@@ -69,12 +71,13 @@ std::vector<SceneEntry> read_scenes(JsonObject& o, const fs::path& base,
       s.params = default_params;
     } else if (v[i].is_object()) {
       JsonObject so(v[i], o.file(), o.path("scenes[" + std::to_string(i) + "]"));
-      so.allow_only({"scene", "params", "note"});
+      so.allow_only({"scene", "params", "note", "together"});
       rel = so.string("scene");
       s.note = so.string("note", "");
+      s.together = so.boolean("together", false);
       s.params = so.has("params") ? string_list(so, "params") : default_params;
     } else {
-      o.fail("scenes[" + std::to_string(i) + "]", "expected a path or {scene, params, note}");
+      o.fail("scenes[" + std::to_string(i) + "]", "expected a path or {scene, params, note, together}");
     }
     s.path = (base / rel).lexically_normal().string();
     if (!fs::is_regular_file(s.path)) o.fail("scenes[" + std::to_string(i) + "]", "no such scene: " + s.path);
@@ -157,13 +160,19 @@ std::vector<Cell> expand_cells(const ExperimentSpec& spec) {
       it->push_back(&v);
   }
   std::vector<Cell> cells;
-  for (const auto& scene : spec.scenes)
-    for (const auto& param : scene.params)
+  for (const auto& scene : spec.scenes) {
+    std::vector<std::vector<std::string>> param_sets;
+    if (scene.together)
+      param_sets.push_back(scene.params);
+    else
+      for (const auto& param : scene.params) param_sets.push_back({param});
+    for (const auto& params : param_sets)
       for (int spp : spec.spp)
         for (const auto& group : groups) {
           Cell c;
-          c.scene = &scene, c.param = param, c.spp = spp, c.variants = group;
-          c.id = sanitize(scene.name + "__" + param + "__spp" + std::to_string(spp));
+          c.scene = &scene, c.params = params, c.spp = spp, c.variants = group;
+          const std::string what = params.size() == 1 ? params[0] : std::to_string(params.size()) + "params";
+          c.id = sanitize(scene.name + "__" + what + "__spp" + std::to_string(spp));
           if (!group[0]->options.empty()) {
             std::string opts;
             for (const auto& opt : group[0]->options) {
@@ -174,7 +183,32 @@ std::vector<Cell> expand_cells(const ExperimentSpec& spec) {
           }
           cells.push_back(c);
         }
+  }
   return cells;
+}
+
+void expand_param_globs(ExperimentSpec& spec) {
+  for (auto& entry : spec.scenes) {
+    const bool globs = std::any_of(entry.params.begin(), entry.params.end(), [](const std::string& p) {
+      return p.find_first_of("*?[") != std::string::npos;
+    });
+    if (!globs) continue;
+    std::string list;
+    for (const auto& p : entry.params) list += (list.empty() ? "" : ",") + p;
+    std::vector<std::string> names;
+    try {
+      for (const Parameter& p : find_parameters(load_scene(entry.path), list)) names.push_back(p.name);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(spec.file + ": scenes: " + entry.name + ": " + e.what());
+    }
+    entry.params = names;
+  }
+}
+
+std::string join_params(const std::vector<std::string>& params) {
+  std::string out;
+  for (const auto& p : params) out += (out.empty() ? "" : ",") + p;
+  return out;
 }
 
 std::string shell_quote(const std::string& word) {
@@ -197,7 +231,7 @@ std::string cell_command(const ExperimentSpec& spec, const Cell& cell, const std
                                     "compare",
                                     cell.scene->path,
                                     "--param",
-                                    cell.param,
+                                    join_params(cell.params),
                                     "--estimators",
                                     estimators,
                                     "--spp",

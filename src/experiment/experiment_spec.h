@@ -18,8 +18,10 @@ struct EstimatorVariant {
 struct SceneEntry {
   std::string path;                 ///< resolved against the spec's folder
   std::string name;                 ///< file stem, for the tables
-  std::vector<std::string> params;  ///< the spec's params unless the entry gives its own
+  std::vector<std::string> params;  ///< the spec's params unless the entry gives its own; names or globs
   std::string note;                 ///< one sentence on what the case probes, for the tables
+  /// The entry's parameters are one cell (one compare call renders them all at once) instead of one each.
+  bool together = false;
 };
 
 struct ExperimentSpec {
@@ -31,17 +33,20 @@ struct ExperimentSpec {
   double fd_eps = 0.03;
   uint64_t seed = 0;
   bool record_refusals = false;  ///< an estimator refusing a scene is an outcome (stability), not a failure
-  nlohmann::json settings;  ///< the effective spec (after --quick), for meta.json
+  nlohmann::json settings;       ///< the effective spec (after --quick), for meta.json
 };
 
 /// Reads and checks a spec; with quick, its "quick" object overrides size, spp, runs, reference_spp,
 /// scenes, params and estimators. Throws std::runtime_error naming the file and key at fault.
 ExperimentSpec load_experiment_spec(const std::string& path, bool quick);
+/// Replaces each entry's globs (`*`, `?`, `[…]`) by the parameter names they match in its scene, which it
+/// loads (only entries with globs); throws naming the file, scene and item that matches nothing.
+void expand_param_globs(ExperimentSpec& spec);
 
 struct Cell {
   std::string id;  ///< folder name under cells/
   const SceneEntry* scene = nullptr;
-  std::string param;
+  std::vector<std::string> params;  ///< one parameter, or an entry's parameters `together`
   int spp = 0;
   std::vector<const EstimatorVariant*> variants;  ///< same options, one compare call
 };
@@ -54,5 +59,7 @@ std::string cell_command(const ExperimentSpec& spec, const Cell& cell, const std
 
 /// Quotes a word for POSIX sh when it needs it.
 std::string shell_quote(const std::string& word);
+/// A cell's parameters as compare's --param list.
+std::string join_params(const std::vector<std::string>& params);
 
 }  // namespace vg

@@ -68,38 +68,46 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
   std::vector<std::string> refusals;
   for (size_t i = 0; i < cells.size(); ++i) {
     const Cell& c = cells[i];
-    const std::string images = "cells/" + c.id + "/gradients.png";
     const json& rs = results[i].at("results");
-    for (const auto* v : c.variants) {
-      const auto it = std::find_if(rs.begin(), rs.end(),
-                                   [&](const json& r) { return r.at("estimator") == v->estimator; });
-      if (it == rs.end())
-        throw std::runtime_error((out / "cells" / c.id / "compare.json").string() + ": no result for " +
-                                 v->estimator);
-      const json& r = *it;
-      const json& ref = results[i].at("reference");
-      const std::string refused = r.value("refused", "");
-      csv << c.scene->name << ',' << c.param << ',' << c.spp << ',' << v->label << ',' << r.at("runs") << ','
-          << csv_value(r.at("time_s")) << ',' << csv_value(r.at("mae_rel")) << ',' << csv_value(r.at("rmse"))
-          << ',' << csv_value(r.at("bias_rel")) << ',' << csv_value(r.at("std_rel")) << ','
-          << csv_value(r.value("max_rel", json())) << ',' << csv_value(r.value("proj", json())) << ','
-          << r.at("nonfinite") << ',' << ref.at("spp") << ',' << ref.at("time_s") << ','
-          << (refused.empty() ? images : "") << ',' << (refused.empty() ? "" : csv_value(refused)) << ','
-          << csv_value(results[i].value("triangles", json())) << ','
-          << csv_value(results[i].value("edges", json())) << "\n";
-      md << "| " << c.scene->name << " | " << c.param << " | " << c.spp << " | " << v->label << " | ";
-      if (!refused.empty()) {
-        refusals.push_back(c.scene->name + ", " + v->label + ": " + refused);
-        md << "refused [" << refusals.size() << "] | - | - | - | - | - | - | - |\n";
-      } else {
-        md << number(r.at("mae_rel"), "%.4f") << " | " << number(r.at("bias_rel"), "%.4f") << " | "
-           << (r.at("std_rel").is_null() ? "-" : number(r.at("std_rel"), "%.4f")) << " | "
-           << (r.value("max_rel", json()).is_null() ? "-" : number(r.at("max_rel"), "%.3g")) << " | "
-           << (r.value("proj", json()).is_null() ? "-" : number(r.at("proj"), "%.3f")) << " | "
-           << number(r.at("time_s"), "%.3f") << " | " << r.at("nonfinite") << " | [png](" << images
-           << ") |\n";
+    // A row per variant and parameter of the cell (one parameter, or several rendered together).
+    for (const auto& param : c.params) {
+      const std::string images =
+          "cells/" + c.id + "/gradients" + (c.params.size() == 1 ? "" : "_" + param) + ".png";
+      const json* ref = &results[i].at("reference");
+      for (const json& candidate : results[i].value("references", json::array()))
+        if (candidate.value("param", "") == param) ref = &candidate;
+      for (const auto* v : c.variants) {
+        const auto it = std::find_if(rs.begin(), rs.end(), [&](const json& r) {
+          return r.at("estimator") == v->estimator && r.value("param", param) == param;
+        });
+        if (it == rs.end())
+          throw std::runtime_error((out / "cells" / c.id / "compare.json").string() + ": no result for " +
+                                   v->estimator + " and " + param);
+        const json& r = *it;
+        const std::string refused = r.value("refused", "");
+        csv << c.scene->name << ',' << param << ',' << c.spp << ',' << v->label << ',' << r.at("runs") << ','
+            << csv_value(r.at("time_s")) << ',' << csv_value(r.at("mae_rel")) << ','
+            << csv_value(r.at("rmse")) << ',' << csv_value(r.at("bias_rel")) << ','
+            << csv_value(r.at("std_rel")) << ',' << csv_value(r.value("max_rel", json())) << ','
+            << csv_value(r.value("proj", json())) << ',' << r.at("nonfinite") << ',' << ref->at("spp") << ','
+            << ref->at("time_s") << ',' << (refused.empty() ? images : "") << ','
+            << (refused.empty() ? "" : csv_value(refused)) << ','
+            << csv_value(results[i].value("triangles", json())) << ','
+            << csv_value(results[i].value("edges", json())) << "\n";
+        md << "| " << c.scene->name << " | " << param << " | " << c.spp << " | " << v->label << " | ";
+        if (!refused.empty()) {
+          if (param == c.params.front()) refusals.push_back(c.scene->name + ", " + v->label + ": " + refused);
+          md << "refused [" << refusals.size() << "] | - | - | - | - | - | - | - |\n";
+        } else {
+          md << number(r.at("mae_rel"), "%.4f") << " | " << number(r.at("bias_rel"), "%.4f") << " | "
+             << (r.at("std_rel").is_null() ? "-" : number(r.at("std_rel"), "%.4f")) << " | "
+             << (r.value("max_rel", json()).is_null() ? "-" : number(r.at("max_rel"), "%.3g")) << " | "
+             << (r.value("proj", json()).is_null() ? "-" : number(r.at("proj"), "%.3f")) << " | "
+             << number(r.at("time_s"), "%.3f") << " | " << r.at("nonfinite") << " | [png](" << images
+             << ") |\n";
+        }
+        ++rows;
       }
-      ++rows;
     }
   }
   md << "\nEach images link: the cell's reference | estimators gradient row (blue negative, red positive, "

@@ -24,24 +24,21 @@ double mean_square(const Image& a, const Image& b) {
   return s / double(a.values().size());
 }
 
-// d(image)/d(x_i) for every parameter, each from the estimator about the scene at x. A scale parameter about
-// the scaled scene moves points by (1 + x_i)(p − c) per unit, the pose map by (p − c): divide by 1 + x_i.
+// d(image)/d(x_i) for every parameter, from one estimator run about the scene at x (its passes carry up to
+// kMaxJetWidth of the parameters each). A scale parameter about the scaled scene moves points by
+// (1 + x_i)(p − c) per unit, the pose map by (p − c): divide by 1 + x_i.
 std::vector<Image> jacobian_images(const FitProblem& p, const Scene& at_x, const std::vector<double>& x) {
-  std::vector<Image> columns;
-  for (size_t i = 0; i < p.params.size(); ++i) {
-    const Parameter& base_param = p.params[i];
-    const Parameter param = find_parameter(at_x, base_param.name);
-    EstimateRequest req;
-    req.scene = &at_x;
-    req.param = &param;
-    req.spp = p.spp;
-    req.seed = p.seed;
-    req.tiles = p.tiles;
-    req.options = p.options;
-    columns.push_back(run_estimator(find_estimator(p.estimator), req).gradient);
-    if (base_param.kind == ParamKind::kObjectScale)
-      for (double& v : columns.back().values()) v /= 1 + x[i];
-  }
+  EstimateRequest req;
+  req.scene = &at_x;
+  for (const Parameter& base_param : p.params) req.params.push_back(find_parameter(at_x, base_param.name));
+  req.spp = p.spp;
+  req.seed = p.seed;
+  req.tiles = p.tiles;
+  req.options = p.options;
+  std::vector<Image> columns = run_estimator(find_estimator(p.estimator), req).gradients;
+  for (size_t i = 0; i < p.params.size(); ++i)
+    if (p.params[i].kind == ParamKind::kObjectScale)
+      for (double& v : columns[i].values()) v /= 1 + x[i];
   return columns;
 }
 

@@ -25,7 +25,11 @@ RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const 
 
 template RenderOutput render_image<double>(const Scene&, const SceneState<double>&, const Accel&, int,
                                            uint64_t, const TileOptions&, bool);
-template RenderOutput render_image<Dual>(const Scene&, const SceneState<Dual>&, const Accel&, int, uint64_t,
-                                         const TileOptions&, bool);
+template RenderOutput render_image<Jet<1>>(const Scene&, const SceneState<Jet<1>>&, const Accel&, int,
+                                           uint64_t, const TileOptions&, bool);
+template RenderOutput render_image<Jet<4>>(const Scene&, const SceneState<Jet<4>>&, const Accel&, int,
+                                           uint64_t, const TileOptions&, bool);
+template RenderOutput render_image<Jet<16>>(const Scene&, const SceneState<Jet<16>>&, const Accel&, int,
+                                            uint64_t, const TileOptions&, bool);
 
 }  // namespace vg

@@ -2,6 +2,7 @@
 // Renders a whole image with the path tracer in T: the primal and, for T = Jet<N>, N derivative images.
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <vector>
 
 #include "core/image.h"
@@ -13,7 +14,22 @@ namespace vg {
 
 struct RenderStats {
   uint64_t rays = 0;       ///< rays traced (closest-hit and shadow)
-  uint64_t nonfinite = 0;  ///< samples whose value or derivative was not finite (zeroed)
+  uint64_t nonfinite = 0;  ///< samples whose value was not finite (dropped whole)
+  /// Per derivative component k: samples whose value was finite but derivative k was not (that derivative
+  /// alone dropped, so that a parameter's image does not depend on the others carried beside it).
+  std::vector<uint64_t> nonfinite_derivative;
+  /// Samples dropped from derivative k's image (nonfinite + nonfinite_derivative[k]).
+  uint64_t nonfinite_of(int k) const {
+    return nonfinite + (k < int(nonfinite_derivative.size()) ? nonfinite_derivative[k] : 0);
+  }
+  /// stats' counts added to these (component by component).
+  void add(const RenderStats& stats) {
+    rays += stats.rays, nonfinite += stats.nonfinite;
+    if (nonfinite_derivative.size() < stats.nonfinite_derivative.size())
+      nonfinite_derivative.resize(stats.nonfinite_derivative.size(), 0);
+    for (size_t k = 0; k < stats.nonfinite_derivative.size(); ++k)
+      nonfinite_derivative[k] += stats.nonfinite_derivative[k];
+  }
 };
 
 struct RenderOutput {
@@ -42,40 +58,54 @@ RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOption
   out.primal = Image(w, h);
   out.derivatives.assign(N, Image(w, h));
   std::atomic<uint64_t> rays{0}, nonfinite{0};
+  std::vector<std::atomic<uint64_t>> nonfinite_derivative(N);
   for_each_tile_parallel(w, h, tiles, [&](const Tile& tile) {
-    uint64_t tile_rays = 0, tile_nonfinite = 0;
+    uint64_t tile_rays = 0, tile_nonfinite = 0, tile_nonfinite_derivative[N > 0 ? N : 1] = {};
     for (int y = tile.y0; y < tile.y1; ++y)
       for (int x = tile.x0; x < tile.x1; ++x) {
         const uint64_t pixel = uint64_t(y) * w + x;
-        Vec3<T> sum, c[Batch];
+        Vec3<T> c[Batch];
+        Color sum;
+        double dsum[N > 0 ? N : 1][3] = {};
         for (int s0 = 0; s0 < spp; s0 += Batch) {
           const int count = std::min(Batch, spp - s0);
           sample(x, y, pixel, s0, count, c, tile_rays);
           for (int k = 0; k < count; ++k) {
-            if (!all_finite(c[k])) {
+            const Color v = value(c[k]);
+            if (!(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z))) {
               ++tile_nonfinite;
               continue;
             }
-            sum += c[k];
+            sum += v;
+            for (int d = 0; d < N; ++d) {
+              const double dx = derivative(c[k].x, d), dy = derivative(c[k].y, d), dz = derivative(c[k].z, d);
+              if (!(std::isfinite(dx) && std::isfinite(dy) && std::isfinite(dz))) {
+                ++tile_nonfinite_derivative[d];
+                continue;
+              }
+              dsum[d][0] += dx, dsum[d][1] += dy, dsum[d][2] += dz;
+            }
           }
         }
         const double inv = 1.0 / spp;
-        out.primal.set(x, y, value(sum) * inv);
-        for (int k = 0; k < N; ++k)
-          out.derivatives[k].set(
-              x, y, Color(derivative(sum.x, k), derivative(sum.y, k), derivative(sum.z, k)) * inv);
+        out.primal.set(x, y, sum * inv);
+        for (int d = 0; d < N; ++d)
+          out.derivatives[d].set(x, y, Color(dsum[d][0], dsum[d][1], dsum[d][2]) * inv);
       }
     rays += tile_rays;
     nonfinite += tile_nonfinite;
+    for (int d = 0; d < N; ++d) nonfinite_derivative[d] += tile_nonfinite_derivative[d];
   });
   out.stats.rays = rays;
   out.stats.nonfinite = nonfinite;
+  for (int d = 0; d < N; ++d) out.stats.nonfinite_derivative.push_back(nonfinite_derivative[d]);
   return out;
 }
 
 /// The pixel loop shared by every integrator: sample(x, y, pixel_index, sample_index, rays) returns one
 /// sample's Vec3<T> contribution. Sums in sample order (deterministic for any thread count); a sample whose
-/// value or derivative is not finite is dropped here, and only here, and counted.
+/// value is not finite is dropped here, and only here, and counted, and so is a non-finite derivative
+/// component (from its own image only).
 template <class T, class SampleFn>
 RenderOutput render_samples(const Scene& scene, int spp, const TileOptions& tiles, const SampleFn& sample) {
   return render_sample_batches<T, 1>(

@@ -1,5 +1,8 @@
 #include "scene/parameters.h"
 
+#include <fnmatch.h>
+
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -94,6 +97,49 @@ Parameter find_parameter(const Scene& scene, const std::string& name) {
                                             : " (this scene has: " + similar + ")"));
 }
 
+std::vector<Parameter> find_parameters(const Scene& scene, const std::string& list) {
+  const std::vector<Parameter> all = list_parameters(scene);
+  std::vector<Parameter> out;
+  std::vector<std::string> chosen_by(all.size());  // the item that selected each parameter
+  size_t start = 0;
+  bool any_item = false;
+  while (start <= list.size()) {
+    const size_t comma = std::min(list.find(',', start), list.size());
+    const std::string item = list.substr(start, comma - start);
+    start = comma + 1;
+    if (item.empty()) continue;
+    any_item = true;
+    const bool glob = item.find_first_of("*?[") != std::string::npos;
+    if (!glob) {  // a plain name: find_parameter's message, with similar names, when it is unknown
+      const Parameter p = find_parameter(scene, item);
+      const size_t i =
+          size_t(std::find_if(all.begin(), all.end(), [&](const Parameter& q) { return q.name == p.name; }) -
+                 all.begin());
+      if (!chosen_by[i].empty())
+        throw std::runtime_error("--param: " + item + " is selected twice (by '" + chosen_by[i] + "' and '" +
+                                 item + "')");
+      chosen_by[i] = item;
+      out.push_back(p);
+      continue;
+    }
+    bool matched = false;
+    for (size_t i = 0; i < all.size(); ++i) {
+      if (fnmatch(item.c_str(), all[i].name.c_str(), 0) != 0) continue;
+      matched = true;
+      if (!chosen_by[i].empty())
+        throw std::runtime_error("--param: " + all[i].name + " is selected twice (by '" + chosen_by[i] +
+                                 "' and '" + item + "')");
+      chosen_by[i] = item;
+      out.push_back(all[i]);
+    }
+    if (!matched)
+      throw std::runtime_error(scene.path + ": --param '" + item +
+                               "' matches no parameter (see 'visgrad params SCENE')");
+  }
+  if (!any_item) throw std::runtime_error("--param: no parameter given");
+  return out;
+}
+
 template <class T>
 void apply_parameter(const Scene& scene, const Parameter& p, const T& theta, SceneState<T>& s) {
   switch (p.kind) {
@@ -144,6 +190,8 @@ void apply_parameter(const Scene& scene, const Parameter& p, const T& theta, Sce
 }
 
 template void apply_parameter<double>(const Scene&, const Parameter&, const double&, SceneState<double>&);
-template void apply_parameter<Dual>(const Scene&, const Parameter&, const Dual&, SceneState<Dual>&);
+template void apply_parameter<Jet<1>>(const Scene&, const Parameter&, const Jet<1>&, SceneState<Jet<1>>&);
+template void apply_parameter<Jet<4>>(const Scene&, const Parameter&, const Jet<4>&, SceneState<Jet<4>>&);
+template void apply_parameter<Jet<16>>(const Scene&, const Parameter&, const Jet<16>&, SceneState<Jet<16>>&);
 
 }  // namespace vg

@@ -3,6 +3,8 @@
 // apply_parameter() moves a SceneState<T> to θ. With T = double it is exact (finite differences); with
 // T = Jet and θ seeded as a dual variable, the same code yields the tangent at θ₀ (vertex velocities,
 // light velocity, material derivative), so apply and tangent cannot disagree.
+#include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -40,6 +42,10 @@ double control_weight(const HeightControls& hc, int node, const Vec2d& uv);
 std::vector<Parameter> list_parameters(const Scene& scene);
 /// The parameter with this name; throws std::runtime_error naming it (and listing similar ones) if absent.
 Parameter find_parameter(const Scene& scene, const std::string& name);
+/// The parameters a comma-separated list names, in the list's order (and list_parameters' order within an
+/// item): each item a name or a shell-style glob (`*`, `?`, `[…]`, as fnmatch). Throws naming the item
+/// that matches nothing, a parameter two items select, or an empty list.
+std::vector<Parameter> find_parameters(const Scene& scene, const std::string& list);
 
 /// Moves state (lifted from scene at θ₀) to parameter value theta.
 template <class T>
@@ -50,6 +56,19 @@ template <class T>
 SceneState<T> scene_state_at(const Scene& scene, const Parameter* p, const T& theta) {
   SceneState<T> s = lift<T>(scene);
   if (p) apply_parameter(scene, *p, theta, s);
+  return s;
+}
+
+/// The θ₀ state with params[k] seeded as derivative component k of T (a Jet of at least params.size()
+/// components; the others stay zero). The parameters are applied one after another, each at θ = 0: the
+/// composition's derivative along params[k] is params[k]'s own tangent, the others being the identity at 0.
+template <class T>
+SceneState<T> scene_state_seeded(const Scene& scene, std::span<const Parameter> params) {
+  if (int(params.size()) > derivative_count<T>::value)
+    throw std::logic_error("scene_state_seeded: more parameters than derivative components");
+  SceneState<T> s = lift<T>(scene);
+  for (size_t k = 0; k < params.size(); ++k)
+    apply_parameter(scene, params[k], seed_variable<T>(0.0, int(k)), s);
   return s;
 }
 

@@ -12,7 +12,7 @@ class EdgeEstimator : public Estimator {
   std::string description() const override {
     return "Li et al. 2018 edge sampling: AD interior + primary and secondary edges (edge hierarchy)";
   }
-  void check_supported(const Scene& scene, const Parameter* param) const override;
+  void check_supported(const Scene& scene, std::span<const Parameter> params) const override;
   Estimate run(const EstimateRequest& request) const override;
 };
 

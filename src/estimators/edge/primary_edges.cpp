@@ -4,6 +4,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 
@@ -95,9 +96,13 @@ const ProjectedEdge& PrimaryEdgeSampler::pick(double u) const {
   return edges[std::min(i, edges.size() - 1)];
 }
 
-void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<Dual>& state,
+template <class T>
+void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<T>& state,
                           const SceneState<double>& state0, const Accel& accel, int samples_per_pixel,
-                          uint64_t seed, const TileOptions& tiles, Image& gradient, BoundaryStats& stats) {
+                          uint64_t seed, const TileOptions& tiles, std::span<Image> gradients,
+                          RenderStats& stats) {
+  constexpr int N = derivative_count<T>::value;
+  const int K = int(gradients.size());  // the components wanted, ≤ N
   const PrimaryEdgeSampler sampler(scene, set);
   if (sampler.empty() || samples_per_pixel <= 0) return;
   const Camera& cam = scene.camera;
@@ -113,13 +118,14 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
   const uint64_t chunk = 256, chunks = (total + chunk - 1) / chunk, wave = 16;
   const int band_rows = 8, bands = (cam.height + band_rows - 1) / band_rows;
   struct Splat {
-    Vec2d x;     // film position of the edge sample
-    Color jump;  // (L_A − L_B) v_n / (pdf N)
+    Vec2d x;                    // film position of the edge sample
+    std::array<Color, N> jump;  // per component: (L_A − L_B) v_n / (pdf N), zero where not finite
   };
   using ChunkSplats = std::vector<std::vector<Splat>>;  // per band
   std::vector<ChunkSplats> splats[2] = {std::vector<ChunkSplats>(wave, ChunkSplats(bands)),
                                         std::vector<ChunkSplats>(wave, ChunkSplats(bands))};
-  std::atomic<uint64_t> rays{0}, nonfinite{0};
+  std::atomic<uint64_t> rays{0};
+  std::vector<std::atomic<uint64_t>> nonfinite(N);
   const double r = cam.filter.radius;
   const double weight = sampler.total_length / double(total);  // 1 / (pdf · N)
   // Adds a sample's jump times the filter to the pixels of rows row0 … row1 − 1 it reaches. The filter is
@@ -133,12 +139,13 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
       const double frow = filter.eval_1d(sp.x.y - (py + 0.5));
       for (int px = px0; px <= px1; ++px) {
         const double f = frow * fcol[px - px0] * filter.inv_integral2();
-        if (f > 0) gradient.set(px, py, gradient.get(px, py) + sp.jump * f);
+        if (f > 0)
+          for (int k = 0; k < K; ++k) gradients[k].set(px, py, gradients[k].get(px, py) + sp.jump[k] * f);
       }
     }
   };
   auto run_chunk = [&](uint64_t k, ChunkSplats& out) {
-    uint64_t local_rays = 0, local_nonfinite = 0;
+    uint64_t local_rays = 0, local_nonfinite[N] = {};
     for (uint64_t s = k * chunk; s < std::min(total, (k + 1) * chunk); ++s) {
       const SampleRng rng(seed, s, 0, Stream::kEdge);
       const ProjectedEdge& pe = sampler.pick(rng.get(0));
@@ -164,22 +171,22 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
       const double alpha = segment_parameter_on_ray(c0.origin, camera_direction(c0, cam, x.x, x.y),
                                                     mesh.positions[e.v0], mesh.positions[e.v1]);
       const auto& P = state.positions[e.mesh];
-      const Vec3<Dual> X = P[e.v0] + (P[e.v1] - P[e.v0]) * Dual(alpha);
-      Dual fx, fy, cos_theta;
+      const Vec3<T> X = P[e.v0] + (P[e.v1] - P[e.v0]) * T(alpha);
+      T fx, fy, cos_theta;
       if (!film_position(state.camera, cam, X - state.camera.origin, fx, fy, cos_theta)) continue;
       // dI/dθ = ∫ filter · (L_A − L_B) · v_n dℓ: moving towards +n, the edge turns B-side points into A.
-      const double vn = fx.v[0] * n.x + fy.v[0] * n.y;
-      const Color jump = (L[0] - L[1]) * (vn * weight);
-      if (!all_finite(jump)) {
-        ++local_nonfinite;
-        continue;
+      Splat sp{x, {}};
+      for (int k = 0; k < K; ++k) {
+        const double vn = derivative(fx, k) * n.x + derivative(fy, k) * n.y;
+        sp.jump[k] = (L[0] - L[1]) * (vn * weight);
+        if (!all_finite(sp.jump[k])) ++local_nonfinite[k], sp.jump[k] = Color(0.0);
       }
       // One record per band of rows the filter footprint reaches; the pass over bands splats it.
       const int py0 = std::max(0, int(std::floor(x.y - r))), py1 = std::min(cam.height - 1, int(x.y + r));
-      for (int band = py0 / band_rows; band <= py1 / band_rows; ++band) out[band].push_back({x, jump});
+      for (int band = py0 / band_rows; band <= py1 / band_rows; ++band) out[band].push_back(sp);
     }
     rays += local_rays;
-    nonfinite += local_nonfinite;
+    for (int k = 0; k < N; ++k) nonfinite[k] += local_nonfinite[k];
   };
   // Wave w's chunks (w < waves) into buffer w % 2.
   const uint64_t waves = (chunks + wave - 1) / wave;
@@ -205,8 +212,19 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
     for (uint64_t w = 0; w < waves; ++w)
       tbb::parallel_invoke([&] { apply_wave(w); }, [&] { trace_wave(w + 1); });
   });
-  stats.rays += rays;
-  stats.nonfinite += nonfinite;
+  RenderStats pass;
+  pass.rays = rays;
+  for (int k = 0; k < K; ++k) pass.nonfinite_derivative.push_back(nonfinite[k]);
+  stats.add(pass);
 }
+
+#define VG_PRIMARY_BOUNDARY(N)                                                                        \
+  template void add_primary_boundary<Jet<N>>(const Scene&, const EdgeSet&, const SceneState<Jet<N>>&, \
+                                             const SceneState<double>&, const Accel&, int, uint64_t,  \
+                                             const TileOptions&, std::span<Image>, RenderStats&);
+VG_PRIMARY_BOUNDARY(1)
+VG_PRIMARY_BOUNDARY(4)
+VG_PRIMARY_BOUNDARY(16)
+#undef VG_PRIMARY_BOUNDARY
 
 }  // namespace vg

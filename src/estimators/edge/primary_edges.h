@@ -3,11 +3,13 @@
 // of the edges that can be discontinuities seen from the camera, proportionally to projected length; radiance
 // traced just either side; (L⁻ − L⁺) times the edge's normal velocity in image space (from the Jet tangents
 // of its endpoints), splatted through the pixel filter.
+#include <span>
 #include <vector>
 
 #include "core/image.h"
 #include "core/parallel_tiles.h"
 #include "estimators/edge/edge_set.h"
+#include "render/render_image.h"
 #include "scene/accel.h"
 #include "scene/scene_state.h"
 
@@ -33,15 +35,16 @@ struct PrimaryEdgeSampler {
   const ProjectedEdge& pick(double u) const;
 };
 
-struct BoundaryStats {
-  uint64_t rays = 0, nonfinite = 0;
-};
-
-/// state0 is the scene at θ₀ in double (the side radiances). Adds the primary boundary term for the Jet
-/// state's single derivative to `gradient` (and nothing to the primal), with samples_per_pixel × W × H
-/// samples. Deterministic for any thread count.
-void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<Dual>& state,
+/// state0 is the scene at θ₀ in double (the side radiances). Adds the primary boundary term of the Jet
+/// state's derivative component k to gradients[k], k < gradients.size() (and nothing to the primal), with
+/// samples_per_pixel × W × H samples: every sample gives each component's term from one pair of side
+/// radiances. Deterministic for any thread count; component k's image is the same whatever else the state
+/// carries. A sample whose term for component k is not finite is dropped from that image and counted in
+/// stats.nonfinite_derivative[k].
+template <class T>
+void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<T>& state,
                           const SceneState<double>& state0, const Accel& accel, int samples_per_pixel,
-                          uint64_t seed, const TileOptions& tiles, Image& gradient, BoundaryStats& stats);
+                          uint64_t seed, const TileOptions& tiles, std::span<Image> gradients,
+                          RenderStats& stats);
 
 }  // namespace vg

@@ -49,10 +49,13 @@ size_t EdgeArcs::pick(double u) const {
   return std::min(edge.size() - 1, size_t(std::upper_bound(cdf.begin(), cdf.end(), u) - cdf.begin()));
 }
 
+template <class T>
 void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTree* tree,
-                            const SceneState<Dual>& state, const SceneState<double>& state0,
-                            const Accel& accel, int samples_per_pixel, uint64_t seed,
-                            const TileOptions& tiles, Image& gradient, BoundaryStats& stats) {
+                            const SceneState<T>& state, const SceneState<double>& state0, const Accel& accel,
+                            int samples_per_pixel, uint64_t seed, const TileOptions& tiles,
+                            std::span<Image> gradients, RenderStats& stats) {
+  constexpr int N = derivative_count<T>::value;
+  const int K = int(gradients.size());
   if (set.edges.empty() || samples_per_pixel <= 0) return;
   const Camera& cam = scene.camera;
   const PixelFilter filter(cam.filter);
@@ -60,15 +63,18 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
   const int max_depth = scene.render.max_depth;
   TileOptions t = tiles;
   t.label = "edge secondary";
-  RenderOutput out = render_samples<double>(
+  // Each sample returns its boundary terms as the derivative components of a T of value zero, so that the
+  // pixel loop sums them and drops non-finite ones component by component.
+  RenderOutput out = render_samples<T>(
       scene, samples_per_pixel, t, [&](int px, int py, uint64_t pixel, int s, uint64_t& rays) {
         thread_local EdgeArcs arcs;
         const SampleRng rng(seed, pixel, s, Stream::kSecondaryEdge);
         PixelFilter::Sample fs = filter.sample(rng.get(dims::kFilterX), rng.get(dims::kFilterY));
         Vec3d origin = state0.camera.origin,
               dir = camera_direction(state0.camera, cam, px + 0.5 + fs.dx, py + 0.5 + fs.dy);
-        Vec3<Dual> origin_dual = state.camera.origin;
-        Color beta(fs.weight), sum(0.0);
+        Vec3<T> origin_dual = state.camera.origin;
+        Color beta(fs.weight);
+        Vec3<T> sum;
         for (int depth = 0; depth + 2 <= max_depth; ++depth) {
           ++rays;
           const RayHit rh = accel.intersect(origin, dir);
@@ -77,8 +83,7 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
           if (mesh.material < 0) break;
           const SurfaceHit<double> hit = reintersect(scene, state0, rh.mesh, rh.triangle, origin, dir);
           // x(θ): the vertex slides along the (detached) ray with its moving surface, as in naive AD.
-          const Vec3<Dual> x =
-              reintersect(scene, state, rh.mesh, rh.triangle, origin_dual, Vec3<Dual>(dir)).p;
+          const Vec3<T> x = reintersect(scene, state, rh.mesh, rh.triangle, origin_dual, Vec3<T>(dir)).p;
           const Bsdf<double> bsdf(scene.materials[mesh.material].type, state0.materials[mesh.material]);
           const ShadingFrame<double> sf = shading_frame(bsdf, hit, -dir);
           const uint32_t base = dims::kFirstBounce + depth * kEdgeDimsPerVertex;
@@ -113,10 +118,14 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
             // Normal of the plane through x and the edge, and its motion: the circle moves along m by
             // −(∂m/∂θ)·ω.
             const auto& P = state.positions[e.mesh];
-            const Vec3<Dual> m = normalize(cross(P[e.v0] - x, P[e.v1] - x));
+            const Vec3<T> m = normalize(cross(P[e.v0] - x, P[e.v1] - x));
             const Vec3d mv = value(m);
-            const double vn = -(m.x.v[0] * w.x + m.y.v[0] * w.y + m.z.v[0] * w.z);
-            if (vn != 0 && arc > 1e-12) {
+            double vn[N];
+            bool moves = false;
+            for (int k = 0; k < K; ++k)
+              moves |= (vn[k] = -(derivative(m.x, k) * w.x + derivative(m.y, k) * w.y +
+                                  derivative(m.z, k) * w.z)) != 0;
+            if (moves && arc > 1e-12) {
               // The point on the edge in direction w, and points just either side of the edge's plane: side
               // rays aim at them, so the origin's offset from the surface cannot carry both to the same side.
               const Vec3d y = point_on_edge_towards(hit.p, w, P0[e.v0], P0[e.v1]);
@@ -133,8 +142,14 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
                 const Vec3d o = sf.origin_towards(hit.p, ws);
                 f[side] = rho * tracer.radiance(o, normalize(target - o), side_rng, rays, depth + 1);
               }
-              // (f⁻ − f⁺) v_n / pdf, pdf per unit arc = P(edge) / arc.
-              sum += beta * (f[0] - f[1]) * (vn * arc / edge_pdf);
+              // (f⁻ − f⁺) v_n / pdf, pdf per unit arc = P(edge) / arc, for every component.
+              const Color jump = beta * (f[0] - f[1]);
+              Vec3<T> term;
+              for (int k = 0; k < K; ++k) {
+                const Color t = jump * (vn[k] * arc / edge_pdf);
+                term.x.v[k] = t.x, term.y.v[k] = t.y, term.z.v[k] = t.z;
+              }
+              sum += term;
             }
           }
           // Continue the path by BSDF sampling (detached).
@@ -144,15 +159,23 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
           if (!geometry_allows(bsdf, sf.ng, -dir, wi)) break;
           beta *= bs.weight;
           origin = sf.origin_towards(hit.p, wi);
-          origin_dual = x + Vec3<Dual>(origin - hit.p);
+          origin_dual = x + Vec3<T>(origin - hit.p);
           dir = wi;
         }
-        return Vec3<double>(sum);
+        return sum;
       });
-  // The pass returns its boundary estimate as its "primal" image.
-  gradient += out.primal;
-  stats.rays += out.stats.rays;
-  stats.nonfinite += out.stats.nonfinite;
+  for (int k = 0; k < K; ++k) gradients[k] += out.derivatives[k];
+  out.stats.nonfinite_derivative.resize(K);
+  stats.add(out.stats);
 }
+
+#define VG_SECONDARY_BOUNDARY(N)                                                                           \
+  template void add_secondary_boundary<Jet<N>>(                                                            \
+      const Scene&, const EdgeSet&, const EdgeTree*, const SceneState<Jet<N>>&, const SceneState<double>&, \
+      const Accel&, int, uint64_t, const TileOptions&, std::span<Image>, RenderStats&);
+VG_SECONDARY_BOUNDARY(1)
+VG_SECONDARY_BOUNDARY(4)
+VG_SECONDARY_BOUNDARY(16)
+#undef VG_SECONDARY_BOUNDARY
 
 }  // namespace vg

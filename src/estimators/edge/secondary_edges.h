@@ -20,10 +20,13 @@ class EdgeTree;
 /// gradient; edges come from the hierarchy `tree` (edge_tree.h, built over `set`), or from a linear scan by
 /// arc length when it is null (the exact reference). Per-pixel sums in a fixed order: deterministic for any
 /// thread count.
+/// The term of the state's derivative component k goes to gradients[k], k < gradients.size(), all from the
+/// same edge samples (each gives every component's term).
+template <class T>
 void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTree* tree,
-                            const SceneState<Dual>& state, const SceneState<double>& state0,
-                            const Accel& accel, int samples_per_pixel, uint64_t seed,
-                            const TileOptions& tiles, Image& gradient, BoundaryStats& stats);
+                            const SceneState<T>& state, const SceneState<double>& state0, const Accel& accel,
+                            int samples_per_pixel, uint64_t seed, const TileOptions& tiles,
+                            std::span<Image> gradients, RenderStats& stats);
 
 /// The arc-length distribution over the edges seen from x (exposed for tests): candidates and their CDF.
 struct EdgeArcs {

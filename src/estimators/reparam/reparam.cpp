@@ -7,6 +7,7 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "estimators/param_passes.h"
 #include "estimators/reparam/reparam_tracer.h"
 #include "render/render_image.h"
 
@@ -26,7 +27,7 @@ const HemisphereCorrection& correction_for(double kappa) {
 
 }  // namespace
 
-void ReparamEstimator::check_supported(const Scene& scene, const Parameter* param) const {
+void ReparamEstimator::check_supported(const Scene& scene, std::span<const Parameter> params) const {
   refuse_point_lights(scene, "reparam",
                       "reparameterization needs emitters of finite extent (paper §6): use smooth_area or "
                       "vmf_directional");
@@ -71,20 +72,26 @@ Estimate run_reparam(const EstimateRequest& r, const ReparamOptions& opt, const 
     throw std::runtime_error("--aux-rays must be between 1 and " + std::to_string(kMaxAuxRays));
   if (!(opt.kappa >= 1)) throw std::runtime_error("--kappa must be at least 1");
   const Scene& scene = *r.scene;
-  SceneState<Dual> state = scene_state_at<Dual>(scene, r.param, Dual(0.0, 0));
   std::unique_ptr<Accel> own_accel;
   if (!shared_accel) own_accel = std::make_unique<Accel>(scene);
   const Accel& accel = shared_accel ? *shared_accel : *own_accel;
   const PixelFilter filter(scene.camera.filter);
   const SceneState<double> state0 = lift<double>(scene);
-  const ReparamTracer<Dual> tracer(scene, state, state0, accel, filter, opt, correction_for(opt.kappa));
-  TileOptions tiles = r.tiles;
-  tiles.label = (opt.pixel ? "reparam " : "reparam (no pixel) ") + r.param->name;
-  RenderOutput out =
-      render_samples<Dual>(scene, r.spp, tiles, [&](int x, int y, uint64_t pixel, int s, uint64_t& rays) {
-        return tracer.sample_pixel(x, y, r.seed, pixel, s, rays);
-      });
-  return estimate_from(std::move(out));
+  Estimate e = estimate_for(r.params.size());
+  for_each_param_pass(r.params, [&](auto width, const ParamPass& pass, std::span<const Parameter> params) {
+    using T = Jet<decltype(width)::value>;
+    const SceneState<T> state = scene_state_seeded<T>(scene, params);
+    const ReparamTracer<T> tracer(scene, state, state0, accel, filter, opt, correction_for(opt.kappa));
+    TileOptions tiles = r.tiles;
+    tiles.label = (opt.pixel ? "reparam " : "reparam (no pixel) ") + params_label(params);
+    add_pass(e,
+             render_samples<T>(scene, r.spp, tiles,
+                               [&](int x, int y, uint64_t pixel, int s, uint64_t& rays) {
+                                 return tracer.sample_pixel(x, y, r.seed, pixel, s, rays);
+                               }),
+             pass.first, pass.count);
+  });
+  return e;
 }
 
 }  // namespace vg

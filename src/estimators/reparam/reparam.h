@@ -13,7 +13,7 @@ class ReparamEstimator : public Estimator {
   std::string description() const override {
     return "Loubet et al. 2019: rotation reparameterization, vMF convolution, path-pair control variates";
   }
-  void check_supported(const Scene& scene, const Parameter* param) const override;
+  void check_supported(const Scene& scene, std::span<const Parameter> params) const override;
   std::vector<std::string> warnings(const Scene& scene) const override {
     return uniform_area_light_warnings(scene, "reparam");
   }

@@ -1,0 +1,53 @@
+#pragma once
+// Many parameters in few renders: a list of K parameters is rendered in passes, each carrying the
+// derivatives of up to kMaxJetWidth of them at once in Jet<N> (N one of the compiled kJetWidths). A pass of
+// width N costs more than a single-parameter pass but much less than N of them (bench_render.cpp,
+// render/*_width/*): passes of the widest width while 16 or more remain, then one pass of the narrowest
+// width that holds the rest, its unused components left at zero.
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/scalar.h"
+#include "scene/parameters.h"
+
+namespace vg {
+
+struct ParamPass {
+  size_t first = 0, count = 0;  ///< params[first, first + count)
+  int width = 1;                ///< the pass's Jet width, ≥ count
+};
+
+/// The passes of k parameters, in order.
+inline std::vector<ParamPass> param_passes(size_t k) {
+  std::vector<ParamPass> out;
+  for (size_t first = 0; first < k;) {
+    const size_t left = k - first;
+    int width = kMaxJetWidth;
+    for (int w : kJetWidths)
+      if (size_t(w) >= left) {
+        width = w;
+        break;
+      }
+    const size_t count = std::min(left, size_t(width));
+    out.push_back({first, count, width});
+    first += count;
+  }
+  return out;
+}
+
+/// f(width, pass) for each pass of params: width a std::integral_constant<int, N>, so that f can name
+/// Jet<N>; pass the parameters of that pass.
+template <class F>
+void for_each_param_pass(std::span<const Parameter> params, F&& f) {
+  for (const ParamPass& p : param_passes(params.size()))
+    with_jet_width(p.width, [&](auto width) { f(width, p, params.subspan(p.first, p.count)); });
+}
+
+/// For progress lines: "object.translate.x", or "object.translate.x and 15 more".
+inline std::string params_label(std::span<const Parameter> params) {
+  if (params.empty()) return "";
+  return params[0].name + (params.size() > 1 ? " and " + std::to_string(params.size() - 1) + " more" : "");
+}
+
+}  // namespace vg
