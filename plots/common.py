@@ -1,5 +1,6 @@
 """Shared helpers of the plot scripts: read an experiment's table.csv, save a PNG under plots/."""
 import csv
+import math
 import os
 import sys
 
@@ -33,3 +34,18 @@ def save(fig, filename):
         out = out.replace(".png", "-quick.png")
     fig.savefig(out, dpi=110, bbox_inches="tight")
     print(out)
+
+
+def at_time(pts, t):
+    """(MAE at time t on a log-log polyline through pts, exact?) or None. Past its slowest run an estimator's
+    error at t is at most its last one (error falls with time): that bound is returned with exact False. Before
+    its fastest run it has no result at t: None."""
+    for (t0, e0), (t1, e1) in zip(pts, pts[1:]):
+        if t0 <= t <= t1:
+            if t1 == t0:
+                return min(e0, e1), True
+            a = (math.log(t) - math.log(t0)) / (math.log(t1) - math.log(t0))
+            return math.exp((1 - a) * math.log(e0) + a * math.log(e1)), True
+    if pts and t > pts[-1][0]:
+        return min(e for _, e in pts), False
+    return None

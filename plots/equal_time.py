@@ -3,10 +3,9 @@
 reparam reach in the same time (log-log interpolation between their own sweep points, never extrapolated).
 Writes results/convergence/equal_time.md: the hybrid issue's question, hybrid against the better of the two.
 """
-import math
 import os
 
-from common import read_table, results_dir
+from common import at_time, read_table, results_dir
 
 PAIRS = [("hybrid", "edge", "reparam"), ("hybrid-no-conv", "edge", "reparam-no-conv"),
          ("hybrid-econv", "edge", "reparam-econv")]
@@ -16,21 +15,6 @@ def curve(rows, scene, estimator):
     pts = sorted((float(r["time_s"]), float(r["mae_rel"])) for r in rows
                  if r["scene"] == scene and r["estimator"] == estimator and r["mae_rel"])
     return pts
-
-
-def at_time(pts, t):
-    """(MAE at time t on a log-log polyline through pts, exact?) or None. Past its slowest run an estimator's
-    error at t is at most its last one (error falls with time): that bound is returned with exact False. Before
-    its fastest run it has no result at t: None."""
-    for (t0, e0), (t1, e1) in zip(pts, pts[1:]):
-        if t0 <= t <= t1:
-            if t1 == t0:
-                return min(e0, e1), True
-            a = (math.log(t) - math.log(t0)) / (math.log(t1) - math.log(t0))
-            return math.exp((1 - a) * math.log(e0) + a * math.log(e1)), True
-    if pts and t > pts[-1][0]:
-        return min(e for _, e in pts), False
-    return None
 
 
 def fmt(x):

@@ -133,7 +133,10 @@ TEST(Experiment, EveryShippedSpecRunsQuick) {
             << rows[i][refused];
         continue;
       }
-      const double v = std::stod(rows[i][mae]);
+      // A parameter whose reference is zero in view has no relative error, only its plain one.
+      const size_t plain = std::find(header.begin(), header.end(), "mae") - header.begin();
+      ASSERT_LT(plain, header.size());
+      const double v = std::stod(rows[i][rows[i][mae].empty() ? plain : mae]);
       EXPECT_TRUE(std::isfinite(v) && v >= 0) << entry.path() << " row " << i;
       EXPECT_EQ(rows[i][nonfinite], "0") << entry.path() << " row " << i;
     }
@@ -150,7 +153,7 @@ TEST(Experiment, EveryShippedSpecRunsQuick) {
                             VISGRAD_SOURCE_DIR + "/plots/make_all > /dev/null";
   ASSERT_EQ(std::system(plots.c_str()), 0) << plots;
   for (const char* chart : {"fig3_mae.png", "fig3_grid.png", "fig6_cv.png", "fig10_complexity.png",
-                            "fig11_bias.png", "convergence.png", "stability.png"})
+                            "fig11_bias.png", "convergence.png", "stability.png", "many_params.png"})
     EXPECT_GT(fs::file_size(dir / chart), 1000u) << chart;
 }
 

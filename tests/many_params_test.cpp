@@ -64,7 +64,7 @@ TEST(ManyParams, ParamListsWithGlobs) {
   EXPECT_EQ(names_of(find_parameters(scene, "object.scale,,object.rotate.[xz]")),
             (std::vector<std::string>{"object.scale", "object.rotate.x", "object.rotate.z"}));
   const size_t pose = find_parameters(scene, "*.translate.?,*.rotate.?,*.scale").size();
-  EXPECT_EQ(pose, 7 * scene.meshes.size());
+  EXPECT_EQ(pose, 7 * scene.meshes.size() + 3);  // and camera.translate.{x,y,z}
   auto error = [&](const std::string& list) -> std::string {
     try {
       find_parameters(scene, list);
@@ -85,9 +85,11 @@ TEST(ManyParams, ParamListsWithGlobs) {
   EXPECT_THROW(test::estimate(scene, "naive", std::vector<Parameter>{}, 1, 0), std::runtime_error);
 }
 
-// naive, reparam and fd: parameter k of one request of K equals its own request, up to rounding (paths
-// without derivatives are shaded in double from the state's own values, by a different route when the
-// parameter set moves more meshes). K = 18 takes two passes (16, then 2 in a width of 4); the list mixes
+// Parameter k of one request of K equals its own request, up to rounding, for every estimator: naive, reparam
+// and fd trace the same samples whatever the parameters (paths without derivatives are shaded in double from
+// the state's own values, by a different route when the parameter set moves more meshes), and edge's and
+// hybrid's edge set covers every mesh whichever parameters are asked for, so their boundary samples do not
+// depend on the parameter set either (the z-test is for sampling that would; none does). K = 18 takes two passes (16, then 2 in a width of 4); the list mixes
 // geometry, material, emitter and camera parameters.
 TEST(ManyParams, EveryEstimatorGivesEachParameterWhatItsOwnRequestGives) {
   const Scene scene = test::small_scene("fig3_shadow.json", 12);

@@ -72,7 +72,7 @@ TEST(NonFinite, EmitterSphereSeenDirectlyHasNoNonFiniteSample) {
     for (const char* param : {"light.translate.x", "light.scale"})
       for (const char* estimator : {"naive", "fd", "reparam", "edge", "hybrid"}) {
         const Parameter p = find_parameter(scene, param);
-        EXPECT_EQ(test::estimate(scene, estimator, &p, 16, 1).nonfinite, 0u) << estimator << " " << param;
+        EXPECT_EQ(test::estimate(scene, estimator, &p, 16, 1).nonfinite_total(), 0u) << estimator << " " << param;
       }
   }
 }

@@ -171,7 +171,9 @@ std::vector<Cell> expand_cells(const ExperimentSpec& spec) {
         for (const auto& group : groups) {
           Cell c;
           c.scene = &scene, c.params = params, c.spp = spp, c.variants = group;
-          const std::string what = params.size() == 1 ? params[0] : std::to_string(params.size()) + "params";
+          // Several entries may render the same scene with as many parameters: the first one tells them apart.
+          const std::string what =
+              params.size() == 1 ? params[0] : params[0] + "_" + std::to_string(params.size()) + "params";
           c.id = sanitize(scene.name + "__" + what + "__spp" + std::to_string(spp));
           if (!group[0]->options.empty()) {
             std::string opts;

@@ -54,7 +54,8 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
                              " (first: " + first_missing + "); run them first");
 
   std::ostringstream csv, md;
-  csv << "scene,param,spp,estimator,runs,time_s,mae_rel,rmse,bias_rel,std_rel,max_rel,proj,nonfinite,"
+  csv << "scene,param,spp,estimator,runs,time_s,mae_rel,rmse,bias_rel,std_rel,max_rel,proj,mae,ref_peak,"
+         "nonfinite,"
          "reference_spp,reference_time_s,images,refused,triangles,edges\n";
   md << "# " << spec.name << "\n\n";
   if (!spec.description.empty()) md << spec.description << "\n\n";
@@ -74,8 +75,9 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
       const std::string images =
           "cells/" + c.id + "/gradients" + (c.params.size() == 1 ? "" : "_" + param) + ".png";
       const json* ref = &results[i].at("reference");
-      for (const json& candidate : results[i].value("references", json::array()))
-        if (candidate.value("param", "") == param) ref = &candidate;
+      if (const auto refs = results[i].find("references"); refs != results[i].end())  // not a copy: ref
+        for (const json& candidate : *refs)                                             // points into it
+          if (candidate.value("param", "") == param) ref = &candidate;
       for (const auto* v : c.variants) {
         const auto it = std::find_if(rs.begin(), rs.end(), [&](const json& r) {
           return r.at("estimator") == v->estimator && r.value("param", param) == param;
@@ -89,7 +91,8 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
             << csv_value(r.at("time_s")) << ',' << csv_value(r.at("mae_rel")) << ','
             << csv_value(r.at("rmse")) << ',' << csv_value(r.at("bias_rel")) << ','
             << csv_value(r.at("std_rel")) << ',' << csv_value(r.value("max_rel", json())) << ','
-            << csv_value(r.value("proj", json())) << ',' << r.at("nonfinite") << ',' << ref->at("spp") << ','
+            << csv_value(r.value("proj", json())) << ',' << csv_value(r.value("mae", json())) << ','
+            << csv_value(r.value("ref_peak", json())) << ',' << r.at("nonfinite") << ',' << ref->at("spp") << ','
             << ref->at("time_s") << ',' << (refused.empty() ? images : "") << ','
             << (refused.empty() ? "" : csv_value(refused)) << ','
             << csv_value(results[i].value("triangles", json())) << ','
@@ -99,6 +102,13 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
           if (param == c.params.front()) refusals.push_back(c.scene->name + ", " + v->label + ": " + refused);
           md << "refused [" << refusals.size() << "] | - | - | - | - | - | - | - |\n";
         } else {
+          if (r.at("mae_rel").is_null()) {  // a parameter whose reference is zero in view
+            md << "zero reference, MAE " << number(r.at("mae"), "%.3g") << " | - | - | - | - | "
+               << number(r.at("time_s"), "%.3f") << " | " << r.at("nonfinite") << " | [png](" << images
+               << ") |\n";
+            ++rows;
+            continue;
+          }
           md << number(r.at("mae_rel"), "%.4f") << " | " << number(r.at("bias_rel"), "%.4f") << " | "
              << (r.at("std_rel").is_null() ? "-" : number(r.at("std_rel"), "%.4f")) << " | "
              << (r.value("max_rel", json()).is_null() ? "-" : number(r.at("max_rel"), "%.3g")) << " | "

@@ -1,6 +1,7 @@
 #include "metrics/error_metrics.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace vg {
@@ -62,13 +63,31 @@ double projection(const Image& g, const Image& ref) {
   return along / norm;
 }
 
+double mean_abs_error(const Image& g, const Image& ref) {
+  check_sizes(g, ref);
+  double sum = 0;
+  for (size_t i = 0; i < ref.values().size(); ++i) sum += std::abs(g.values()[i] - ref.values()[i]);
+  return sum / double(ref.values().size());
+}
+
 RunStatistics run_statistics(const std::vector<Image>& runs, const Image& ref) {
   if (runs.empty()) throw std::invalid_argument("no runs");
   RunStatistics s;
   s.runs = int(runs.size());
+  for (double v : ref.values()) s.ref_peak = std::max(s.ref_peak, std::abs(v));
+  if (!(s.ref_peak > 0)) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    s.mae_rel = s.bias_rel = s.std_rel = s.max_rel = s.projection = nan;
+    for (const Image& r : runs) {
+      s.mae += mean_abs_error(r, ref) / runs.size();
+      s.rmse += rmse(r, ref) / runs.size();
+    }
+    return s;
+  }
   Image mean(ref.width(), ref.height());
   for (const Image& r : runs) {
     s.mae_rel += mae_rel(r, ref) / runs.size();
+    s.mae += mean_abs_error(r, ref) / runs.size();
     s.rmse += rmse(r, ref) / runs.size();
     s.max_rel = std::max(s.max_rel, max_rel(r, ref));
     s.projection += projection(r, ref) / runs.size();

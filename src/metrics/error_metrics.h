@@ -18,8 +18,14 @@ double max_rel(const Image& g, const Image& ref);
 /// reference itself, 0 for an estimate that misses it, negative for the wrong sign; noise averages out).
 double projection(const Image& g, const Image& ref);
 
+/// Mean |g − g_ref| over every value (not normalised, no mask): what pools over several parameters' gradients
+/// (Σ mae / Σ ref_peak) where one of them may be zero everywhere.
+double mean_abs_error(const Image& g, const Image& ref);
+
 struct RunStatistics {
   int runs = 0;
+  double mae = 0;       ///< mean over runs of mean_abs_error
+  double ref_peak = 0;  ///< max |g_ref|
   double mae_rel = 0;   ///< mean over runs of MAE_rel
   double rmse = 0;      ///< mean over runs
   double bias_rel = 0;  ///< MAE_rel of the mean image of the runs (noise averages out, bias stays)
@@ -27,6 +33,8 @@ struct RunStatistics {
   double max_rel = 0;     ///< the largest max_rel of any run
   double projection = 0;  ///< mean over runs
 };
+/// With a reference that is zero everywhere (a parameter that moves nothing in view) the relative metrics
+/// are NaN and mae, rmse and ref_peak are still measured.
 RunStatistics run_statistics(const std::vector<Image>& runs, const Image& ref);
 
 }  // namespace vg

@@ -3,6 +3,9 @@
 // the rough ones with a GGX or Beckmann microfacet distribution (microfacet.h). All in the local shading
 // frame (normal +z), templated on T. Diffuse and conductor are two-sided (the caller flips the frame towards
 // wo); the dielectric uses the frame of the outward geometric normal.
+#include <stdexcept>
+
+#include "render/albedo_texture.h"
 #include "render/microfacet.h"
 #include "scene/scene_state.h"
 
@@ -19,7 +22,14 @@ struct BsdfSample {
 template <class T>
 class Bsdf {
  public:
-  Bsdf(MaterialType type, const MaterialState<T>& m) : type_(type), m_(m) {}
+  /// The material at a surface point of texture coordinates (u, v) (SurfaceHit::u, v): a textured diffuse
+  /// albedo is looked up there.
+  Bsdf(MaterialType type, const MaterialState<T>& m, const T& u, const T& v)
+      : type_(type), m_(m), albedo_(type == MaterialType::kDiffuse ? albedo_at(m, u, v) : m.albedo) {}
+  /// An untextured material (tests, and materials known to have no texture).
+  Bsdf(MaterialType type, const MaterialState<T>& m) : type_(type), m_(m), albedo_(m.albedo) {
+    if (!m.texels.empty()) throw std::logic_error("Bsdf: a textured material needs the hit's uv");
+  }
 
   MaterialType type() const { return type_; }
   /// Whether the material transmits (then its frame must not be flipped).
@@ -30,7 +40,7 @@ class Bsdf {
     switch (type_) {
       case MaterialType::kDiffuse:
         if (value(wo.z) <= 0 || value(wi.z) <= 0) return Vec3<T>();
-        return m_.albedo * (wi.z * T(kInvPi));
+        return albedo_ * (wi.z * T(kInvPi));
       case MaterialType::kRoughConductor: {
         if (value(wo.z) <= 0 || value(wi.z) <= 0) return Vec3<T>();
         Vec3<T> h = normalize(wo + wi);
@@ -161,6 +171,7 @@ class Bsdf {
 
   MaterialType type_;
   const MaterialState<T>& m_;
+  Vec3<T> albedo_;  ///< diffuse: at the shading point
 };
 
 }  // namespace vg

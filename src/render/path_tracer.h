@@ -131,7 +131,7 @@ class PathTracer {
           const int material = scene_.meshes[rh[i].mesh].material;
           if (depth + 2 > max_depth || material < 0) return;
           const auto& x = vertices.emplace_back(*this, k, material, hit, wo_world, rngs[k], depth);
-          if (!x.es.valid || !geometry_allows(bsdf_of<U>(material), x.sf.ng, wo_world, x.es.wi)) return;
+          if (!x.es.valid || !geometry_allows(bsdf_of<U>(material, x.hit), x.sf.ng, wo_world, x.es.wi)) return;
           const std::optional<Ray> r = shadow_ray_towards(x.hit, x.sf, value(x.es.wi), value(x.es.distance));
           if (!r) return;
           shadow[n_shadow] = *r;
@@ -195,7 +195,7 @@ class PathTracer {
         : path(path),
           material(material),
           hit(hit),
-          sf(shading_frame(tracer.bsdf_of<U>(material), hit, wo_world)),
+          sf(shading_frame(tracer.bsdf_of<U>(material, hit), hit, wo_world)),
           es(sample_emitter(tracer.scene_, tracer.state_of<U>(), hit.p, rng, dims::bounce(depth, 0))) {}
     int path, material;
     SurfaceHit<U> hit;
@@ -219,7 +219,7 @@ class PathTracer {
   // beta.
   template <class U>
   Vec3<U> light_sample_contribution(const Vec3<U>& beta, const Vertex<U>& x) const {
-    const Bsdf<U> bsdf = bsdf_of<U>(x.material);
+    const Bsdf<U> bsdf = bsdf_of<U>(x.material, x.hit);
     const Vec3<U> wi = x.sf.frame.to_local(x.es.wi);
     const Vec3<U> f = bsdf.eval(x.sf.wo, wi);
     U w(1.0);
@@ -233,7 +233,7 @@ class PathTracer {
   bool continue_path(const Vertex<U>& x, Vec3<U>& dir, Vec3<U>& beta, U& prev_pdf, Vec3<U>& origin,
                      const SampleRng* rngs, int depth) const {
     const SampleRng& rng = rngs[x.path];
-    const Bsdf<U> bsdf = bsdf_of<U>(x.material);
+    const Bsdf<U> bsdf = bsdf_of<U>(x.material, x.hit);
     BsdfSample<U> bs = bsdf.sample(x.sf.wo, rng.get(dims::bounce(depth, dims::kBsdfLobe)),
                                    rng.get(dims::bounce(depth, dims::kBsdfDirection)),
                                    rng.get(dims::bounce(depth, dims::kBsdfDirection + 1)));
@@ -257,8 +257,8 @@ class PathTracer {
   }
 
   template <class U>
-  Bsdf<U> bsdf_of(int material) const {
-    return Bsdf<U>(scene_.materials[material].type, state_of<U>().materials[material]);
+  Bsdf<U> bsdf_of(int material, const SurfaceHit<U>& hit) const {
+    return Bsdf<U>(scene_.materials[material].type, state_of<U>().materials[material], hit.u, hit.v);
   }
 
   const Scene& scene_;

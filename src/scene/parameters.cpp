@@ -29,7 +29,8 @@ Vec3<T> rotate_about_axis(const Vec3<T>& v, int axis, const T& angle) {
   return r;
 }
 
-// Area-weighted vertex normals (as the generator's set_smooth_normals), recomputed in T after a height moved.
+}  // namespace
+
 template <class T>
 void recompute_smooth_normals(const Mesh& mesh, const std::vector<Vec3<T>>& P, std::vector<Vec3<T>>& N) {
   for (auto& n : N) n = Vec3<T>();
@@ -40,7 +41,13 @@ void recompute_smooth_normals(const Mesh& mesh, const std::vector<Vec3<T>>& P, s
   for (auto& n : N) n = normalize(n);
 }
 
-}  // namespace
+double control_weight(const DisplacementControls& dc, int node, const Vec2d& uv) {
+  const int ci = node % dc.nx, cj = node / dc.nx;
+  double du = std::abs(uv.x * (dc.wrap_u ? dc.nx : dc.nx - 1) - ci);
+  if (dc.wrap_u) du = std::min(du, dc.nx - du);
+  const double wu = 1 - du, wv = 1 - std::abs(uv.y * (dc.ny - 1) - cj);
+  return wu > 0 && wv > 0 ? wu * wv : 0.0;
+}
 
 double control_weight(const HeightControls& hc, int node, const Vec2d& uv) {
   const int ci = node % hc.nx, cj = node / hc.nx;
@@ -62,12 +69,20 @@ std::vector<Parameter> list_parameters(const Scene& scene) {
     for (int k = 0; k < hc.nx * hc.ny; ++k)
       out.push_back({n + ".height." + std::to_string(k % hc.nx) + "." + std::to_string(k / hc.nx),
                      ParamKind::kHeightControl, int(m), k, true, "object-space height"});
+    const DisplacementControls& dc = scene.meshes[m].displacement;
+    for (int k = 0; k < dc.nx * dc.ny; ++k)
+      out.push_back({n + ".displace." + std::to_string(k % dc.nx) + "." + std::to_string(k / dc.nx),
+                     ParamKind::kDisplaceControl, int(m), k, true, "displacement scale"});
   }
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     const Material& mat = scene.materials[i];
-    if (mat.type == MaterialType::kDiffuse)
+    if (mat.type == MaterialType::kDiffuse) {
       out.push_back({mat.name + ".albedo", ParamKind::kAlbedo, int(i), 0, false, "albedo"});
-    else
+      const AlbedoTexture& tex = mat.texture;
+      for (int k = 0; k < tex.nx * tex.ny; ++k)
+        out.push_back({mat.name + ".albedo." + std::to_string(k % tex.nx) + "." + std::to_string(k / tex.nx),
+                       ParamKind::kAlbedoTexel, int(i), k, false, "albedo"});
+    } else
       out.push_back({mat.name + ".roughness", ParamKind::kRoughness, int(i), 0, false, "microfacet alpha"});
   }
   for (size_t i = 0; i < scene.emitters.size(); ++i) {
@@ -140,8 +155,20 @@ std::vector<Parameter> find_parameters(const Scene& scene, const std::string& li
   return out;
 }
 
+namespace {
+
+// Whether p moves vertices within its mesh, so that the mesh's shading normals must be recomputed.
+bool reshapes_mesh(const Parameter& p) {
+  return p.kind == ParamKind::kHeightControl || p.kind == ParamKind::kDisplaceControl;
+}
+
+void recompute_normals_of(const Scene& scene, int mesh, auto& s) {
+  if (!s.normals[mesh].empty()) recompute_smooth_normals(scene.meshes[mesh], s.positions[mesh], s.normals[mesh]);
+}
+
+// apply_parameter without the normals' recomputation.
 template <class T>
-void apply_parameter(const Scene& scene, const Parameter& p, const T& theta, SceneState<T>& s) {
+void move_by(const Scene& scene, const Parameter& p, const T& theta, SceneState<T>& s) {
   switch (p.kind) {
     case ParamKind::kObjectTranslate: {
       Vec3<T> offset = Vec3<T>(unit_axis(p.axis)) * theta;
@@ -161,8 +188,12 @@ void apply_parameter(const Scene& scene, const Parameter& p, const T& theta, Sce
       for (auto& v : s.positions[p.target]) v = c + (v - c) * factor;
       break;
     }
-    case ParamKind::kAlbedo:
+    case ParamKind::kAlbedo:  // the uniform albedo, or every texel of a texture
       s.materials[p.target].albedo += Vec3<T>(theta);
+      for (Vec3<T>& t : s.materials[p.target].texels) t += Vec3<T>(theta);
+      break;
+    case ParamKind::kAlbedoTexel:
+      s.materials[p.target].texels[p.axis] += Vec3<T>(theta);
       break;
     case ParamKind::kRoughness:
       s.materials[p.target].roughness += theta;
@@ -182,16 +213,51 @@ void apply_parameter(const Scene& scene, const Parameter& p, const T& theta, Sce
       for (size_t v = 0; v < mesh.positions.size(); ++v)
         if (const double w = control_weight(mesh.height_controls, p.axis, mesh.uvs[v]); w > 0)
           s.positions[p.target][v] += up * (theta * w);
-      if (!s.normals[p.target].empty())
-        recompute_smooth_normals(mesh, s.positions[p.target], s.normals[p.target]);
+      break;
+    }
+    case ParamKind::kDisplaceControl: {
+      const Mesh& mesh = scene.meshes[p.target];
+      const DisplacementControls& dc = mesh.displacement;
+      for (size_t v = 0; v < mesh.positions.size(); ++v)
+        if (const double w = control_weight(dc, p.axis, dc.uv[v]); w > 0)
+          s.positions[p.target][v] += Vec3<T>(dc.direction[v]) * (theta * w);
       break;
     }
   }
 }
 
+}  // namespace
+
+template <class T>
+void apply_parameter(const Scene& scene, const Parameter& p, const T& theta, SceneState<T>& s) {
+  move_by(scene, p, theta, s);
+  if (reshapes_mesh(p)) recompute_normals_of(scene, p.target, s);
+}
+
+template <class T>
+void seed_parameters(const Scene& scene, std::span<const Parameter> params, SceneState<T>& s) {
+  if (int(params.size()) > derivative_count<T>::value)
+    throw std::logic_error("seed_parameters: more parameters than derivative components");
+  std::vector<char> reshaped(scene.meshes.size(), 0);
+  for (size_t k = 0; k < params.size(); ++k) {
+    move_by(scene, params[k], seed_variable<T>(0.0, int(k)), s);
+    if (reshapes_mesh(params[k])) reshaped[params[k].target] = 1;
+  }
+  // Once per mesh, not once per control: a 16-wide pass over a displacement map would otherwise recompute
+  // the mesh's normals in 16-wide Jets 16 times.
+  for (size_t m = 0; m < reshaped.size(); ++m)
+    if (reshaped[m]) recompute_normals_of(scene, int(m), s);
+}
+
+template void recompute_smooth_normals<double>(const Mesh&, const std::vector<Vec3d>&, std::vector<Vec3d>&);
+
 template void apply_parameter<double>(const Scene&, const Parameter&, const double&, SceneState<double>&);
 template void apply_parameter<Jet<1>>(const Scene&, const Parameter&, const Jet<1>&, SceneState<Jet<1>>&);
 template void apply_parameter<Jet<4>>(const Scene&, const Parameter&, const Jet<4>&, SceneState<Jet<4>>&);
 template void apply_parameter<Jet<16>>(const Scene&, const Parameter&, const Jet<16>&, SceneState<Jet<16>>&);
+
+template void seed_parameters<Jet<1>>(const Scene&, std::span<const Parameter>, SceneState<Jet<1>>&);
+template void seed_parameters<Jet<4>>(const Scene&, std::span<const Parameter>, SceneState<Jet<4>>&);
+template void seed_parameters<Jet<16>>(const Scene&, std::span<const Parameter>, SceneState<Jet<16>>&);
 
 }  // namespace vg

@@ -22,13 +22,15 @@ enum class ParamKind {
   kEmitterTranslate,  ///< <emitter>.translate.{x,y,z} (point lights; area lights move with their object)
   kCameraTranslate,   ///< camera.translate.{x,y,z}
   kHeightControl,     ///< <object>.height.<i>.<j>: heightfields with "controls"; object-space height units
+  kDisplaceControl,   ///< <object>.displace.<i>.<j>: shapes with "displace": {"controls"}; units of its scale
+  kAlbedoTexel,       ///< <material>.albedo.<i>.<j>: textured diffuse materials; + θ on every channel
 };
 
 struct Parameter {
   std::string name;
   ParamKind kind;
   int target = -1;  ///< mesh, material or emitter index
-  int axis = 0;     ///< 0, 1, 2 for x, y, z; the control node j·nx + i for kHeightControl
+  int axis = 0;  ///< 0, 1, 2 for x, y, z; the control node or texel j·nx + i for the grid kinds
   /// True when θ moves a visibility discontinuity (silhouettes, shadows): naive AD misses a term.
   bool moves_discontinuity = false;
   std::string unit;  ///< what one unit of θ is
@@ -37,6 +39,13 @@ struct Parameter {
 /// Bilinear hat weight of control node `node` (j · nx + i) of a heightfield's control grid at uv: how far
 /// <object>.height.<i>.<j> lifts a vertex there, per unit of θ.
 double control_weight(const HeightControls& hc, int node, const Vec2d& uv);
+/// The same for a displacement map's node: bilinear over [0, 1]², or with u periodic (node nx is node 0).
+double control_weight(const DisplacementControls& dc, int node, const Vec2d& uv);
+
+/// Area-weighted vertex normals of `mesh`'s triangles over positions P (as set_smooth_normals): what a
+/// parameter that moves vertices within a mesh (heights, displacement) recomputes, in T.
+template <class T>
+void recompute_smooth_normals(const Mesh& mesh, const std::vector<Vec3<T>>& P, std::vector<Vec3<T>>& N);
 
 /// Every parameter of a scene, in a stable order.
 std::vector<Parameter> list_parameters(const Scene& scene);
@@ -59,16 +68,18 @@ SceneState<T> scene_state_at(const Scene& scene, const Parameter* p, const T& th
   return s;
 }
 
-/// The θ₀ state with params[k] seeded as derivative component k of T (a Jet of at least params.size()
-/// components; the others stay zero). The parameters are applied one after another, each at θ = 0: the
+/// Seeds params[k] as derivative component k of T (a Jet of at least params.size() components; the others
+/// stay zero) in s, which is at θ₀. The parameters are applied one after another, each at θ = 0: the
 /// composition's derivative along params[k] is params[k]'s own tangent, the others being the identity at 0.
+/// Throws std::logic_error if T has fewer components than there are parameters.
+template <class T>
+void seed_parameters(const Scene& scene, std::span<const Parameter> params, SceneState<T>& s);
+
+/// The θ₀ state with params seeded (seed_parameters).
 template <class T>
 SceneState<T> scene_state_seeded(const Scene& scene, std::span<const Parameter> params) {
-  if (int(params.size()) > derivative_count<T>::value)
-    throw std::logic_error("scene_state_seeded: more parameters than derivative components");
   SceneState<T> s = lift<T>(scene);
-  for (size_t k = 0; k < params.size(); ++k)
-    apply_parameter(scene, params[k], seed_variable<T>(0.0, int(k)), s);
+  seed_parameters(scene, params, s);
   return s;
 }
 

@@ -18,6 +18,18 @@ struct HeightControls {
   Vec3d up;            ///< world-space displacement of one unit of object-space height
 };
 
+/// A displacement map's control grid (shape key "displace": {"controls": [nx, ny], "scale": s}): parameter
+/// <object>.displace.<i>.<j> moves every vertex by θ times the bilinear hat weight of control node (i, j) at the
+/// vertex's uv along `direction` (its θ₀ normal times s, object units taken to world space). Vertices at one
+/// position (uv seams) share the first one's uv and their summed normal, so no crack opens; on the sphere,
+/// whose uv is longitude and colatitude, u wraps (node nx is node 0).
+struct DisplacementControls {
+  int nx = 0, ny = 0;  ///< control nodes per side (0: no displacement parameters)
+  bool wrap_u = false;
+  std::vector<Vec2d> uv;         ///< per vertex: where its weights are taken
+  std::vector<Vec3d> direction;  ///< per vertex: world-space displacement per unit of θ · weight
+};
+
 struct Mesh {
   std::string name;              ///< the object's name in the scene file
   std::string shape;             ///< generator name, or "mesh" for a file
@@ -29,6 +41,7 @@ struct Mesh {
   int emitter = -1;   ///< index into Scene::emitters when the object emits
   Vec3d centre;       ///< centre of the bounding box: the pivot of rotate and scale parameters
   HeightControls height_controls;  ///< heightfields with "controls" only
+  DisplacementControls displacement;  ///< shapes with "displace": {"controls"} only
 };
 
 enum class MaterialType { kDiffuse, kRoughConductor, kRoughDielectric };
@@ -36,10 +49,19 @@ enum class MaterialType { kDiffuse, kRoughConductor, kRoughDielectric };
 /// The microfacet normal distribution of the rough materials (render/microfacet.h).
 enum class MicrofacetDistribution { kGgx, kBeckmann };
 
+/// A diffuse albedo texture (material key "albedo": {"texture": {"resolution": [nx, ny], "value": a}}):
+/// nx × ny texels over the uv square, looked up bilinearly between texel centres (clamped at the border);
+/// parameter <material>.albedo.<i>.<j> adds θ to every channel of texel j · nx + i.
+struct AlbedoTexture {
+  int nx = 0, ny = 0;         ///< 0: no texture (the material's albedo is uniform)
+  std::vector<Color> texels;  ///< row-major, j · nx + i
+};
+
 struct Material {
   std::string name;
   MaterialType type = MaterialType::kDiffuse;
-  Color albedo{0.5};     ///< diffuse
+  Color albedo{0.5};     ///< diffuse (uniform; ignored where `texture` is set)
+  AlbedoTexture texture;  ///< diffuse
   double roughness = 0;  ///< microfacet α (roughconductor, roughdielectric)
   Color specular{1.0};   ///< roughconductor: Fresnel reflectance at normal incidence (Schlick)
   double ior = 1.5;      ///< roughdielectric: interior / exterior index of refraction

@@ -1,5 +1,6 @@
 #include "scene/scene_loader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -10,6 +11,7 @@
 #include "scene/displace.h"
 #include "scene/json_reader.h"
 #include "scene/mesh_file.h"
+#include "scene/parameters.h"
 #include "scene/scene_state.h"
 #include "scene/subdivide.h"
 #include "scene/teapot.h"
@@ -63,12 +65,15 @@ Transform read_transform(JsonObject& obj) {
 }
 
 // Optional keys of every generator shape, applied in this order after the generator: "subdivide": k (Loop),
-// then "displace": {"amplitude", "seed"} along the normals.
+// then "displace": either {"amplitude", "seed"} (a random displacement along the normals) or {"controls":
+// [nx, ny], "scale": s} (a displacement map whose control values are parameters, scene.h).
 struct ShapeModifiers {
   int subdivide = 0;
   bool displace = false;
   double amplitude = 0;
   int seed = 0;
+  int controls_nx = 0, controls_ny = 0;  ///< displacement map (0: none)
+  double controls_scale = 0;
 };
 
 ShapeModifiers read_modifiers(JsonObject& sh) {
@@ -76,6 +81,16 @@ ShapeModifiers read_modifiers(JsonObject& sh) {
   m.subdivide = sh.integer("subdivide", 0, 0, 6);
   if (sh.get("displace")) {
     JsonObject d = sh.object("displace");
+    if (const json* c = d.get("controls")) {
+      if (d.has("amplitude")) d.fail("controls", "give amplitude (random) or controls (parameters), not both");
+      if (!c->is_array() || c->size() != 2 || !integer_in((*c)[0], 2, 64) || !integer_in((*c)[1], 2, 64))
+        d.fail("controls", "expected [nx, ny], control nodes per side, each 2–64");
+      m.controls_nx = (*c)[0].get<int>(), m.controls_ny = (*c)[1].get<int>();
+      m.controls_scale = d.number("scale", 0.1);
+      if (!(m.controls_scale > 0 && m.controls_scale <= 1)) d.fail("scale", "must be in (0, 1] (object units)");
+      d.finish();
+      return m;
+    }
     m.displace = true;
     m.amplitude = d.number("amplitude");
     if (!(m.amplitude >= 0 && m.amplitude < 1)) d.fail("amplitude", "must be in [0, 1) (object units)");
@@ -103,9 +118,35 @@ ShapeData apply_modifiers(const JsonObject& sh, const ShapeModifiers& m, ShapeDa
   return s;
 }
 
-// `controls` receives a heightfield's control grid size (its `up` is set by the caller, in world space).
+// A displacement map's per-vertex uv and direction (the normal times the scale), in object space (the caller
+// takes the directions to world space). Vertices at one position move as one: the first one's uv, their
+// summed normal. The sphere has no uv: it gets longitude and colatitude, with u wrapping.
+DisplacementControls object_displacement(ShapeData& s, const ShapeModifiers& m, bool sphere,
+                                         const JsonObject& sh) {
+  if (!sphere && s.uvs.empty())
+    sh.fail("displace", "controls need the shape's uv: the sphere, or a generator with uv (rectangle, disk, "
+                        "cylinder, teapot; not after \"subdivide\")");
+  if (s.normals.empty()) set_smooth_normals(s);
+  DisplacementControls dc;
+  dc.nx = m.controls_nx, dc.ny = m.controls_ny, dc.wrap_u = sphere;
+  const std::vector<uint32_t> rep = weld_coincident_vertices(s.positions);
+  std::vector<Vec3d> summed(s.positions.size(), Vec3d(0.0));
+  for (size_t v = 0; v < rep.size(); ++v) summed[rep[v]] += s.normals[v];
+  for (size_t v = 0; v < rep.size(); ++v) {
+    const Vec3d& p = s.positions[rep[v]];
+    dc.uv.push_back(sphere ? Vec2d{std::atan2(p.y, p.x) / (2 * kPi) + 0.5,
+                                   std::acos(std::clamp(p.z / length(p), -1.0, 1.0)) / kPi}
+                           : s.uvs[rep[v]]);
+    const double n = length(summed[rep[v]]);
+    dc.direction.push_back(n > 0 ? summed[rep[v]] * (m.controls_scale / n) : Vec3d(0.0));
+  }
+  return dc;
+}
+
+// `controls` receives a heightfield's control grid size (its `up` is set by the caller, in world space),
+// `displacement` a displacement map in object space.
 ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uint64_t& hash,
-                     HeightControls& controls) {
+                     HeightControls& controls, DisplacementControls& displacement) {
   JsonObject sh = obj.object("shape");
   ShapeData s;
   const bool is_file = sh.has("mesh");
@@ -164,7 +205,7 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
     if (const json* c = sh.get("controls")) {
       if (!c->is_array() || c->size() != 2 || !integer_in((*c)[0], 2, 64) || !integer_in((*c)[1], 2, 64))
         sh.fail("controls", "expected [cx, cy], control nodes per side, each 2–64");
-      if (modifiers.subdivide > 0 || modifiers.displace)
+      if (modifiers.subdivide > 0 || modifiers.displace || modifiers.controls_nx > 0)
         sh.fail("controls", "height controls need the grid's uvs: no \"subdivide\" or \"displace\"");
       controls.nx = (*c)[0].get<int>(), controls.ny = (*c)[1].get<int>();
     }
@@ -178,7 +219,9 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
                              "' (rectangle, disk, cube, sphere, cylinder, heightfield, teapot, tree)");
   }
   sh.finish();
-  return apply_modifiers(sh, modifiers, std::move(s));
+  s = apply_modifiers(sh, modifiers, std::move(s));
+  if (modifiers.controls_nx > 0) displacement = object_displacement(s, modifiers, gen == "sphere", sh);
+  return s;
 }
 
 // A normal under the scale (the inverse transpose: n / scale), of unit length. A very large or small scale
@@ -242,8 +285,24 @@ Material read_material(JsonObject m, const std::string& name) {
   };
   if (type == "diffuse") {
     mat.type = MaterialType::kDiffuse;
-    mat.albedo = m.color("albedo", Color(0.5));
-    in_unit("albedo", mat.albedo);
+    if (const json* a = m.get("albedo"); a && a->is_object()) {
+      JsonObject albedo = m.object("albedo");
+      JsonObject t = albedo.object("texture");
+      albedo.finish();
+      const json& res = t.require("resolution");
+      if (!res.is_array() || res.size() != 2 || !integer_in(res[0], 1, 1024) || !integer_in(res[1], 1, 1024))
+        t.fail("resolution", "expected [nx, ny], texels per side, each 1–1024");
+      mat.texture.nx = res[0].get<int>(), mat.texture.ny = res[1].get<int>();
+      const Color value = t.color("value", Color(0.5));
+      for (int i = 0; i < 3; ++i)
+        if (value[i] < 0 || value[i] > 1) t.fail("value", "each channel must be in [0, 1]");
+      t.finish();
+      mat.texture.texels.assign(size_t(mat.texture.nx) * mat.texture.ny, value);
+      mat.albedo = value;
+    } else {
+      mat.albedo = m.color("albedo", Color(0.5));
+      in_unit("albedo", mat.albedo);
+    }
     if (m.has("distribution")) m.fail("distribution", "only roughconductor and roughdielectric have one");
   } else if (type == "roughconductor" || type == "roughdielectric") {
     mat.roughness = m.number("roughness");
@@ -407,7 +466,8 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
         o.require("shape")["generator"].is_string())
       shape_name = o.require("shape")["generator"].get<std::string>();
     HeightControls controls;
-    ShapeData shape = read_shape(o, base_dir, hash, controls);
+    DisplacementControls displacement;
+    ShapeData shape = read_shape(o, base_dir, hash, controls, displacement);
     try {
       validate_shape(shape, path + ": objects." + name + ".shape");
     } catch (const std::exception& e) {
@@ -427,6 +487,13 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
     if (controls.nx > 0) {
       controls.up = rotate_euler(Vec3d(0, 0, 1) * transform.scale, transform.rotate);
       mesh.height_controls = controls;
+    }
+    if (displacement.nx > 0) {
+      for (Vec3d& d : displacement.direction) d = rotate_euler(d * transform.scale, transform.rotate);
+      mesh.displacement = std::move(displacement);
+      // The shading normals a displacement parameter recomputes (parameters.h), here at θ₀, so that the
+      // scene without derivatives and the one with them shade alike.
+      recompute_smooth_normals(mesh, mesh.positions, mesh.normals);
     }
     mesh.name = name;
     mesh.shape = shape_name;

@@ -16,6 +16,10 @@ struct MaterialState {
   /// Not a quantity θ moves, but every Bsdf<T> is built from a MaterialState: carried here, the
   /// distribution reaches every integrator that shades with the state.
   MicrofacetDistribution distribution = MicrofacetDistribution::kGgx;
+  /// A diffuse albedo texture's texels (row-major, texture_nx × texture_ny; empty: `albedo` is uniform),
+  /// looked up by albedo_at() (render/albedo_texture.h).
+  std::vector<Vec3<T>> texels;
+  int texture_nx = 0, texture_ny = 0;
 };
 
 template <class T>
@@ -69,15 +73,20 @@ std::vector<char> moving_meshes(const SceneState<T>& s) {
 /// may evaluate it in double.
 template <class T>
 bool only_geometry_moves(const SceneState<T>& s) {
-  // MaterialState: 8 numbers and the microfacet distribution (a discrete choice no parameter moves).
-  static_assert(sizeof(MaterialState<double>) == 9 * sizeof(double) &&
+  // MaterialState: 8 numbers, the microfacet distribution (a discrete choice no parameter moves), the
+  // texels and their grid size.
+  static_assert(sizeof(MaterialState<double>) ==
+                        9 * sizeof(double) + sizeof(std::vector<Vec3d>) + 2 * sizeof(int) &&
                     sizeof(EmitterState<double>) == 6 * sizeof(double) &&
                     sizeof(CameraState<double>) == 14 * sizeof(double),
                 "a new material, emitter or camera quantity must be checked here");
-  for (const MaterialState<T>& m : s.materials)
+  for (const MaterialState<T>& m : s.materials) {
     if (has_derivative(m.albedo) || has_derivative(m.roughness) || has_derivative(m.specular) ||
         has_derivative(m.ior))
       return false;
+    for (const Vec3<T>& t : m.texels)
+      if (has_derivative(t)) return false;
+  }
   for (const EmitterState<T>& e : s.emitters)
     if (has_derivative(e.radiance) || has_derivative(e.position)) return false;
   return !has_derivative(s.camera.origin);
@@ -96,9 +105,11 @@ SceneState<T> lift(const Scene& scene) {
     s.normals[m].assign(mesh.normals.size(), Vec3<T>());
     for (size_t i = 0; i < mesh.normals.size(); ++i) s.normals[m][i] = Vec3<T>(mesh.normals[i]);
   }
-  for (const auto& mat : scene.materials)
-    s.materials.push_back(
-        {Vec3<T>(mat.albedo), Vec3<T>(mat.specular), T(mat.roughness), T(mat.ior), mat.distribution});
+  for (const auto& mat : scene.materials) {
+    std::vector<Vec3<T>> texels(mat.texture.texels.begin(), mat.texture.texels.end());
+    s.materials.push_back({Vec3<T>(mat.albedo), Vec3<T>(mat.specular), T(mat.roughness), T(mat.ior),
+                           mat.distribution, std::move(texels), mat.texture.nx, mat.texture.ny});
+  }
   for (const auto& e : scene.emitters) s.emitters.push_back({Vec3<T>(e.radiance), Vec3<T>(e.position)});
   CameraState<double> basis = camera_basis(scene.camera);
   s.camera.origin = Vec3<T>(basis.origin);
@@ -118,9 +129,12 @@ SceneState<double> values_of(const SceneState<T>& s) {
   };
   for (const auto& m : s.positions) v.positions.push_back(vec(m));
   for (const auto& m : s.normals) v.normals.push_back(vec(m));
-  for (const MaterialState<T>& m : s.materials)
-    v.materials.push_back(
-        {value(m.albedo), value(m.specular), value(m.roughness), value(m.ior), m.distribution});
+  for (const MaterialState<T>& m : s.materials) {
+    std::vector<Vec3d> texels;
+    for (const Vec3<T>& t : m.texels) texels.push_back(value(t));
+    v.materials.push_back({value(m.albedo), value(m.specular), value(m.roughness), value(m.ior),
+                           m.distribution, std::move(texels), m.texture_nx, m.texture_ny});
+  }
   for (const EmitterState<T>& e : s.emitters) v.emitters.push_back({value(e.radiance), value(e.position)});
   v.camera.origin = value(s.camera.origin);
   v.camera.forward = s.camera.forward, v.camera.right = s.camera.right, v.camera.up = s.camera.up;

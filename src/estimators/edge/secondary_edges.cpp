@@ -84,7 +84,8 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
           const SurfaceHit<double> hit = reintersect(scene, state0, rh.mesh, rh.triangle, origin, dir);
           // x(θ): the vertex slides along the (detached) ray with its moving surface, as in naive AD.
           const Vec3<T> x = reintersect(scene, state, rh.mesh, rh.triangle, origin_dual, Vec3<T>(dir)).p;
-          const Bsdf<double> bsdf(scene.materials[mesh.material].type, state0.materials[mesh.material]);
+          const Bsdf<double> bsdf(scene.materials[mesh.material].type, state0.materials[mesh.material], hit.u,
+                                  hit.v);
           const ShadingFrame<double> sf = shading_frame(bsdf, hit, -dir);
           const uint32_t base = dims::kFirstBounce + depth * kEdgeDimsPerVertex;
           const Vec3d reflecting_side = sf.ng;

@@ -321,6 +321,7 @@ class ReparamTracer {
       } else {
         hit = reintersect(scene_, state_, rh.mesh, rh.triangle, origin, dir);
         hit0.p = value(hit.p), hit0.ng = value(hit.ng), hit0.ns = value(hit.ns);
+        hit0.u = value(hit.u), hit0.v = value(hit.v);
       }
       const Mesh& mesh = scene_.meshes[rh.mesh];
       const Vec3<T> wo_world = -dir;
@@ -335,9 +336,10 @@ class ReparamTracer {
         out.end_at(depth, 0, W);
         return;
       }
-      const Bsdf<T> bsdf(scene_.materials[mesh.material].type, state_.materials[mesh.material]);
+      const Bsdf<T> bsdf(scene_.materials[mesh.material].type, state_.materials[mesh.material], hit.u, hit.v);
       // The same shading point at θ₀ in double, for the detached sampling.
-      const Bsdf<double> bsdf0(scene_.materials[mesh.material].type, state0_.materials[mesh.material]);
+      const Bsdf<double> bsdf0(scene_.materials[mesh.material].type, state0_.materials[mesh.material], hit0.u,
+                               hit0.v);
       const Detached at0{bsdf0, hit0, shading_frame(bsdf0, hit0, value(wo_world)), value(wo_world)};
       const ShadingFrame<T> sf = constant ? lift_frame<T>(at0.sf) : shading_frame(bsdf, hit, wo_world);
       emitter_integral(hit, sf, bsdf, at0, beta, W, shared, own, depth, out, rays);

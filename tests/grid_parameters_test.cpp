@@ -1,0 +1,175 @@
+// The parameters that come in thousands: albedo texels (<material>.albedo.<i>.<j>) and displacement-map
+// controls (<object>.displace.<i>.<j>), on experiments/scenes/many_params.json (a 16×16 texture on the floor,
+// a 16×16 displacement map on the sphere that shadows it).
+#include <gtest/gtest.h>
+
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "estimators/estimator.h"
+#include "metrics/error_metrics.h"
+#include "scene/parameters.h"
+#include "scene/scene_loader.h"
+#include "core/atomic_file.h"
+#include "test_util.h"
+
+namespace vg {
+namespace {
+
+double max_abs(const Image& im) {
+  double m = 0;
+  for (double v : im.values()) m = std::max(m, std::abs(v));
+  return m;
+}
+
+double max_abs_difference(const Image& a, const Image& b) {
+  double m = 0;
+  for (size_t i = 0; i < a.values().size(); ++i) m = std::max(m, std::abs(a.values()[i] - b.values()[i]));
+  return m;
+}
+
+std::string scene_error(const std::string& materials, const std::string& object_shape) {
+  try {
+    load_scene_from_text(R"({"camera": {"look_at": {"origin": [0, 0, 4], "target": [0, 0, 0], "up": [0, 1, 0]}, "size": [8, 8]},
+                               "materials": )" + materials +
+                             R"(, "objects": {"a": {"shape": )" + object_shape + R"(, "material": "m"}}})",
+                         "bad.json");
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(GridParameters, AreListedAndBadGridsAreRefusedByName) {
+  const Scene scene = test::small_scene("many_params.json", 8);
+  EXPECT_EQ(find_parameters(scene, "floor_white.albedo.*.*").size(), 256u);
+  EXPECT_EQ(find_parameters(scene, "object.displace.*").size(), 256u);
+  const Parameter texel = find_parameter(scene, "floor_white.albedo.3.12");
+  EXPECT_EQ(texel.axis, 12 * 16 + 3);
+  EXPECT_FALSE(texel.moves_discontinuity);
+  EXPECT_TRUE(find_parameter(scene, "object.displace.0.15").moves_discontinuity);
+
+  const std::string diffuse = R"({"m": {"type": "diffuse", "albedo": 0.5}})";
+  const std::string sphere = R"({"generator": "sphere", "subdivisions": 1)";
+  EXPECT_NE(scene_error(R"({"m": {"type": "diffuse", "albedo": {"texture": {"resolution": [0, 4]}}}})",
+                        R"({"generator": "rectangle"})")
+                .find("materials.m.albedo.texture.resolution"),
+            std::string::npos);
+  EXPECT_NE(scene_error(R"({"m": {"type": "diffuse", "albedo": {"texture": {"resolution": [4, 4], "value": 2}}}})",
+                        R"({"generator": "rectangle"})")
+                .find("value"),
+            std::string::npos);
+  EXPECT_NE(scene_error(R"({"m": {"type": "diffuse", "albedo": {"texture": {"resolution": [4, 4]}, "x": 1}}})",
+                        R"({"generator": "rectangle"})")
+                .find("x"),
+            std::string::npos);
+  EXPECT_NE(scene_error(diffuse, sphere + R"(, "displace": {"controls": [4, 4], "amplitude": 0.1}})")
+                .find("not both"),
+            std::string::npos);
+  EXPECT_NE(scene_error(diffuse, sphere + R"(, "displace": {"controls": [1, 4]}})").find("controls"),
+            std::string::npos);
+  EXPECT_NE(scene_error(diffuse, sphere + R"(, "displace": {"controls": [4, 4], "scale": 0}})").find("scale"),
+            std::string::npos);
+  EXPECT_NE(scene_error(diffuse, R"({"generator": "cube", "displace": {"controls": [4, 4]}})").find("uv"),
+            std::string::npos);
+}
+
+// Direct lighting is linear in the albedo, so fd with common random numbers is exact up to rounding: naive,
+// and edge (whose boundary terms are zero for a texel, which moves no edge), must give fd's image on the same
+// samples. reparam samples differently: it must agree with a converged fd reference. Texels 7 apart have
+// disjoint bilinear footprints, so no pixel sees both.
+TEST(GridParameters, TexelGradientsEqualFiniteDifferences) {
+  const Scene scene = test::small_scene("many_params.json", 24);
+  const std::vector<Parameter> texels = find_parameters(scene, "floor_white.albedo.[67].[67]");
+  ASSERT_EQ(texels.size(), 4u);
+  for (const char* estimator : {"naive", "edge"}) {
+    SCOPED_TRACE(estimator);
+    const Estimate e = test::estimate(scene, estimator, texels, 16, 1);
+    for (size_t k = 0; k < texels.size(); ++k) {
+      SCOPED_TRACE(texels[k].name);
+      const Image fd = test::estimate(scene, "fd", &texels[k], 16, 1, 0, 0.05).gradient();
+      ASSERT_GT(max_abs(fd), 1e-3);
+      EXPECT_LE(max_abs_difference(e.gradients[k], fd), 1e-6 * max_abs(fd));
+    }
+  }
+  // No boundary to find: reparam's error is its noise, which should be about naive's at the same spp.
+  const Image ref = test::fd_reference_image(scene, texels[0], 1024, 0.05);
+  const double reparam = mae_rel(test::estimate(scene, "reparam", &texels[0], 64, 1).gradient(), ref);
+  const double naive = mae_rel(test::estimate(scene, "naive", &texels[0], 64, 1).gradient(), ref);
+  std::printf("%s at 64 spp: MAE_rel reparam %.4f, naive %.4f\n", texels[0].name.c_str(), reparam, naive);
+  EXPECT_LT(reparam, 1.5 * naive);
+
+  const Estimate apart = test::estimate(scene, "naive", find_parameters(scene, "floor_white.albedo.7.7,"
+                                                                               "floor_white.albedo.0.0"),
+                                        16, 1);
+  ASSERT_GT(max_abs(apart.gradients[0]), 1e-3);
+  ASSERT_GT(max_abs(apart.gradients[1]), 1e-4);
+  int both = 0;
+  for (size_t i = 0; i < apart.gradients[0].values().size(); ++i)
+    both += apart.gradients[0].values()[i] != 0 && apart.gradients[1].values()[i] != 0;
+  EXPECT_EQ(both, 0);
+}
+
+// many_params.json with a coarse displacement map (4 × 3 controls: node (2, 1) lifts the half of the sphere
+// around longitude 0, on its silhouette, equator included), so that the gradient is large enough for 256 spp
+// to measure: against the sky it moves the silhouette, over the floor also the shadow's outline. Naive misses
+// both (measured projections on fd: 0.004 against the sky, 0.19 over the floor, where the sphere's shading
+// changes too), edge and hybrid (its primary edges) match fd on the silhouette (1.005, 0.991), edge on the
+// shadow (0.938). Reparam's are printed, not asserted (0.62 and 0.68 here; 0.07 for a control of the 16 × 16
+// map: it follows local deformations poorly, results/README.md § many parameters).
+Scene coarse_map(bool sky) {
+  nlohmann::json j = nlohmann::json::parse(read_text_file(test::scene_path("many_params.json")));
+  j["objects"]["object"]["shape"]["displace"]["controls"] = {4, 3};
+  if (sky) {
+    j["objects"].erase("floor");
+    j["objects"].erase("light");
+    j["emitters"] = {{"sky", {{"type", "constant"}, {"radiance", 1.0}}}};
+  }
+  j["camera"]["size"] = {24, 24};
+  return load_scene_from_text(j.dump(), test::scene_path("many_params.json"));
+}
+
+TEST(GridParameters, DisplacementGradientsMatchFdWhereNaiveFails) {
+  struct Case {
+    Scene scene;
+    const char* name;
+    double naive_at_most;  // what naive recovers: the sphere's shading, none of either outline
+    std::vector<const char*> recovering;
+  };
+  for (const Case& c : {Case{coarse_map(true), "silhouette", 0.1, {"edge", "hybrid"}},
+                        Case{coarse_map(false), "shadow", 0.3, {"edge"}}}) {
+    SCOPED_TRACE(c.name);
+    const Parameter p = find_parameter(c.scene, "object.displace.2.1");
+    const Image ref = test::fd_reference_image(c.scene, p, 4096, 0.02);
+    auto proj = [&](const char* estimator) {
+      const double v = projection(test::estimate(c.scene, estimator, &p, 256, 1).gradient(), ref);
+      std::printf("%s %s: proj %.3f\n", c.name, estimator, v);
+      return v;
+    };
+    EXPECT_LT(std::abs(proj("naive")), c.naive_at_most);
+    for (const char* estimator : c.recovering) EXPECT_NEAR(proj(estimator), 1.0, 0.15) << estimator;
+    proj("reparam");
+  }
+}
+
+// Sixteen controls in one pass equal each control's own pass (naive and reparam: the same samples, up to
+// rounding), although the pass recomputes the sphere's normals once for all of them.
+TEST(GridParameters, DisplacementControlsInOnePassEqualTheirOwnPasses) {
+  const Scene scene = test::small_scene("many_params.json", 12);
+  const std::vector<Parameter> controls = find_parameters(scene, "object.displace.*.7");
+  ASSERT_EQ(controls.size(), 16u);
+  for (const char* estimator : {"naive", "reparam"}) {
+    SCOPED_TRACE(estimator);
+    const Estimate all = test::estimate(scene, estimator, controls, 4, 2);
+    for (size_t k : {size_t(0), size_t(4), size_t(15)}) {
+      const Estimate one = test::estimate(scene, estimator, &controls[k], 4, 2);
+      EXPECT_LE(max_abs_difference(all.gradients[k], one.gradient()),
+                1e-12 * std::max(1.0, max_abs(one.gradient())))
+          << controls[k].name;
+    }
+  }
+}
+
+}  // namespace vg
