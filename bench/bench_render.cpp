@@ -50,14 +50,15 @@ class CoresBusy {
   std::chrono::steady_clock::time_point wall_;
 };
 
-void render(benchmark::State& state, const char* scene_name, const char* param_name, const char* estimator,
+// One request for the parameters `params` names (a --param list: names or globs).
+void render(benchmark::State& state, const char* scene_name, const char* params, const char* estimator,
             Tweak tweak) {
   const vg::Scene& scene = bench_scene(scene_name);
-  const vg::Parameter param = vg::find_parameter(scene, param_name);
   const vg::Estimator& est = vg::find_estimator(estimator);
   vg::EstimateRequest req;
   req.scene = &scene;
-  if (est.differentiates()) req.params = {param};
+  if (est.differentiates()) req.params = vg::find_parameters(scene, params);
+  state.counters["params"] = double(req.params.size());
   req.spp = 4;
   req.tiles.threads = int(state.range(0));
   if (tweak) tweak(req.options);
@@ -141,6 +142,21 @@ RENDER(glossy_edge, "fig3_glossy.json", "object.translate.x", "edge", none);
 RENDER(teapot1m_primal, "fig10_teapot_1m.json", "teapot.translate.x", "none", none);
 RENDER(teapot1m_naive, "fig10_teapot_1m.json", "teapot.translate.x", "naive", none);
 RENDER(teapot1m_reparam, "fig10_teapot_1m.json", "teapot.translate.x", "reparam", none);
+
+// Many parameters in one request (results/README.md § many parameters): K = 1, 4, 16 displacement controls of
+// many_params.json's sphere (one pass each, 1, 4 and 16 derivatives wide), and fig3_sharp's 21 pose
+// parameters (two 16-wide passes) against one of them.
+#define MANY(tag, scene, params)                                        \
+  RENDER(tag##_naive, scene, params, "naive", none);                    \
+  RENDER(tag##_reparam, scene, params, "reparam", none);                \
+  RENDER(tag##_edge, scene, params, "edge", none);                      \
+  RENDER(tag##_hybrid, scene, params, "hybrid", none);                  \
+  RENDER(tag##_fd, scene, params, "fd", none)
+MANY(displace_k1, "many_params.json", "object.displace.4.7");
+MANY(displace_k4, "many_params.json", "object.displace.[4-7].7");
+MANY(displace_k16, "many_params.json", "object.displace.*.7");
+MANY(pose_k1, "fig3_sharp.json", "object.translate.x");
+MANY(pose_k21, "fig3_sharp.json", "[!c]*.translate.?,*.rotate.?,*.scale");
 
 }  // namespace
 
