@@ -121,5 +121,6 @@ if rows is not None:
         ax.set(xscale="log", yscale="log", xlabel="K parameters", ylabel="error ÷ fd's error at equal time",
                title=f"{kind}: against fd at equal time")
     axes[0][0].legend(loc="upper left")
-    fig.legend(*axes[1][0].get_legend_handles_labels(), loc="outside lower center", ncol=len(spps) * 2)
+    fig.legend(*axes[1][0].get_legend_handles_labels(), loc="upper center", bbox_to_anchor=(0.5, 0.0),
+               ncol=4)  # below the panels (save() crops to what is drawn)
     save(fig, "many_params.png")

@@ -108,7 +108,9 @@ TEST(ManyParams, EveryEstimatorGivesEachParameterWhatItsOwnRequestGives) {
       const Estimate one = test::estimate(scene, estimator, &params[k], spp, 3);
       EXPECT_LE(relative_difference(all.gradients[k], one.gradient()), 1e-12);
       EXPECT_EQ(all.nonfinite[k], one.nonfinite[0]);
-      if (k == 0) EXPECT_LE(relative_difference(all.primal, one.primal), 1e-14);
+      if (k == 0) {
+        EXPECT_LE(relative_difference(all.primal, one.primal), 1e-14);
+      }
     }
   }
 }

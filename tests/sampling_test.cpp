@@ -397,7 +397,8 @@ TEST(SamplingBsdf, DiffuseMatchesPdf) {
 // the silhouette of a coarse smooth-shaded mesh; bsdf.h): the same value, pdf and sample as above it. Light
 // from below the shading horizon is still none.
 TEST(SamplingBsdf, DiffuseDoesNotDependOnWo) {
-  MaterialState<double> state{Vec3d(0.5), Vec3d(1.0), 0.5, 1.5};
+  MaterialState<double> state;
+  state.albedo = Vec3d(0.5), state.specular = Vec3d(1.0), state.roughness = 0.5, state.ior = 1.5;
   const Bsdf<double> bsdf(MaterialType::kDiffuse, state);
   const Vec3d below(0, 0.6, -0.8), above(0, 0.6, 0.8), wi = normalize(Vec3d(0.3, -0.2, 0.9));
   const BsdfSample<double> a = bsdf.sample(below, 0.5, 0.3, 0.7), b = bsdf.sample(above, 0.5, 0.3, 0.7);
