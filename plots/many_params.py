@@ -2,11 +2,11 @@
 """results/many_params: for each kind of parameter (displacement controls, albedo texels), K and estimator,
 the time to all K gradient images and the error over them, against fd at equal time.
 
-The error of a cell is Σ_k MAE_k / Σ_k peak_k over its K parameters (MAE_k: mean |g − ref| over every pixel;
-peak_k: max |ref|), MAE_rel pooled so that a parameter whose reference is zero in view (a control on the far
-side of the sphere) adds its error without a division by zero. Equal time: fd's error at the estimator's time,
+The error of a cell is the mean of MAE_rel over its K gradients, leaving out the parameters whose reference is
+zero everywhere in view (a control on the far side of the sphere: no relative error; counted in the table). Equal time: fd's error at the estimator's time,
 interpolated log-log between fd's own spp points for the same K (common.at_time). Writes
-plots/many_params.png and results/many_params/equal_time.md.
+plots/many_params.png, results/many_params/equal_time.md and summary.csv (what is committed of the run: its
+table.csv and cells are too large).
 """
 import collections
 import os
@@ -25,7 +25,7 @@ KINDS = ["displacement", "albedo"]
 
 
 def cell_points(rows):
-    """{(kind, estimator, K): [(spp, time_s, pooled error)]} from table.csv's rows."""
+    """{(kind, estimator, K): [(spp, time_s, mean MAE_rel, parameters with a zero reference)]}."""
     cells = collections.defaultdict(list)
     for r in rows:
         if not r["time_s"]:
@@ -35,45 +35,69 @@ def cell_points(rows):
         cells[(kind, cell, r["estimator"])].append(r)
     points = collections.defaultdict(list)
     for (kind, _, estimator), rs in cells.items():
-        error = sum(float(r["mae"]) for r in rs) / sum(float(r["ref_peak"]) for r in rs)
-        points[(kind, estimator, len(rs))].append((int(rs[0]["spp"]), float(rs[0]["time_s"]), error))
+        rel = [float(r["mae_rel"]) for r in rs if r["mae_rel"]]
+        points[(kind, estimator, len(rs))].append(
+            (int(rs[0]["spp"]), float(rs[0]["time_s"]), sum(rel) / len(rel), len(rs) - len(rel)))
     for v in points.values():
         v.sort()
     return points
 
 
+def fd_at(fd, t):
+    """fd's error at time t: (value, "exact") between its runs, (its best, "at most") past its slowest run,
+    (its fastest run's error, "at least") before its fastest run (fd has no result that fast), or None."""
+    then = at_time(fd, t)
+    if then is not None:
+        return then[0], "exact" if then[1] else "at most"
+    return (fd[0][1], "at least") if fd else None
+
+
 def equal_time(points, kind, estimator, K):
-    """[(spp, time, error, fd's error then (value, exact) or None)] for one estimator and K."""
-    fd = sorted((t, e) for _, t, e in points.get((kind, "fd", K), []))
-    return [(spp, t, e, at_time(fd, t)) for spp, t, e in points.get((kind, estimator, K), [])]
+    """[(spp, time, error, fd_at(...))] for one estimator and K."""
+    fd = sorted((t, e) for _, t, e, _ in points.get((kind, "fd", K), []))
+    return [(spp, t, e, fd_at(fd, t)) for spp, t, e, _ in points.get((kind, estimator, K), [])]
+
+
+def beats(e, fd_then):
+    """The estimator's error e is below fd's at the same time, provably from the sweep."""
+    return fd_then is not None and fd_then[1] != "at most" and e < fd_then[0]
+
+
+def then_text(fd_then):
+    if fd_then is None:
+        return "—"
+    return {"exact": "", "at most": "≤ ", "at least": "≥ "}[fd_then[1]] + f"{fd_then[0]:.4f}"
 
 
 def ratio_text(e, fd_then):
     if fd_then is None:
         return "—"
-    return f"{e / fd_then[0]:.2f}" if fd_then[1] else f"≥ {e / fd_then[0]:.2f}"
+    return {"exact": "", "at most": "≥ ", "at least": "≤ "}[fd_then[1]] + f"{e / fd_then[0]:.2f}"
 
 
 rows = read_table("many_params")
 if rows is not None:
     points = cell_points(rows)
     Ks = sorted({K for (_, _, K) in points})
-    spps = sorted({spp for v in points.values() for spp, _, _ in v})
+    spps = sorted({p[0] for v in points.values() for p in v})
+    zero = {(kind, K): p[3] for (kind, _, K), v in points.items() for p in v}
     lines = ["# many_params: K parameters in one request, against fd at equal time", "",
-             "From table.csv (`plots/many_params.py`). error = Σ MAE / Σ peak over the K gradients of a cell; "
+             "From table.csv (`plots/many_params.py`). error = MAE_rel averaged over the K gradients of a cell "
+             "(without those whose reference is zero in view); "
              "fd then: fd's error at the same time for the same K, log-log between its spp points (≤: past "
-             "fd's slowest run, its last error bounds it; —: faster than fd's fastest run). ratio < 1: the "
-             "estimator beats fd at equal time.", ""]
+             "fd's slowest run, its best error bounds it; ≥: faster than fd's fastest run, which fd cannot "
+             "match, so its fastest run's error bounds it from below). ratio < 1: the estimator beats fd at "
+             "equal time.", ""]
     crossover_lines = []
     for kind in KINDS:
-        lines += [f"## {kind}", "", "| K | estimator | spp | time (s) | error | fd then | ratio |",
-                  "|---|---|---|---|---|---|---|"]
+        lines += [f"## {kind}", ""]
+        lines += [f"K = {K}: {zero[(kind, K)]} of the {K} references are zero in view." for K in Ks
+                  if zero.get((kind, K))]
+        lines += ["", "| K | estimator | spp | time (s) | error | fd then | ratio |", "|---|---|---|---|---|---|---|"]
         for K in Ks:
             for est in ESTIMATORS[:-1]:
                 for spp, t, e, fd_then in equal_time(points, kind, est, K):
-                    then = "—" if fd_then is None else (f"{fd_then[0]:.4f}" if fd_then[1] else
-                                                        f"≤ {fd_then[0]:.4f}")
-                    lines.append(f"| {K} | {est} | {spp} | {t:.3f} | {e:.4f} | {then} | "
+                    lines.append(f"| {K} | {est} | {spp} | {t:.3f} | {e:.4f} | {then_text(fd_then)} | "
                                  f"{ratio_text(e, fd_then)} |")
         lines.append("")
         for est in ESTIMATORS[:-1]:
@@ -83,7 +107,7 @@ if rows is not None:
                 for K in Ks:
                     for s, t, e, fd_then in equal_time(points, kind, est, K):
                         if s == spp:
-                            wins[K] = fd_then is not None and e < fd_then[0]
+                            wins[K] = beats(e, fd_then)
                 crossover = None
                 for K in reversed(Ks):
                     if not wins.get(K, False):
@@ -94,6 +118,13 @@ if rows is not None:
     lines += ["## Crossover", "", "The smallest K from which on each estimator beats fd at equal time (at every "
               "larger K of the sweep too).", "", "| kind | estimator | spp | crossover K |", "|---|---|---|---|"]
     lines += crossover_lines
+    # The per-cell summary this chart and equal_time.md are drawn from, small enough to commit (table.csv holds
+    # one row per estimator and parameter: 10,230 rows, 3 MB).
+    with open(os.path.join(results_dir("many_params"), "summary.csv"), "w") as f:
+        f.write("kind,K,estimator,spp,time_s,mean_mae_rel,zero_references\n")
+        for (kind, est, K), v in sorted(points.items()):
+            for spp, t, e, zero_refs in v:
+                f.write(f"{kind},{K},{est},{spp},{t},{e},{zero_refs}\n")
     out = os.path.join(results_dir("many_params"), "equal_time.md")
     with open(out, "w") as f:
         f.write("\n".join(lines) + "\n")
@@ -104,7 +135,7 @@ if rows is not None:
     for col, kind in enumerate(KINDS):
         ax = axes[0][col]
         for est in ESTIMATORS:
-            pts = [(K, t) for K in Ks for spp, t, _ in points.get((kind, est, K), []) if spp == mid]
+            pts = [(K, p[1]) for K in Ks for p in points.get((kind, est, K), []) if p[0] == mid]
             if pts:
                 ax.plot(*zip(*pts), "o-", color=COLOURS[est], label=est)
         ax.set(xscale="log", yscale="log", xlabel="K parameters", ylabel=f"time for all K gradients (s), {mid} spp",

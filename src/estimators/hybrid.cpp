@@ -37,17 +37,17 @@ Estimate HybridEstimator::run(const EstimateRequest& r) const {
                        });
   // The pixel integral's boundary term, exactly as the edge estimator computes it (same samples for a seed).
   if (!opt.primary) return e;
-  for_each_param_pass(r.params, [&](auto width, const ParamPass& pass, std::span<const Parameter> params) {
-    using T = Jet<decltype(width)::value>;
-    const SceneState<T> state = scene_state_seeded<T>(scene, params);
-    TileOptions tiles = r.tiles;
-    tiles.label = "hybrid primary edges " + params_label(params);
-    RenderStats stats;
-    add_primary_boundary(scene, *set, state, *state0, accel, opt.primary_spp > 0 ? opt.primary_spp : r.spp,
-                         r.seed, tiles, std::span<Image>(e.gradients).subspan(pass.first, pass.count), stats);
-    e.rays += stats.rays;
-    for (size_t k = 0; k < pass.count; ++k) e.nonfinite[pass.first + k] += stats.nonfinite_of(int(k));
-  });
+  for_each_seeded_pass(scene, r.params, r.tiles, "hybrid primary edges ",
+                       [&](const auto& state, const ParamPass& pass, const TileOptions& tiles) {
+                         RenderStats stats;
+                         add_primary_boundary(scene, *set, state, *state0, accel,
+                                              opt.primary_spp > 0 ? opt.primary_spp : r.spp, r.seed, tiles,
+                                              std::span<Image>(e.gradients).subspan(pass.first, pass.count),
+                                              stats);
+                         e.rays += stats.rays;
+                         for (size_t k = 0; k < pass.count; ++k)
+                           e.nonfinite[pass.first + k] += stats.nonfinite_of(int(k));
+                       });
   return e;
 }
 

@@ -11,13 +11,11 @@ Estimate NaiveEstimator::run(const EstimateRequest& r) const {
   Estimate e = estimate_for(r.params.size());
   // Each pass carries up to its width of the parameters as dual variables: every quantity one of them moves
   // carries that tangent at θ₀ = 0, in its own derivative component.
-  for_each_param_pass(r.params, [&](auto width, const ParamPass& pass, std::span<const Parameter> params) {
-    using T = Jet<decltype(width)::value>;
-    const SceneState<T> state = scene_state_seeded<T>(scene, params);
-    TileOptions tiles = r.tiles;
-    tiles.label = "naive " + params_label(params);
-    add_pass(e, render_image(scene, state, accel, r.spp, r.seed, tiles), pass.first, pass.count);
-  });
+  for_each_seeded_pass(scene, r.params, r.tiles, "naive ",
+                       [&](const auto& state, const ParamPass& pass, const TileOptions& tiles) {
+                         add_pass(e, render_image(scene, state, accel, r.spp, r.seed, tiles), pass.first,
+                                  pass.count);
+                       });
   return e;
 }
 

@@ -2,12 +2,13 @@
 // Many parameters in few renders: a list of K parameters is rendered in passes, each carrying the
 // derivatives of up to kMaxJetWidth of them at once in Jet<N> (N one of the compiled kJetWidths). A pass of
 // width N costs more than a single-parameter pass but much less than N of them (bench_render.cpp,
-// render/*_width/*): passes of the widest width while 16 or more remain, then one pass of the narrowest
+// render/displace_k*): passes of the widest width while 16 or more remain, then one pass of the narrowest
 // width that holds the rest, its unused components left at zero.
 #include <span>
 #include <string>
 #include <vector>
 
+#include "core/parallel_tiles.h"
 #include "core/scalar.h"
 #include "scene/parameters.h"
 
@@ -48,6 +49,21 @@ void for_each_param_pass(std::span<const Parameter> params, F&& f) {
 inline std::string params_label(std::span<const Parameter> params) {
   if (params.empty()) return "";
   return params[0].name + (params.size() > 1 ? " and " + std::to_string(params.size() - 1) + " more" : "");
+}
+
+/// for_each_param_pass with what every estimator's pass starts from: the θ₀ scene with the pass's parameters
+/// seeded (a SceneState<Jet<N>>; its scalar type is SceneState::Scalar) and the request's tile options,
+/// labelled `label` and the pass's parameters for the progress line. f(state, pass, tiles).
+template <class F>
+void for_each_seeded_pass(const Scene& scene, std::span<const Parameter> params, const TileOptions& tiles,
+                          const std::string& label, F&& f) {
+  for_each_param_pass(params, [&](auto width, const ParamPass& pass, std::span<const Parameter> in_pass) {
+    const SceneState<Jet<decltype(width)::value>> state =
+        scene_state_seeded<Jet<decltype(width)::value>>(scene, in_pass);
+    TileOptions labelled = tiles;
+    labelled.label = label + params_label(in_pass);
+    f(state, pass, labelled);
+  });
 }
 
 }  // namespace vg

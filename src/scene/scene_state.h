@@ -37,6 +37,7 @@ struct CameraState {
 
 template <class T>
 struct SceneState {
+  using Scalar = T;
   std::vector<std::vector<Vec3<T>>> positions;  ///< per mesh
   std::vector<std::vector<Vec3<T>>> normals;    ///< per mesh, empty for flat-shaded meshes
   std::vector<MaterialState<T>> materials;
@@ -75,11 +76,11 @@ template <class T>
 bool only_geometry_moves(const SceneState<T>& s) {
   // MaterialState: 8 numbers, the microfacet distribution (a discrete choice no parameter moves), the
   // texels and their grid size.
-  static_assert(sizeof(MaterialState<double>) ==
-                        9 * sizeof(double) + sizeof(std::vector<Vec3d>) + 2 * sizeof(int) &&
-                    sizeof(EmitterState<double>) == 6 * sizeof(double) &&
-                    sizeof(CameraState<double>) == 14 * sizeof(double),
-                "a new material, emitter or camera quantity must be checked here");
+  static_assert(
+      sizeof(MaterialState<double>) == 9 * sizeof(double) + sizeof(std::vector<Vec3d>) + 2 * sizeof(int) &&
+          sizeof(EmitterState<double>) == 6 * sizeof(double) &&
+          sizeof(CameraState<double>) == 14 * sizeof(double),
+      "a new material, emitter or camera quantity must be checked here");
   for (const MaterialState<T>& m : s.materials) {
     if (has_derivative(m.albedo) || has_derivative(m.roughness) || has_derivative(m.specular) ||
         has_derivative(m.ior))

@@ -28,41 +28,39 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
   SceneState<double> state0;
   std::unique_ptr<EdgeTree> tree;  // built once per run (the scene at θ₀), shared by every path vertex
   Estimate e = estimate_for(r.params.size());
-  for_each_param_pass(r.params, [&](auto width, const ParamPass& pass, std::span<const Parameter> params) {
-    using T = Jet<decltype(width)::value>;
-    const SceneState<T> state = scene_state_seeded<T>(scene, params);
-    TileOptions tiles = r.tiles;
-    tiles.label = "edge interior " + params_label(params);
-    // Interior term: the naive estimator, on the same samples naive would use. Beside it: the set-up (serial,
-    // 8 % of a one-thread run; the first pass only) and the primary pass, whose splatting is serial where a
-    // scene's silhouette lies in a few rows of the image: beside the interior's tiles, the thread left idle
-    // picks up tiles instead. The primary term goes to images of its own, added when both are done (the
-    // same sum for every thread count). The secondary pass comes after: run beside the interior too, it made
-    // glossy edge renders 1.06–1.09× slower on two threads.
-    RenderOutput interior;
-    std::vector<Image> primary(pass.count, Image(scene.camera.width, scene.camera.height));
-    RenderStats boundary;
-    tbb::parallel_invoke([&] { interior = render_image(scene, state, accel, r.spp, r.seed, tiles); },
-                         [&] {
-                           if (!set) {
-                             set = extract_edges(scene);  // refuses non-manifold meshes by name
-                             state0 = lift<double>(scene);
-                             if (opt.secondary && opt.hierarchy)
-                               tree = std::make_unique<EdgeTree>(scene, *set);
-                           }
-                           if (opt.primary)
-                             add_primary_boundary(scene, *set, state, state0, accel,
-                                                  opt.primary_spp > 0 ? opt.primary_spp : r.spp, r.seed,
-                                                  tiles, std::span<Image>(primary), boundary);
-                         });
-    for (size_t k = 0; k < pass.count; ++k) interior.derivatives[k] += primary[k];
-    if (opt.secondary)
-      add_secondary_boundary(scene, *set, tree.get(), state, state0, accel,
-                             opt.secondary_spp > 0 ? opt.secondary_spp : r.spp, r.seed, tiles,
-                             std::span<Image>(interior.derivatives).first(pass.count), boundary);
-    interior.stats.add(boundary);
-    add_pass(e, std::move(interior), pass.first, pass.count);
-  });
+  for_each_seeded_pass(
+      scene, r.params, r.tiles, "edge interior ",
+      [&](const auto& state, const ParamPass& pass, const TileOptions& tiles) {
+        // Interior term: the naive estimator, on the same samples naive would use. Beside it: the set-up
+        // (serial, 8 % of a one-thread run; the first pass only) and the primary pass, whose splatting is
+        // serial where a scene's silhouette lies in a few rows of the image: beside the interior's tiles, the
+        // thread left idle picks up tiles instead. The primary term goes to images of its own, added when
+        // both are done (the same sum for every thread count). The secondary pass comes after: run beside the
+        // interior too, it made glossy edge renders 1.06–1.09× slower on two threads.
+        RenderOutput interior;
+        std::vector<Image> primary(pass.count, Image(scene.camera.width, scene.camera.height));
+        RenderStats boundary;
+        tbb::parallel_invoke([&] { interior = render_image(scene, state, accel, r.spp, r.seed, tiles); },
+                             [&] {
+                               if (!set) {
+                                 set = extract_edges(scene);  // refuses non-manifold meshes by name
+                                 state0 = lift<double>(scene);
+                                 if (opt.secondary && opt.hierarchy)
+                                   tree = std::make_unique<EdgeTree>(scene, *set);
+                               }
+                               if (opt.primary)
+                                 add_primary_boundary(scene, *set, state, state0, accel,
+                                                      opt.primary_spp > 0 ? opt.primary_spp : r.spp, r.seed,
+                                                      tiles, std::span<Image>(primary), boundary);
+                             });
+        for (size_t k = 0; k < pass.count; ++k) interior.derivatives[k] += primary[k];
+        if (opt.secondary)
+          add_secondary_boundary(scene, *set, tree.get(), state, state0, accel,
+                                 opt.secondary_spp > 0 ? opt.secondary_spp : r.spp, r.seed, tiles,
+                                 std::span<Image>(interior.derivatives).first(pass.count), boundary);
+        interior.stats.add(boundary);
+        add_pass(e, std::move(interior), pass.first, pass.count);
+      });
   return e;
 }
 

@@ -78,19 +78,19 @@ Estimate run_reparam(const EstimateRequest& r, const ReparamOptions& opt, const 
   const PixelFilter filter(scene.camera.filter);
   const SceneState<double> state0 = lift<double>(scene);
   Estimate e = estimate_for(r.params.size());
-  for_each_param_pass(r.params, [&](auto width, const ParamPass& pass, std::span<const Parameter> params) {
-    using T = Jet<decltype(width)::value>;
-    const SceneState<T> state = scene_state_seeded<T>(scene, params);
-    const ReparamTracer<T> tracer(scene, state, state0, accel, filter, opt, correction_for(opt.kappa));
-    TileOptions tiles = r.tiles;
-    tiles.label = (opt.pixel ? "reparam " : "reparam (no pixel) ") + params_label(params);
-    add_pass(e,
-             render_samples<T>(scene, r.spp, tiles,
-                               [&](int x, int y, uint64_t pixel, int s, uint64_t& rays) {
-                                 return tracer.sample_pixel(x, y, r.seed, pixel, s, rays);
-                               }),
-             pass.first, pass.count);
-  });
+  const char* label = opt.pixel ? "reparam " : "reparam (no pixel) ";
+  for_each_seeded_pass(
+      scene, r.params, r.tiles, label,
+      [&](const auto& state, const ParamPass& pass, const TileOptions& tiles) {
+        using T = typename std::decay_t<decltype(state)>::Scalar;
+        const ReparamTracer<T> tracer(scene, state, state0, accel, filter, opt, correction_for(opt.kappa));
+        add_pass(e,
+                 render_samples<T>(scene, r.spp, tiles,
+                                   [&](int x, int y, uint64_t pixel, int s, uint64_t& rays) {
+                                     return tracer.sample_pixel(x, y, r.seed, pixel, s, rays);
+                                   }),
+                 pass.first, pass.count);
+      });
   return e;
 }
 
