@@ -146,11 +146,11 @@ RENDER(teapot1m_reparam, "fig10_teapot_1m.json", "teapot.translate.x", "reparam"
 // Many parameters in one request (results/README.md § many parameters): K = 1, 4, 16 displacement controls of
 // many_params.json's sphere (one pass each, 1, 4 and 16 derivatives wide), and fig3_sharp's 21 pose
 // parameters (two 16-wide passes) against one of them.
-#define MANY(tag, scene, params)                                        \
-  RENDER(tag##_naive, scene, params, "naive", none);                    \
-  RENDER(tag##_reparam, scene, params, "reparam", none);                \
-  RENDER(tag##_edge, scene, params, "edge", none);                      \
-  RENDER(tag##_hybrid, scene, params, "hybrid", none);                  \
+#define MANY(tag, scene, params)                         \
+  RENDER(tag##_naive, scene, params, "naive", none);     \
+  RENDER(tag##_reparam, scene, params, "reparam", none); \
+  RENDER(tag##_edge, scene, params, "edge", none);       \
+  RENDER(tag##_hybrid, scene, params, "hybrid", none);   \
   RENDER(tag##_fd, scene, params, "fd", none)
 MANY(displace_k1, "many_params.json", "object.displace.4.7");
 MANY(displace_k4, "many_params.json", "object.displace.[4-7].7");

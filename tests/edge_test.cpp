@@ -197,8 +197,9 @@ TEST(EdgeSampling, CoarseSmoothSphereAgainstTheSkyMatchesFd) {
   const Image ref = test::fd_reference_image(scene, p, 8192, 0.02);
   const double edge = projection(test::estimate(scene, "edge", &p, 256, 1).gradient(), ref);
   const double naive = projection(test::estimate(scene, "naive", &p, 256, 1).gradient(), ref);
-  std::printf("[ measured ] coarse sphere against the sky, translate.x: projection on fd edge %.4f, naive %.4f\n",
-              edge, naive);
+  std::printf(
+      "[ measured ] coarse sphere against the sky, translate.x: projection on fd edge %.4f, naive %.4f\n",
+      edge, naive);
   EXPECT_NEAR(edge, 1.0, 0.05);
   EXPECT_LT(std::abs(naive), 0.1);
 }

@@ -6,11 +6,11 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "core/atomic_file.h"
 #include "estimators/estimator.h"
 #include "metrics/error_metrics.h"
 #include "scene/parameters.h"
 #include "scene/scene_loader.h"
-#include "core/atomic_file.h"
 #include "test_util.h"
 
 namespace vg {
@@ -30,10 +30,11 @@ double max_abs_difference(const Image& a, const Image& b) {
 
 std::string scene_error(const std::string& materials, const std::string& object_shape) {
   try {
-    load_scene_from_text(R"({"camera": {"look_at": {"origin": [0, 0, 4], "target": [0, 0, 0], "up": [0, 1, 0]}, "size": [8, 8]},
-                               "materials": )" + materials +
-                             R"(, "objects": {"a": {"shape": )" + object_shape + R"(, "material": "m"}}})",
-                         "bad.json");
+    load_scene_from_text(
+        R"({"camera": {"look_at": {"origin": [0, 0, 4], "target": [0, 0, 0], "up": [0, 1, 0]}, "size": [8, 8]},
+                               "materials": )" +
+            materials + R"(, "objects": {"a": {"shape": )" + object_shape + R"(, "material": "m"}}})",
+        "bad.json");
   } catch (const std::exception& e) {
     return e.what();
   }
@@ -57,14 +58,16 @@ TEST(GridParameters, AreListedAndBadGridsAreRefusedByName) {
                         R"({"generator": "rectangle"})")
                 .find("materials.m.albedo.texture.resolution"),
             std::string::npos);
-  EXPECT_NE(scene_error(R"({"m": {"type": "diffuse", "albedo": {"texture": {"resolution": [4, 4], "value": 2}}}})",
-                        R"({"generator": "rectangle"})")
-                .find("value"),
-            std::string::npos);
-  EXPECT_NE(scene_error(R"({"m": {"type": "diffuse", "albedo": {"texture": {"resolution": [4, 4]}, "x": 1}}})",
-                        R"({"generator": "rectangle"})")
-                .find("x"),
-            std::string::npos);
+  EXPECT_NE(
+      scene_error(R"({"m": {"type": "diffuse", "albedo": {"texture": {"resolution": [4, 4], "value": 2}}}})",
+                  R"({"generator": "rectangle"})")
+          .find("value"),
+      std::string::npos);
+  EXPECT_NE(
+      scene_error(R"({"m": {"type": "diffuse", "albedo": {"texture": {"resolution": [4, 4]}, "x": 1}}})",
+                  R"({"generator": "rectangle"})")
+          .find("x"),
+      std::string::npos);
   EXPECT_NE(scene_error(diffuse, sphere + R"(, "displace": {"controls": [4, 4], "amplitude": 0.1}})")
                 .find("not both"),
             std::string::npos);
@@ -101,8 +104,10 @@ TEST(GridParameters, TexelGradientsEqualFiniteDifferences) {
   std::printf("%s at 64 spp: MAE_rel reparam %.4f, naive %.4f\n", texels[0].name.c_str(), reparam, naive);
   EXPECT_LT(reparam, 1.5 * naive);
 
-  const Estimate apart = test::estimate(scene, "naive", find_parameters(scene, "floor_white.albedo.7.7,"
-                                                                               "floor_white.albedo.0.0"),
+  const Estimate apart = test::estimate(scene, "naive",
+                                        find_parameters(scene,
+                                                        "floor_white.albedo.7.7,"
+                                                        "floor_white.albedo.0.0"),
                                         16, 1);
   ASSERT_GT(max_abs(apart.gradients[0]), 1e-3);
   ASSERT_GT(max_abs(apart.gradients[1]), 1e-4);

@@ -89,13 +89,14 @@ TEST(ManyParams, ParamListsWithGlobs) {
 // and fd trace the same samples whatever the parameters (paths without derivatives are shaded in double from
 // the state's own values, by a different route when the parameter set moves more meshes), and edge's and
 // hybrid's edge set covers every mesh whichever parameters are asked for, so their boundary samples do not
-// depend on the parameter set either (the z-test is for sampling that would; none does). K = 18 takes two passes (16, then 2 in a width of 4); the list mixes
-// geometry, material, emitter and camera parameters.
+// depend on the parameter set either (the z-test is for sampling that would; none does). K = 18 takes
+// two passes (16, then 2 in a width of 4); the list mixes geometry, material, emitter and camera parameters.
 TEST(ManyParams, EveryEstimatorGivesEachParameterWhatItsOwnRequestGives) {
   const Scene scene = test::small_scene("fig3_shadow.json", 12);
   const std::vector<Parameter> params =
-      find_parameters(scene, "object.translate.*,object.rotate.*,object.scale,floor.translate.?,light.translate.z,"
-                             "camera.translate.x,*.albedo,light.radiance,floor.rotate.z,floor.scale,light.scale");
+      find_parameters(scene,
+                      "object.translate.*,object.rotate.*,object.scale,floor.translate.?,light.translate.z,"
+                      "camera.translate.x,*.albedo,light.radiance,floor.rotate.z,floor.scale,light.scale");
   ASSERT_EQ(params.size(), 18u);
   for (const char* estimator : {"naive", "fd", "reparam", "edge", "hybrid"}) {
     SCOPED_TRACE(estimator);
@@ -120,8 +121,10 @@ TEST(ManyParams, EveryEstimatorGivesEachParameterWhatItsOwnRequestGives) {
 TEST(ManyParams, CommandLineTakesListsAndGlobs) {
   const auto dir = test::fresh_dir("many-params-cli");
   const std::string scene = test::scene_path("fig3_sharp.json");
-  const test::CommandResult r = test::run_visgrad("render " + scene + " --estimator naive --param 'object.translate.*' "
-                                                  "--size 8x8 --spp 1 --quiet --out " + (dir / "r").string());
+  const test::CommandResult r = test::run_visgrad("render " + scene +
+                                                  " --estimator naive --param 'object.translate.*' "
+                                                  "--size 8x8 --spp 1 --quiet --out " +
+                                                  (dir / "r").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* axis : {"x", "y", "z"}) {
     EXPECT_TRUE(std::filesystem::exists(dir / "r" / ("grad_object.translate." + std::string(axis) + ".exr")));
@@ -135,7 +138,8 @@ TEST(ManyParams, CommandLineTakesListsAndGlobs) {
   EXPECT_EQ(run["nonfinite_per_param"]["object.translate.y"], 0);
 
   const test::CommandResult c =
-      test::run_visgrad("compare " + scene + " --estimators naive,fd --param object.translate.x,object.scale "
+      test::run_visgrad("compare " + scene +
+                        " --estimators naive,fd --param object.translate.x,object.scale "
                         "--size 8x8 --spp 2 --reference-spp 16 --json --quiet --cache '' --out " +
                         (dir / "c").string());
   ASSERT_EQ(c.exit_code, 0) << c.err;
@@ -152,8 +156,10 @@ TEST(ManyParams, CommandLineTakesListsAndGlobs) {
   EXPECT_EQ(csv[0][1], "param");
   EXPECT_EQ(csv[4][1], "object.scale");
 
-  const test::CommandResult bad = test::run_visgrad("render " + scene + " --param 'object.translate.x,nope*' "
-                                                    "--size 8x8 --spp 1 --quiet --out " + (dir / "bad").string());
+  const test::CommandResult bad = test::run_visgrad("render " + scene +
+                                                    " --param 'object.translate.x,nope*' "
+                                                    "--size 8x8 --spp 1 --quiet --out " +
+                                                    (dir / "bad").string());
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("'nope*' matches no parameter"), std::string::npos) << bad.err;
   EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1);

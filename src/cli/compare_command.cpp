@@ -188,7 +188,8 @@ void run_compare(const CompareOptions& o) {
     const fs::path dir(o.common.out);
     write_text_file((dir / "compare.json").string(), j.dump(2) + "\n");
     std::ostringstream csv, md;
-    csv << "estimator,param,spp,runs,time_s,mae_rel,rmse,bias_rel,std_rel,max_rel,proj,mae,ref_peak,nonfinite,"
+    csv << "estimator,param,spp,runs,time_s,mae_rel,rmse,bias_rel,std_rel,max_rel,proj,mae,ref_peak,"
+           "nonfinite,"
            "refused\n";
     md << "# " << (K == 1 ? params[0].name : std::to_string(K) + " parameters") << " on "
        << o.common.scene_path << "\n\n"
@@ -210,8 +211,8 @@ void run_compare(const CompareOptions& o) {
       std::string std_rel = r.stats.std_rel >= 0 ? std::to_string(r.stats.std_rel) : "";
       csv << r.name << ',' << r.param << ',' << r.spp << ',' << r.stats.runs << ',' << r.time_s << ','
           << r.stats.mae_rel << ',' << r.stats.rmse << ',' << r.stats.bias_rel << ',' << std_rel << ','
-          << r.stats.max_rel << ',' << r.stats.projection << ',' << r.stats.mae << ',' << r.stats.ref_peak << ','
-          << r.nonfinite << ",\n";
+          << r.stats.max_rel << ',' << r.stats.projection << ',' << r.stats.mae << ',' << r.stats.ref_peak
+          << ',' << r.nonfinite << ",\n";
       char line[512];
       std::snprintf(
           line, sizeof line, "| %s | %s | %d | %d | %.3f | %.4f | %.4g | %.4f | %s | %.3g | %.3f | %llu |\n",

@@ -84,7 +84,8 @@ void run_render(const RenderOptions& o) {
 
 void add_render_command(CLI::App& app) {
   static RenderOptions o;
-  auto* cmd = app.add_subcommand("render", "render the primal image and, with --param, one gradient image per parameter");
+  auto* cmd = app.add_subcommand(
+      "render", "render the primal image and, with --param, one gradient image per parameter");
   add_common_options(*cmd, o.common, "results/render");
   cmd->add_option("--estimator", o.estimator,
                   "gradient estimator (see 'visgrad estimators'; default naive with --param, else none)");

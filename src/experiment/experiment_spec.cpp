@@ -171,7 +171,8 @@ std::vector<Cell> expand_cells(const ExperimentSpec& spec) {
         for (const auto& group : groups) {
           Cell c;
           c.scene = &scene, c.params = params, c.spp = spp, c.variants = group;
-          // Several entries may render the same scene with as many parameters: the first one tells them apart.
+          // Several entries may render the same scene with as many parameters: the first one tells them
+          // apart.
           const std::string what =
               params.size() == 1 ? params[0] : params[0] + "_" + std::to_string(params.size()) + "params";
           c.id = sanitize(scene.name + "__" + what + "__spp" + std::to_string(spp));

@@ -76,7 +76,7 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
           "cells/" + c.id + "/gradients" + (c.params.size() == 1 ? "" : "_" + param) + ".png";
       const json* ref = &results[i].at("reference");
       if (const auto refs = results[i].find("references"); refs != results[i].end())  // not a copy: ref
-        for (const json& candidate : *refs)                                             // points into it
+        for (const json& candidate : *refs)                                           // points into it
           if (candidate.value("param", "") == param) ref = &candidate;
       for (const auto* v : c.variants) {
         const auto it = std::find_if(rs.begin(), rs.end(), [&](const json& r) {
@@ -92,8 +92,8 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
             << csv_value(r.at("rmse")) << ',' << csv_value(r.at("bias_rel")) << ','
             << csv_value(r.at("std_rel")) << ',' << csv_value(r.value("max_rel", json())) << ','
             << csv_value(r.value("proj", json())) << ',' << csv_value(r.value("mae", json())) << ','
-            << csv_value(r.value("ref_peak", json())) << ',' << r.at("nonfinite") << ',' << ref->at("spp") << ','
-            << ref->at("time_s") << ',' << (refused.empty() ? images : "") << ','
+            << csv_value(r.value("ref_peak", json())) << ',' << r.at("nonfinite") << ',' << ref->at("spp")
+            << ',' << ref->at("time_s") << ',' << (refused.empty() ? images : "") << ','
             << (refused.empty() ? "" : csv_value(refused)) << ','
             << csv_value(results[i].value("triangles", json())) << ','
             << csv_value(results[i].value("edges", json())) << "\n";

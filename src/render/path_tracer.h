@@ -131,7 +131,8 @@ class PathTracer {
           const int material = scene_.meshes[rh[i].mesh].material;
           if (depth + 2 > max_depth || material < 0) return;
           const auto& x = vertices.emplace_back(*this, k, material, hit, wo_world, rngs[k], depth);
-          if (!x.es.valid || !geometry_allows(bsdf_of<U>(material, x.hit), x.sf.ng, wo_world, x.es.wi)) return;
+          if (!x.es.valid || !geometry_allows(bsdf_of<U>(material, x.hit), x.sf.ng, wo_world, x.es.wi))
+            return;
           const std::optional<Ray> r = shadow_ray_towards(x.hit, x.sf, value(x.es.wi), value(x.es.distance));
           if (!r) return;
           shadow[n_shadow] = *r;

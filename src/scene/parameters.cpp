@@ -163,7 +163,8 @@ bool reshapes_mesh(const Parameter& p) {
 }
 
 void recompute_normals_of(const Scene& scene, int mesh, auto& s) {
-  if (!s.normals[mesh].empty()) recompute_smooth_normals(scene.meshes[mesh], s.positions[mesh], s.normals[mesh]);
+  if (!s.normals[mesh].empty())
+    recompute_smooth_normals(scene.meshes[mesh], s.positions[mesh], s.normals[mesh]);
 }
 
 // apply_parameter without the normals' recomputation.

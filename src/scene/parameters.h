@@ -30,7 +30,7 @@ struct Parameter {
   std::string name;
   ParamKind kind;
   int target = -1;  ///< mesh, material or emitter index
-  int axis = 0;  ///< 0, 1, 2 for x, y, z; the control node or texel j·nx + i for the grid kinds
+  int axis = 0;     ///< 0, 1, 2 for x, y, z; the control node or texel j·nx + i for the grid kinds
   /// True when θ moves a visibility discontinuity (silhouettes, shadows): naive AD misses a term.
   bool moves_discontinuity = false;
   std::string unit;  ///< what one unit of θ is

@@ -19,10 +19,10 @@ struct HeightControls {
 };
 
 /// A displacement map's control grid (shape key "displace": {"controls": [nx, ny], "scale": s}): parameter
-/// <object>.displace.<i>.<j> moves every vertex by θ times the bilinear hat weight of control node (i, j) at the
-/// vertex's uv along `direction` (its θ₀ normal times s, object units taken to world space). Vertices at one
-/// position (uv seams) share the first one's uv and their summed normal, so no crack opens; on the sphere,
-/// whose uv is longitude and colatitude, u wraps (node nx is node 0).
+/// <object>.displace.<i>.<j> moves every vertex by θ times the bilinear hat weight of control node (i, j) at
+/// the vertex's uv along `direction` (its θ₀ normal times s, object units taken to world space). Vertices at
+/// one position (uv seams) share the first one's uv and their summed normal, so no crack opens; on the
+/// sphere, whose uv is longitude and colatitude, u wraps (node nx is node 0).
 struct DisplacementControls {
   int nx = 0, ny = 0;  ///< control nodes per side (0: no displacement parameters)
   bool wrap_u = false;
@@ -40,7 +40,7 @@ struct Mesh {
   int material = -1;  ///< index into Scene::materials; -1: black (an emitter that reflects nothing)
   int emitter = -1;   ///< index into Scene::emitters when the object emits
   Vec3d centre;       ///< centre of the bounding box: the pivot of rotate and scale parameters
-  HeightControls height_controls;  ///< heightfields with "controls" only
+  HeightControls height_controls;     ///< heightfields with "controls" only
   DisplacementControls displacement;  ///< shapes with "displace": {"controls"} only
 };
 
@@ -60,11 +60,11 @@ struct AlbedoTexture {
 struct Material {
   std::string name;
   MaterialType type = MaterialType::kDiffuse;
-  Color albedo{0.5};     ///< diffuse (uniform; ignored where `texture` is set)
+  Color albedo{0.5};      ///< diffuse (uniform; ignored where `texture` is set)
   AlbedoTexture texture;  ///< diffuse
-  double roughness = 0;  ///< microfacet α (roughconductor, roughdielectric)
-  Color specular{1.0};   ///< roughconductor: Fresnel reflectance at normal incidence (Schlick)
-  double ior = 1.5;      ///< roughdielectric: interior / exterior index of refraction
+  double roughness = 0;   ///< microfacet α (roughconductor, roughdielectric)
+  Color specular{1.0};    ///< roughconductor: Fresnel reflectance at normal incidence (Schlick)
+  double ior = 1.5;       ///< roughdielectric: interior / exterior index of refraction
   /// roughconductor, roughdielectric
   MicrofacetDistribution distribution = MicrofacetDistribution::kGgx;
 };

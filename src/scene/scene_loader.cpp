@@ -82,12 +82,14 @@ ShapeModifiers read_modifiers(JsonObject& sh) {
   if (sh.get("displace")) {
     JsonObject d = sh.object("displace");
     if (const json* c = d.get("controls")) {
-      if (d.has("amplitude")) d.fail("controls", "give amplitude (random) or controls (parameters), not both");
+      if (d.has("amplitude"))
+        d.fail("controls", "give amplitude (random) or controls (parameters), not both");
       if (!c->is_array() || c->size() != 2 || !integer_in((*c)[0], 2, 64) || !integer_in((*c)[1], 2, 64))
         d.fail("controls", "expected [nx, ny], control nodes per side, each 2–64");
       m.controls_nx = (*c)[0].get<int>(), m.controls_ny = (*c)[1].get<int>();
       m.controls_scale = d.number("scale", 0.1);
-      if (!(m.controls_scale > 0 && m.controls_scale <= 1)) d.fail("scale", "must be in (0, 1] (object units)");
+      if (!(m.controls_scale > 0 && m.controls_scale <= 1))
+        d.fail("scale", "must be in (0, 1] (object units)");
       d.finish();
       return m;
     }
@@ -124,8 +126,9 @@ ShapeData apply_modifiers(const JsonObject& sh, const ShapeModifiers& m, ShapeDa
 DisplacementControls object_displacement(ShapeData& s, const ShapeModifiers& m, bool sphere,
                                          const JsonObject& sh) {
   if (!sphere && s.uvs.empty())
-    sh.fail("displace", "controls need the shape's uv: the sphere, or a generator with uv (rectangle, disk, "
-                        "cylinder, teapot; not after \"subdivide\")");
+    sh.fail("displace",
+            "controls need the shape's uv: the sphere, or a generator with uv (rectangle, disk, "
+            "cylinder, teapot; not after \"subdivide\")");
   if (s.normals.empty()) set_smooth_normals(s);
   DisplacementControls dc;
   dc.nx = m.controls_nx, dc.ny = m.controls_ny, dc.wrap_u = sphere;
