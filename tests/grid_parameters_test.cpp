@@ -81,7 +81,8 @@ TEST(GridParameters, AreListedAndBadGridsAreRefusedByName) {
 
 // Direct lighting is linear in the albedo, so fd with common random numbers is exact up to rounding: naive,
 // and edge (whose boundary terms are zero for a texel, which moves no edge), must give fd's image on the same
-// samples. reparam samples differently: it must agree with a converged fd reference. Texels 7 apart have
+// samples. reparam samples differently: against a converged fd reference its error must be about naive's
+// noise (at most 1.5 times it; measured 0.055 against 0.078 at 64 spp). Texels 7 apart have
 // disjoint bilinear footprints, so no pixel sees both.
 TEST(GridParameters, TexelGradientsEqualFiniteDifferences) {
   const Scene scene = test::small_scene("many_params.json", 24);
