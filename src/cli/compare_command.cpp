@@ -37,7 +37,7 @@ struct EstimatorResult {
   uint64_t nonfinite = 0;
   std::string refused;  ///< the estimator's Unsupported message, if it refused the scene
   RunStatistics stats;
-  Image first_gradient, first_primal;
+  Image first_gradient, first_primal;  ///< first_primal: the first parameter's row only
 };
 
 nlohmann::json or_null(double v) { return v >= 0 ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -116,10 +116,11 @@ void run_compare(const CompareOptions& o) {
       req.tiles = tiles;
       req.options = estimator_options(o.common);
       Estimate e = run_estimator(*est, req);
+      if (run == 0) rows[0].first_primal = e.primal;  // primal.png: once, not once per parameter
       for (size_t k = 0; k < K; ++k) {
         rows[k].time_s += e.time_s / o.runs;
         rows[k].nonfinite += e.nonfinite[k];
-        if (run == 0) rows[k].first_gradient = e.gradients[k], rows[k].first_primal = e.primal;
+        if (run == 0) rows[k].first_gradient = e.gradients[k];
         grads[k].push_back(std::move(e.gradients[k]));
       }
     }

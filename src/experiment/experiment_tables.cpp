@@ -102,18 +102,14 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
           if (param == c.params.front()) refusals.push_back(c.scene->name + ", " + v->label + ": " + refused);
           md << "refused [" << refusals.size() << "] | - | - | - | - | - | - | - |\n";
         } else {
-          if (r.at("mae_rel").is_null()) {  // a parameter whose reference is zero in view
-            md << "zero reference, MAE " << number(r.at("mae"), "%.3g") << " | - | - | - | - | "
-               << number(r.at("time_s"), "%.3f") << " | " << r.at("nonfinite") << " | [png](" << images
-               << ") |\n";
-            ++rows;
-            continue;
-          }
-          md << number(r.at("mae_rel"), "%.4f") << " | " << number(r.at("bias_rel"), "%.4f") << " | "
-             << (r.at("std_rel").is_null() ? "-" : number(r.at("std_rel"), "%.4f")) << " | "
-             << (r.value("max_rel", json()).is_null() ? "-" : number(r.at("max_rel"), "%.3g")) << " | "
-             << (r.value("proj", json()).is_null() ? "-" : number(r.at("proj"), "%.3f")) << " | "
-             << number(r.at("time_s"), "%.3f") << " | " << r.at("nonfinite") << " | [png](" << images
+          if (r.at("mae_rel").is_null())  // a parameter whose reference is zero in view: no relative error
+            md << "zero reference, MAE " << number(r.at("mae"), "%.3g") << " | - | - | - | - | ";
+          else
+            md << number(r.at("mae_rel"), "%.4f") << " | " << number(r.at("bias_rel"), "%.4f") << " | "
+               << (r.at("std_rel").is_null() ? "-" : number(r.at("std_rel"), "%.4f")) << " | "
+               << (r.value("max_rel", json()).is_null() ? "-" : number(r.at("max_rel"), "%.3g")) << " | "
+               << (r.value("proj", json()).is_null() ? "-" : number(r.at("proj"), "%.3f")) << " | ";
+          md << number(r.at("time_s"), "%.3f") << " | " << r.at("nonfinite") << " | [png](" << images
              << ") |\n";
         }
         ++rows;

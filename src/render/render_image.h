@@ -2,7 +2,6 @@
 // Renders a whole image with the path tracer in T: the primal and, for T = Jet<N>, N derivative images.
 #include <algorithm>
 #include <atomic>
-#include <cmath>
 #include <vector>
 
 #include "core/image.h"
@@ -65,32 +64,29 @@ RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOption
       for (int x = tile.x0; x < tile.x1; ++x) {
         const uint64_t pixel = uint64_t(y) * w + x;
         Vec3<T> c[Batch];
-        Color sum;
-        double dsum[N > 0 ? N : 1][3] = {};
+        Color sum, dsum[N > 0 ? N : 1];
         for (int s0 = 0; s0 < spp; s0 += Batch) {
           const int count = std::min(Batch, spp - s0);
           sample(x, y, pixel, s0, count, c, tile_rays);
           for (int k = 0; k < count; ++k) {
             const Color v = value(c[k]);
-            if (!(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z))) {
+            if (!all_finite(v)) {
               ++tile_nonfinite;
               continue;
             }
             sum += v;
             for (int d = 0; d < N; ++d) {
-              const double dx = derivative(c[k].x, d), dy = derivative(c[k].y, d), dz = derivative(c[k].z, d);
-              if (!(std::isfinite(dx) && std::isfinite(dy) && std::isfinite(dz))) {
+              const Color dv(derivative(c[k].x, d), derivative(c[k].y, d), derivative(c[k].z, d));
+              if (all_finite(dv))
+                dsum[d] += dv;
+              else
                 ++tile_nonfinite_derivative[d];
-                continue;
-              }
-              dsum[d][0] += dx, dsum[d][1] += dy, dsum[d][2] += dz;
             }
           }
         }
         const double inv = 1.0 / spp;
         out.primal.set(x, y, sum * inv);
-        for (int d = 0; d < N; ++d)
-          out.derivatives[d].set(x, y, Color(dsum[d][0], dsum[d][1], dsum[d][2]) * inv);
+        for (int d = 0; d < N; ++d) out.derivatives[d].set(x, y, dsum[d] * inv);
       }
     rays += tile_rays;
     nonfinite += tile_nonfinite;

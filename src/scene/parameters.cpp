@@ -41,18 +41,31 @@ void recompute_smooth_normals(const Mesh& mesh, const std::vector<Vec3<T>>& P, s
   for (auto& n : N) n = normalize(n);
 }
 
-double control_weight(const DisplacementControls& dc, int node, const Vec2d& uv) {
-  const int ci = node % dc.nx, cj = node / dc.nx;
-  double du = std::abs(uv.x * (dc.wrap_u ? dc.nx : dc.nx - 1) - ci);
-  if (dc.wrap_u) du = std::min(du, dc.nx - du);
-  const double wu = 1 - du, wv = 1 - std::abs(uv.y * (dc.ny - 1) - cj);
+namespace {
+
+// The bilinear hat of node (node % nx, node / nx) of an nx × ny grid over the uv square at uv; with wrap_u, u
+// is periodic (nx nodes over [0, 1), node nx is node 0).
+double grid_hat_weight(int nx, int ny, bool wrap_u, int node, const Vec2d& uv) {
+  const int ci = node % nx, cj = node / nx;
+  double du = std::abs(uv.x * (wrap_u ? nx : nx - 1) - ci);
+  if (wrap_u) du = std::min(du, nx - du);
+  const double wu = 1 - du, wv = 1 - std::abs(uv.y * (ny - 1) - cj);
   return wu > 0 && wv > 0 ? wu * wv : 0.0;
 }
 
+// "<prefix>.<i>.<j>" for node k of a grid nx wide.
+std::string grid_name(const std::string& prefix, int k, int nx) {
+  return prefix + "." + std::to_string(k % nx) + "." + std::to_string(k / nx);
+}
+
+}  // namespace
+
+double control_weight(const DisplacementControls& dc, int node, const Vec2d& uv) {
+  return grid_hat_weight(dc.nx, dc.ny, dc.wrap_u, node, uv);
+}
+
 double control_weight(const HeightControls& hc, int node, const Vec2d& uv) {
-  const int ci = node % hc.nx, cj = node / hc.nx;
-  const double wu = 1 - std::abs(uv.x * (hc.nx - 1) - ci), wv = 1 - std::abs(uv.y * (hc.ny - 1) - cj);
-  return wu > 0 && wv > 0 ? wu * wv : 0.0;
+  return grid_hat_weight(hc.nx, hc.ny, false, node, uv);
 }
 
 std::vector<Parameter> list_parameters(const Scene& scene) {
@@ -67,12 +80,12 @@ std::vector<Parameter> list_parameters(const Scene& scene) {
     out.push_back({n + ".scale", ParamKind::kObjectScale, int(m), 0, true, "relative scale"});
     const HeightControls& hc = scene.meshes[m].height_controls;
     for (int k = 0; k < hc.nx * hc.ny; ++k)
-      out.push_back({n + ".height." + std::to_string(k % hc.nx) + "." + std::to_string(k / hc.nx),
-                     ParamKind::kHeightControl, int(m), k, true, "object-space height"});
+      out.push_back({grid_name(n + ".height", k, hc.nx), ParamKind::kHeightControl, int(m), k, true,
+                     "object-space height"});
     const DisplacementControls& dc = scene.meshes[m].displacement;
     for (int k = 0; k < dc.nx * dc.ny; ++k)
-      out.push_back({n + ".displace." + std::to_string(k % dc.nx) + "." + std::to_string(k / dc.nx),
-                     ParamKind::kDisplaceControl, int(m), k, true, "displacement scale"});
+      out.push_back({grid_name(n + ".displace", k, dc.nx), ParamKind::kDisplaceControl, int(m), k, true,
+                     "displacement scale"});
   }
   for (size_t i = 0; i < scene.materials.size(); ++i) {
     const Material& mat = scene.materials[i];
@@ -80,8 +93,8 @@ std::vector<Parameter> list_parameters(const Scene& scene) {
       out.push_back({mat.name + ".albedo", ParamKind::kAlbedo, int(i), 0, false, "albedo"});
       const AlbedoTexture& tex = mat.texture;
       for (int k = 0; k < tex.nx * tex.ny; ++k)
-        out.push_back({mat.name + ".albedo." + std::to_string(k % tex.nx) + "." + std::to_string(k / tex.nx),
-                       ParamKind::kAlbedoTexel, int(i), k, false, "albedo"});
+        out.push_back({grid_name(mat.name + ".albedo", k, tex.nx), ParamKind::kAlbedoTexel, int(i), k, false,
+                       "albedo"});
     } else
       out.push_back({mat.name + ".roughness", ParamKind::kRoughness, int(i), 0, false, "microfacet alpha"});
   }
@@ -124,22 +137,11 @@ std::vector<Parameter> find_parameters(const Scene& scene, const std::string& li
     start = comma + 1;
     if (item.empty()) continue;
     any_item = true;
+    // A plain name matches itself; a glob (`*`, `?`, `[…]`) whatever fnmatch says.
     const bool glob = item.find_first_of("*?[") != std::string::npos;
-    if (!glob) {  // a plain name: find_parameter's message, with similar names, when it is unknown
-      const Parameter p = find_parameter(scene, item);
-      const size_t i =
-          size_t(std::find_if(all.begin(), all.end(), [&](const Parameter& q) { return q.name == p.name; }) -
-                 all.begin());
-      if (!chosen_by[i].empty())
-        throw std::runtime_error("--param: " + item + " is selected twice (by '" + chosen_by[i] + "' and '" +
-                                 item + "')");
-      chosen_by[i] = item;
-      out.push_back(p);
-      continue;
-    }
     bool matched = false;
     for (size_t i = 0; i < all.size(); ++i) {
-      if (fnmatch(item.c_str(), all[i].name.c_str(), 0) != 0) continue;
+      if (glob ? fnmatch(item.c_str(), all[i].name.c_str(), 0) != 0 : all[i].name != item) continue;
       matched = true;
       if (!chosen_by[i].empty())
         throw std::runtime_error("--param: " + all[i].name + " is selected twice (by '" + chosen_by[i] +
@@ -147,6 +149,7 @@ std::vector<Parameter> find_parameters(const Scene& scene, const std::string& li
       chosen_by[i] = item;
       out.push_back(all[i]);
     }
+    if (!matched && !glob) find_parameter(scene, item);  // throws its message, with similar names
     if (!matched)
       throw std::runtime_error(scene.path + ": --param '" + item +
                                "' matches no parameter (see 'visgrad params SCENE')");

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <limits>
 #include <set>
+#include <tuple>
+#include <utility>
 
 #include "core/atomic_file.h"
 #include "scene/coordinate_bound.h"
@@ -27,6 +29,14 @@ uint64_t fnv1a(const std::string& bytes, uint64_t h) {
 namespace {
 
 using nlohmann::json;
+
+// v (o's key): [a, b], two integers each in [lo, hi]; otherwise fails naming the key with message.
+std::pair<int, int> integer_pair(const JsonObject& o, const std::string& key, const json& v, int lo, int hi,
+                                 const char* message) {
+  if (!v.is_array() || v.size() != 2 || !integer_in(v[0], lo, hi) || !integer_in(v[1], lo, hi))
+    o.fail(key, message);
+  return {v[0].get<int>(), v[1].get<int>()};
+}
 
 // Rotation by Euler angles in degrees, applied about x, then y, then z. Angles are reduced to (−360, 360)
 // first (exactly: fmod is), so that an angle of any finite size is a rotation, not ∞ radians and NaN.
@@ -84,9 +94,8 @@ ShapeModifiers read_modifiers(JsonObject& sh) {
     if (const json* c = d.get("controls")) {
       if (d.has("amplitude"))
         d.fail("controls", "give amplitude (random) or controls (parameters), not both");
-      if (!c->is_array() || c->size() != 2 || !integer_in((*c)[0], 2, 64) || !integer_in((*c)[1], 2, 64))
-        d.fail("controls", "expected [nx, ny], control nodes per side, each 2–64");
-      m.controls_nx = (*c)[0].get<int>(), m.controls_ny = (*c)[1].get<int>();
+      std::tie(m.controls_nx, m.controls_ny) =
+          integer_pair(d, "controls", *c, 2, 64, "expected [nx, ny], control nodes per side, each 2–64");
       m.controls_scale = d.number("scale", 0.1);
       if (!(m.controls_scale > 0 && m.controls_scale <= 1))
         d.fail("scale", "must be in (0, 1] (object units)");
@@ -206,11 +215,10 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
     }
     s = make_heightfield(nx, ny, heights);
     if (const json* c = sh.get("controls")) {
-      if (!c->is_array() || c->size() != 2 || !integer_in((*c)[0], 2, 64) || !integer_in((*c)[1], 2, 64))
-        sh.fail("controls", "expected [cx, cy], control nodes per side, each 2–64");
+      std::tie(controls.nx, controls.ny) =
+          integer_pair(sh, "controls", *c, 2, 64, "expected [cx, cy], control nodes per side, each 2–64");
       if (modifiers.subdivide > 0 || modifiers.displace || modifiers.controls_nx > 0)
         sh.fail("controls", "height controls need the grid's uvs: no \"subdivide\" or \"displace\"");
-      controls.nx = (*c)[0].get<int>(), controls.ny = (*c)[1].get<int>();
     }
   } else if (gen == "teapot") {
     s = make_teapot(sh.integer("resolution", 8, 2, 256));
@@ -292,10 +300,9 @@ Material read_material(JsonObject m, const std::string& name) {
       JsonObject albedo = m.object("albedo");
       JsonObject t = albedo.object("texture");
       albedo.finish();
-      const json& res = t.require("resolution");
-      if (!res.is_array() || res.size() != 2 || !integer_in(res[0], 1, 1024) || !integer_in(res[1], 1, 1024))
-        t.fail("resolution", "expected [nx, ny], texels per side, each 1–1024");
-      mat.texture.nx = res[0].get<int>(), mat.texture.ny = res[1].get<int>();
+      std::tie(mat.texture.nx, mat.texture.ny) =
+          integer_pair(t, "resolution", t.require("resolution"), 1, 1024,
+                       "expected [nx, ny], texels per side, each 1–1024");
       const Color value = t.color("value", Color(0.5));
       for (int i = 0; i < 3; ++i)
         if (value[i] < 0 || value[i] > 1) t.fail("value", "each channel must be in [0, 1]");
