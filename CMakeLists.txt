@@ -51,6 +51,7 @@ endif()
 configure_file(src/scene/teapot_patches.cpp.in ${CMAKE_BINARY_DIR}/generated/teapot_patches.cpp @ONLY)
 add_library(visgrad_core STATIC ${VISGRAD_CORE_SOURCES} ${CMAKE_BINARY_DIR}/generated/teapot_patches.cpp)
 target_include_directories(visgrad_core PUBLIC src)
+set_target_properties(visgrad_core PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module
 target_compile_options(visgrad_core PUBLIC -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(visgrad_core PUBLIC
   embree OpenMeshCore CGAL::CGAL OpenEXR::OpenEXR Ceres::ceres Eigen3::Eigen TBB::tbb
@@ -84,3 +85,15 @@ if(VISGRAD_FUZZ)
   target_link_options(visgrad_scene_loader_fuzz PRIVATE -fsanitize=fuzzer)
   target_compile_definitions(visgrad_scene_loader_fuzz PRIVATE VISGRAD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
+
+# The Python module (src/python): visgrad.cpython-*.so in the build tree; tests/python runs it with pytest.
+# The interpreter is Debian's (python3-numpy, python3-pytest), unless -DPython_EXECUTABLE says otherwise.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+pybind11_add_module(visgrad_python src/python/visgrad_module.cpp src/cli/cli_common.cpp)
+set_target_properties(visgrad_python PROPERTIES OUTPUT_NAME visgrad)
+target_link_libraries(visgrad_python PRIVATE visgrad_core CLI11::CLI11)

@@ -59,17 +59,20 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
   cmd.add_option("--out", o.out, "output folder")->capture_default_str();
 }
 
+void apply_size(Scene& scene, const std::string& size) {
+  if (size.empty()) return;
+  std::smatch m;
+  if (!std::regex_match(size, m, std::regex(R"((\d{1,5})x(\d{1,5}))")))
+    throw std::runtime_error("--size: expected WxH, e.g. 64x64, got '" + size + "'");
+  int w = std::stoi(m[1]), h = std::stoi(m[2]);
+  if (w < 1 || h < 1 || w > 8192 || h > 8192)
+    throw std::runtime_error("--size: width and height must be between 1 and 8192, got '" + size + "'");
+  scene.camera.width = w, scene.camera.height = h;
+}
+
 Scene prepare_scene(const CommonOptions& o) {
   Scene scene = load_scene(o.scene_path);
-  if (!o.size.empty()) {
-    std::smatch m;
-    if (!std::regex_match(o.size, m, std::regex(R"((\d{1,5})x(\d{1,5}))")))
-      throw std::runtime_error("--size: expected WxH, e.g. 64x64, got '" + o.size + "'");
-    int w = std::stoi(m[1]), h = std::stoi(m[2]);
-    if (w < 1 || h < 1 || w > 8192 || h > 8192)
-      throw std::runtime_error("--size: width and height must be between 1 and 8192, got '" + o.size + "'");
-    scene.camera.width = w, scene.camera.height = h;
-  }
+  apply_size(scene, o.size);
   return scene;
 }
 

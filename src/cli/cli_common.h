@@ -27,6 +27,8 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
 
 /// Loads the scene and applies --size; throws with a one-line message on any problem.
 Scene prepare_scene(const CommonOptions& o);
+/// Sets the camera's size from "WxH" (empty: unchanged); throws "--size: …" on anything else.
+void apply_size(Scene& scene, const std::string& size);
 int effective_spp(const CommonOptions& o, const Scene& scene);
 /// The estimator options the command line set.
 EstimatorOptions estimator_options(const CommonOptions& o);

@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 
 struct ExperimentOptions {
   std::string spec;
-  bool quick = false, collect = false, quiet = false;
+  bool quick = false, collect = false, quiet = false, resume = false;
   int jobs = 0, threads = 0;
   std::string emit_jobs, out, cache_dir = "results/cache";
 };
@@ -111,8 +111,16 @@ void run_experiment(const ExperimentOptions& o) {
   // Cells in parallel each get one thread, unless told otherwise; one cell at a time gets all cores.
   const int threads = o.threads > 0 ? o.threads : (jobs > 1 || !o.emit_jobs.empty() ? 1 : 0);
   const std::string exe = fs::canonical("/proc/self/exe").string();
+  // --resume: a cell whose compare.json exists (compare writes it last) is done and is not run again.
   std::ostringstream lines;
-  for (const auto& c : cells) lines << cell_command(spec, c, exe, out, o.cache_dir, threads) << "\n";
+  size_t done = 0;
+  for (const auto& c : cells) {
+    if (o.resume && fs::is_regular_file(fs::path(out) / "cells" / c.id / "compare.json")) {
+      ++done;
+      continue;
+    }
+    lines << cell_command(spec, c, exe, out, o.cache_dir, threads) << "\n";
+  }
   if (!o.emit_jobs.empty()) {
     write_text_file(o.emit_jobs, lines.str());
     std::printf(
@@ -129,8 +137,8 @@ void run_experiment(const ExperimentOptions& o) {
   const std::string log_file = (fs::path(out) / "joblog.txt").string();
   write_text_file(jobs_file, lines.str());
   if (!o.quiet)
-    std::fprintf(stderr, "%s: %zu cells, %d at a time, into %s\n", spec.name.c_str(), cells.size(), jobs,
-                 out.c_str());
+    std::fprintf(stderr, "%s: %zu cells (%zu done before, --resume), %d at a time, into %s\n",
+                 spec.name.c_str(), cells.size() - done, done, jobs, out.c_str());
   const auto start = std::chrono::steady_clock::now();
   // The cells' own tables (stdout) go to a log beside the joblog; progress is parallel's bar.
   const std::string command = "parallel --jobs " + std::to_string(jobs) + " --halt soon,fail=1 --joblog " +
@@ -172,6 +180,9 @@ void add_experiment_command(CLI::App& app) {
   cmd->add_flag("--collect", o.collect,
                 "merge the cells' results already in the output folder into the tables")
       ->excludes(emit);
+  cmd->add_flag("--resume", o.resume,
+                "run only the cells that have no compare.json in the output folder yet (after a run was "
+                "stopped); the others keep their results");
   cmd->add_option("--out", o.out, "output folder (default results/NAME)");
   cmd->add_option("--cache", o.cache_dir, "folder of cached fd references")->capture_default_str();
   cmd->add_flag("--quiet", o.quiet, "no progress on stderr");

@@ -14,6 +14,13 @@
 
 namespace vg {
 
+namespace {
+std::atomic<bool> g_cancel{false};
+}  // namespace
+
+void request_cancel(bool cancel) { g_cancel.store(cancel); }
+bool cancel_requested() { return g_cancel.load(std::memory_order_relaxed); }
+
 void for_each_tile_parallel(int width, int height, const TileOptions& options,
                             const std::function<void(const Tile&)>& tile_fn) {
   const int ts = options.tile_size;
@@ -23,6 +30,7 @@ void for_each_tile_parallel(int width, int height, const TileOptions& options,
   std::mutex print_mutex;
   auto last_print = std::chrono::steady_clock::now();
   auto render_tile = [&](int tile) {
+    if (cancel_requested()) throw Cancelled();  // TBB cancels the loop and rethrows it to the caller
     const int x0 = (tile % tiles_x) * ts, y0 = (tile / tiles_x) * ts;
     tile_fn(Tile{x0, y0, std::min(x0 + ts, width), std::min(y0 + ts, height)});
     int finished = ++done;

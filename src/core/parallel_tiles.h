@@ -2,6 +2,7 @@
 // The tile loop: an image is cut into square tiles rendered in parallel with TBB. Each pixel is computed
 // by exactly one task and sums its samples in a fixed order, so results do not depend on the thread count.
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 namespace vg {
@@ -17,6 +18,15 @@ struct TileOptions {
 struct Tile {
   int x0, y0, x1, y1;
 };
+
+/// Thrown by the tile loop, instead of rendering further tiles, once request_cancel() was called (the Python
+/// module's Ctrl-C). Tiles already running finish; whatever the render would have produced is dropped.
+struct Cancelled : std::runtime_error {
+  Cancelled() : std::runtime_error("cancelled") {}
+};
+/// Asks every tile loop, in any thread, to stop (true) or lets them run again (false).
+void request_cancel(bool cancel);
+bool cancel_requested();
 
 /// Calls tile_fn once for every tile of a width×height image. Work that every pixel would otherwise share
 /// (counters) belongs here: per-pixel atomics on one cache line cost about 15 % of a short two-thread render.

@@ -125,7 +125,7 @@ ExperimentSpec load_experiment_spec(const std::string& path, bool quick) {
                           {"size", "spp", "runs", "reference_spp", "scenes", "params", "estimators"});
   JsonObject o(effective, path, "");
   o.allow_only({"name", "description", "scenes", "params", "estimators", "spp", "runs", "size",
-                "reference_spp", "fd_eps", "seed", "record_refusals"});
+                "reference_spp", "reference_richardson", "fd_eps", "seed", "record_refusals"});
   spec.name = o.string("name");
   if (spec.name.empty() || sanitize(spec.name) != spec.name)
     o.fail("name", "expected letters, digits, '.', '-' or '_'");
@@ -142,6 +142,7 @@ ExperimentSpec load_experiment_spec(const std::string& path, bool quick) {
   if (!(spec.fd_eps > 0)) o.fail("fd_eps", "expected a positive number");
   spec.seed = uint64_t(o.integer("seed", 0, 0, 1 << 30));
   spec.record_refusals = o.boolean("record_refusals", false);
+  spec.reference_richardson = o.boolean("reference_richardson", false);
   o.finish();
   effective["quick_mode"] = quick;
   spec.settings = effective;
@@ -256,6 +257,7 @@ std::string cell_command(const ExperimentSpec& spec, const Cell& cell, const std
                                     "--quiet"};
   if (threads > 0) words.insert(words.end(), {"--threads", std::to_string(threads)});
   if (spec.record_refusals) words.push_back("--record-refusals");
+  if (spec.reference_richardson) words.push_back("--reference-richardson");
   for (const auto& opt : cell.variants[0]->options) words.push_back(opt);
   std::string line;
   for (const auto& w : words) {

@@ -33,7 +33,8 @@ struct ExperimentSpec {
   double fd_eps = 0.03;
   uint64_t seed = 0;
   bool record_refusals = false;  ///< an estimator refusing a scene is an outcome (stability), not a failure
-  nlohmann::json settings;       ///< the effective spec (after --quick), for meta.json
+  bool reference_richardson = false;  ///< references are (4·g(h/2) − g(h))/3 (compare --reference-richardson)
+  nlohmann::json settings;            ///< the effective spec (after --quick), for meta.json
 };
 
 /// Reads and checks a spec; with quick, its "quick" object overrides size, spp, runs, reference_spp,

@@ -56,15 +56,16 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
   std::ostringstream csv, md;
   csv << "scene,param,spp,estimator,runs,time_s,mae_rel,rmse,bias_rel,std_rel,max_rel,proj,mae,ref_peak,"
          "nonfinite,"
-         "reference_spp,reference_time_s,images,refused,triangles,edges\n";
+         "reference_spp,reference_time_s,reference_error,images,refused,triangles,edges\n";
   md << "# " << spec.name << "\n\n";
   if (!spec.description.empty()) md << spec.description << "\n\n";
   md << spec.width << "×" << spec.height << ", fd reference at " << spec.reference_spp << " spp (eps "
      << spec.fd_eps << "), " << spec.runs << (spec.runs == 1 ? " run" : " runs") << " per estimator"
      << (spec.settings.value("quick_mode", false) ? " (--quick)" : "") << ".\n\n"
-     << "| scene | param | spp | estimator | MAE_rel | bias_rel | std_rel | max_rel | proj | time (s) | "
+     << "| scene | param | spp | estimator | MAE_rel | ref. error | bias_rel | std_rel | max_rel | proj | "
+        "time (s) | "
         "non-finite | images |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   size_t rows = 0;
   std::vector<std::string> refusals;
   for (size_t i = 0; i < cells.size(); ++i) {
@@ -93,19 +94,23 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
             << csv_value(r.at("std_rel")) << ',' << csv_value(r.value("max_rel", json())) << ','
             << csv_value(r.value("proj", json())) << ',' << csv_value(r.value("mae", json())) << ','
             << csv_value(r.value("ref_peak", json())) << ',' << r.at("nonfinite") << ',' << ref->at("spp")
-            << ',' << ref->at("time_s") << ',' << (refused.empty() ? images : "") << ','
-            << (refused.empty() ? "" : csv_value(refused)) << ','
+            << ',' << ref->at("time_s") << ',' << csv_value(ref->value("reference_error", json())) << ','
+            << (refused.empty() ? images : "") << ',' << (refused.empty() ? "" : csv_value(refused)) << ','
             << csv_value(results[i].value("triangles", json())) << ','
             << csv_value(results[i].value("edges", json())) << "\n";
         md << "| " << c.scene->name << " | " << param << " | " << c.spp << " | " << v->label << " | ";
         if (!refused.empty()) {
           if (param == c.params.front()) refusals.push_back(c.scene->name + ", " + v->label + ": " + refused);
-          md << "refused [" << refusals.size() << "] | - | - | - | - | - | - | - |\n";
+          md << "refused [" << refusals.size() << "] | - | - | - | - | - | - | - | - |\n";
         } else {
           if (r.at("mae_rel").is_null())  // a parameter whose reference is zero in view: no relative error
-            md << "zero reference, MAE " << number(r.at("mae"), "%.3g") << " | - | - | - | - | ";
+            md << "zero reference, MAE " << number(r.at("mae"), "%.3g") << " | - | - | - | - | - | ";
           else
-            md << number(r.at("mae_rel"), "%.4f") << " | " << number(r.at("bias_rel"), "%.4f") << " | "
+            md << number(r.at("mae_rel"), "%.4f") << " | "
+               << (ref->value("reference_error", json()).is_null()
+                       ? "-"
+                       : number(ref->at("reference_error"), "%.4f"))
+               << " | " << number(r.at("bias_rel"), "%.4f") << " | "
                << (r.at("std_rel").is_null() ? "-" : number(r.at("std_rel"), "%.4f")) << " | "
                << (r.value("max_rel", json()).is_null() ? "-" : number(r.at("max_rel"), "%.3g")) << " | "
                << (r.value("proj", json()).is_null() ? "-" : number(r.at("proj"), "%.3f")) << " | ";

@@ -8,10 +8,11 @@
 namespace vg {
 
 /// Throws std::runtime_error naming the parameter unless optimize can fit it: an object's translate, rotate
-/// or scale, or a heightfield's height control.
+/// or scale, a heightfield's or displacement map's control, or an albedo texel.
 void check_fit_parameter(const Parameter& p);
 
-/// `base` with every parameter ps[i] moved to x[i]: height controls first (they add up), then rotations and
+/// `base` with every parameter ps[i] moved to x[i] (any kind: materials, emitters and the camera are set
+/// from the moved state too): height and displacement controls first (they add up), then rotations and
 /// scales about each object's own centre, then translations, so the result is the rigid pose (R, t) whatever
 /// the order of ps. The moved objects' centres (the pivots of the next derivatives) move with their
 /// translation, so the derivative of a parameter about this scene is the derivative of the pose map at x:
