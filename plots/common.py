@@ -49,3 +49,33 @@ def at_time(pts, t):
     if pts and t > pts[-1][0]:
         return min(e for _, e in pts), False
     return None
+
+
+def plain_log_ticks(ax, axis="both"):
+    """Plain numbers (0.05, 0.1, 2) on a log axis instead of powers of ten, with some minor ticks labelled too
+    when it spans under two decades, where matplotlib would label only one or two powers of ten (axis: "x",
+    "y" or "both")."""
+    from matplotlib.ticker import Formatter
+
+    class Plain(Formatter):
+        def __init__(self, minor):
+            self.minor = minor
+
+        def __call__(self, x, pos=None):
+            if x <= 0:
+                return ""
+            if self.minor:
+                lo, hi = sorted(self.axis.get_view_interval())
+                decades = math.log10(hi / lo) if lo > 0 else 99
+                first = round(x / 10 ** math.floor(math.log10(x) + 1e-9), 3)
+                keep = {2, 5} if decades > 1.2 else {2, 3, 5} if decades > 0.6 else set(range(2, 10))
+                if decades > 2 or first not in keep:
+                    return ""
+            return f"{x:g}"
+
+    for name in ("x", "y") if axis == "both" else (axis,):
+        a = getattr(ax, name + "axis")
+        if a.get_scale() != "log":
+            continue
+        a.set_major_formatter(Plain(False))
+        a.set_minor_formatter(Plain(True))

@@ -9,8 +9,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+from matplotlib.ticker import NullLocator
 
-from common import read_table, save
+from common import plain_log_ticks, read_table, save
 
 
 def at_time(points, t):
@@ -31,7 +32,7 @@ if rows is not None:
     estimators = list(dict.fromkeys(r["estimator"] for r in rows))
     top_spp = max(int(r["spp"]) for r in rows)
     edges = {r["scene"]: int(r["edges"]) for r in rows}
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.4), sharex=True, constrained_layout=True)
     for k, est in enumerate(estimators):
         mine = [r for r in rows if r["estimator"] == est]
         top = sorted((edges[r["scene"]], float(r["mae_rel"]), float(r["time_s"]), r["scene"]) for r in mine
@@ -48,17 +49,26 @@ if rows is not None:
             if value is not None:
                 eq.append((edges[s], value))
         axes[2].loglog([p[0] for p in eq], [p[1] for p in eq], "o", color=f"C{k}", label=est)
-    for p in sorted(set((edges[s], s) for s in scenes)):
-        axes[0].annotate(p[1].replace("fig10_", ""), (p[0], 0.02), fontsize=6, rotation=90, va="bottom",
-                         xycoords=("data", "axes fraction"))
-    axes[0].set_title(f"equal spp ({top_spp})", fontsize=9)
-    axes[0].set_ylabel("MAE_rel")
-    axes[1].set_title(f"time per run at {top_spp} spp", fontsize=9)
-    axes[1].set_ylabel("seconds")
-    axes[2].set_title("equal time: at another's time, where it lies in my range", fontsize=9)
-    axes[2].set_ylabel("MAE_rel")
+    # The scenes' names on a top axis at their edge counts, one label for the scenes that share a count.
+    names = {}
+    for s in scenes:
+        names.setdefault(edges[s], []).append(s.replace("fig10_", ""))
     for ax in axes:
-        ax.set_xlabel("edges in the scene")
+        top_axis = ax.secondary_xaxis("top")
+        top_axis.set_xticks(sorted(names), ["\n".join(names[e]) for e in sorted(names)], fontsize=7)
+        top_axis.xaxis.set_minor_locator(NullLocator())
+        top_axis.tick_params(length=2, pad=1)
+    axes[0].set_title(f"equal spp ({top_spp})", fontsize=9)
+    axes[0].set_ylabel("MAE_rel (log scale)")
+    axes[1].set_title(f"time per run at {top_spp} spp", fontsize=9)
+    axes[1].set_ylabel("seconds (log scale)")
+    axes[2].set_title("equal time: at the others' mean time\n(interpolated, only within my measured range)",
+                      fontsize=9)
+    axes[2].set_ylabel("MAE_rel (log scale)")
+    for ax in axes:
+        ax.set_xlabel("edges in the scene (log scale)")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
+        plain_log_ticks(ax, "y")
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="upper center", bbox_to_anchor=(0.5, 0.0),
+               ncol=len(estimators), fontsize=8)  # below the panels (save() crops to what is drawn)
     save(fig, "fig10_complexity.png")

@@ -6,17 +6,20 @@ The error of a cell is the mean of MAE_rel over its K gradients, leaving out the
 zero everywhere in view (a control on the far side of the sphere: no relative error; counted in the table). Equal time: fd's error at the estimator's time,
 interpolated log-log between fd's own spp points for the same K (common.at_time). Writes
 plots/many_params.png, results/many_params/equal_time.md and summary.csv (what is committed of the run: its
-table.csv and cells are too large).
+table.csv and cells are too large). Without table.csv (a checkout), charts summary.csv and writes nothing else.
 """
 import collections
+import csv
 import os
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+from matplotlib.lines import Line2D
+from matplotlib.ticker import NullLocator
 
-from common import at_time, read_table, results_dir, save
+from common import at_time, plain_log_ticks, read_table, results_dir, save
 
 ESTIMATORS = ["naive", "reparam", "edge", "hybrid", "fd"]
 COLOURS = {"naive": "tab:grey", "reparam": "tab:blue", "edge": "tab:orange", "hybrid": "tab:green",
@@ -75,7 +78,66 @@ def ratio_text(e, fd_then):
     return {"exact": "", "at most": "≥ ", "at least": "≤ "}[fd_then[1]] + f"{e / fd_then[0]:.2f}"
 
 
-rows = read_table("many_params")
+def summary_points(path):
+    """cell_points as summary.csv (written below) records them, for a checkout without the run's table.csv."""
+    points = collections.defaultdict(list)
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            points[(r["kind"], r["estimator"], int(r["K"]))].append(
+                (int(r["spp"]), float(r["time_s"]), float(r["mean_mae_rel"]), int(r["zero_references"])))
+    for v in points.values():
+        v.sort()
+    return points
+
+
+def chart(points):
+    """plots/many_params.png: time (top) and error against fd at equal time (bottom) per kind, a colour per
+    estimator and a line style per spp, one legend for all four panels."""
+    Ks = sorted({K for (_, _, K) in points})
+    spps = sorted({p[0] for v in points.values() for p in v})
+    styles = dict(zip(spps, [":", "--", "-"][-len(spps):]))
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), sharex=True, sharey="row", constrained_layout=True)
+    mid = spps[len(spps) // 2]
+    for col, kind in enumerate(KINDS):
+        ax = axes[0][col]
+        for est in ESTIMATORS:
+            pts = [(K, p[1]) for K in Ks for p in points.get((kind, est, K), []) if p[0] == mid]
+            if pts:
+                ax.plot(*zip(*pts), styles.get(mid, "-"), marker="o", color=COLOURS[est])
+        ax.set(xscale="log", yscale="log", title=f"{kind}: time at {mid} spp")
+        ax = axes[1][col]
+        for est in ESTIMATORS[:-1]:
+            for spp, style in styles.items():
+                pts = [(K, e / fd_then[0]) for K in Ks
+                       for s, _, e, fd_then in equal_time(points, kind, est, K) if s == spp and fd_then]
+                if pts:
+                    ax.plot(*zip(*pts), style, marker="o", color=COLOURS[est])
+        ax.axhline(1, color="black", lw=0.8)
+        ax.set(xscale="log", yscale="log", xlabel="K parameters (log scale)",
+               title=f"{kind}: against fd at equal time")
+    axes[0][0].set_ylabel("time for all K gradients (s, log scale)")
+    axes[1][0].set_ylabel("error ÷ fd's error at equal time (log scale)")
+    for ax in axes.flat:
+        ax.set_xticks(Ks, [str(K) for K in Ks])
+        ax.xaxis.set_minor_locator(NullLocator())
+        plain_log_ticks(ax, "y")
+        ax.grid(True, which="both", alpha=0.3)
+    # One legend: the colours are the estimators (fd only in the time panels), the line styles the spp.
+    handles = [Line2D([], [], color=COLOURS[est], marker="o", label=est) for est in ESTIMATORS]
+    handles += [Line2D([], [], color="dimgrey", ls=style, label=f"{spp} spp") for spp, style in styles.items()]
+    fig.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=len(handles),
+               fontsize=9)  # below the panels (save() crops to what is drawn)
+    save(fig, "many_params.png")
+
+
+table = os.path.join(results_dir("many_params"), "table.csv")
+summary = os.path.join(results_dir("many_params"), "summary.csv")
+if not os.path.exists(table) and os.path.exists(summary):
+    # table.csv is not committed (see .gitignore): chart the summary drawn from it (equal_time.md and
+    # summary.csv stay as the run wrote them).
+    print(f"{table}: not found; charting {summary}")
+    chart(summary_points(summary))
+rows = read_table("many_params") if os.path.exists(table) or not os.path.exists(summary) else None
 if rows is not None:
     points = cell_points(rows)
     Ks = sorted({K for (_, _, K) in points})
@@ -130,28 +192,4 @@ if rows is not None:
         f.write("\n".join(lines) + "\n")
     print(out)
 
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), constrained_layout=True)
-    mid = spps[len(spps) // 2]
-    for col, kind in enumerate(KINDS):
-        ax = axes[0][col]
-        for est in ESTIMATORS:
-            pts = [(K, p[1]) for K in Ks for p in points.get((kind, est, K), []) if p[0] == mid]
-            if pts:
-                ax.plot(*zip(*pts), "o-", color=COLOURS[est], label=est)
-        ax.set(xscale="log", yscale="log", xlabel="K parameters", ylabel=f"time for all K gradients (s), {mid} spp",
-               title=f"{kind}: time")
-        ax = axes[1][col]
-        for est in ESTIMATORS[:-1]:
-            for spp, style in zip(spps, [":", "--", "-"][-len(spps):]):
-                pts = [(K, e / fd_then[0]) for K in Ks
-                       for s, _, e, fd_then in equal_time(points, kind, est, K) if s == spp and fd_then]
-                if pts:
-                    ax.plot(*zip(*pts), style, marker="o", color=COLOURS[est],
-                            label=f"{est} {spp} spp" if col == 0 else None)
-        ax.axhline(1, color="black", lw=0.8)
-        ax.set(xscale="log", yscale="log", xlabel="K parameters", ylabel="error ÷ fd's error at equal time",
-               title=f"{kind}: against fd at equal time")
-    axes[0][0].legend(loc="upper left")
-    fig.legend(*axes[1][0].get_legend_handles_labels(), loc="upper center", bbox_to_anchor=(0.5, 0.0),
-               ncol=4)  # below the panels (save() crops to what is drawn)
-    save(fig, "many_params.png")
+    chart(points)

@@ -10,8 +10,9 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+from matplotlib.ticker import MaxNLocator
 
-from common import RESULTS, save
+from common import RESULTS, plain_log_ticks, save
 
 quick = "--quick" in sys.argv
 root = os.path.join(RESULTS, "optimize")
@@ -20,21 +21,31 @@ if not problems:
     print(f"{root}: no optimize results; run 'visgrad optimize experiments/optimize/NAME.json'", file=sys.stderr)
 for name in problems:
     folder = os.path.join(root, name)
-    fig, (ax_err, ax_loss) = plt.subplots(1, 2, figsize=(9, 3.4))
-    for est in sorted(os.listdir(folder)):
+    fig, (ax_err, ax_loss) = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)
+    markers = iter("os^Dv<>p*h")
+    estimators = [e for e in sorted(os.listdir(folder)) if os.path.exists(os.path.join(folder, e, "iterations.csv"))]
+    for k, est in enumerate(estimators):
         path = os.path.join(folder, est, "iterations.csv")
-        if not os.path.exists(path):
-            continue
         with open(path, newline="") as f:
             rows = list(csv.DictReader(f))
         it = [int(r["iteration"]) for r in rows]
-        ax_err.semilogy(it, [max(float(r["param_error"]), 1e-4) for r in rows], "o-", markersize=3, label=est)
-        ax_loss.semilogy(it, [float(r["loss"]) for r in rows], "o-", markersize=3, label=est)
-    ax_err.set_title(f"{name}: parameter error (1 = start)", fontsize=9)
+        # A marker per estimator, so that one hidden under another's line (a fit that stopped at its start)
+        # still shows; the legend says how many iterations each made.
+        style = dict(marker=next(markers, "o"), markersize=4, color=f"C{k % 10}",
+                     label=f"{est} ({it[-1] if it else 0} iterations)")
+        ax_err.semilogy(it, [max(float(r["param_error"]), 1e-4) for r in rows], "-", **style)
+        ax_loss.semilogy(it, [float(r["loss"]) for r in rows], "-", **style)
+    fig.suptitle(name.replace("-quick", ""), fontsize=10)
+    ax_err.set_title("parameter error (1 = start)", fontsize=9)
+    ax_err.set_ylabel("parameter error (log scale)")
     ax_loss.set_title("loss (mean squared pixel difference)", fontsize=9)
+    ax_loss.set_ylabel("loss (log scale)")
     for ax in (ax_err, ax_loss):
         ax.set_xlabel("iteration")
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
+        plain_log_ticks(ax, "y")
+    fig.legend(*ax_err.get_legend_handles_labels(), loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=4,
+               fontsize=8)  # below the panels (save() crops to what is drawn)
     save(fig, f"optimize_{name.replace('-quick', '')}.png")
     fig.savefig(os.path.join(folder, "curves.png"), dpi=110, bbox_inches="tight")  # beside the CSVs it charts

@@ -5,6 +5,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+from matplotlib.patches import Patch
 
 from common import read_table, save
 
@@ -13,7 +14,7 @@ if rows is not None:
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
     estimators = list(dict.fromkeys(r["estimator"] for r in rows))
     width = 0.8 / len(estimators)
-    fig, ax = plt.subplots(figsize=(max(9, 0.8 * len(scenes)), 3.8))
+    fig, ax = plt.subplots(figsize=(max(9, 0.8 * len(scenes)), 3.8), constrained_layout=True)
     labelled = set()
     for k, est in enumerate(estimators):
         color = f"C{k}"
@@ -29,8 +30,12 @@ if rows is not None:
             labelled.add(est)
             ax.bar(x, float(r["bias_rel"]), width, color="none", edgecolor="black", hatch="//", linewidth=0)
     ax.set_xticks(range(len(scenes)))
-    ax.set_xticklabels([s.replace("stab_", "") for s in scenes], fontsize=8, rotation=20)
+    ax.set_xticklabels([s.replace("stab_", "") for s in scenes], fontsize=8, rotation=20, ha="right",
+                       rotation_mode="anchor")
     ax.set_ylabel("MAE_rel (hatched: bias_rel)")
     ax.set_title(f"stability cases, {rows[0]['spp']} spp, {rows[0]['runs']} runs", fontsize=9)
-    ax.legend(fontsize=8)
+    handles, labels = ax.get_legend_handles_labels()
+    handles.append(Patch(facecolor="none", edgecolor="black", hatch="//", linewidth=0))
+    labels.append("bias_rel part")
+    ax.legend(handles, labels, fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))  # beside the bars
     save(fig, "stability.png")
