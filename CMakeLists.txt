@@ -97,3 +97,11 @@ find_package(pybind11 CONFIG REQUIRED)
 pybind11_add_module(visgrad_python src/python/visgrad_module.cpp src/cli/cli_common.cpp)
 set_target_properties(visgrad_python PROPERTIES OUTPUT_NAME visgrad)
 target_link_libraries(visgrad_python PRIVATE visgrad_core CLI11::CLI11)
+# `cmake --install build` puts it where Debian's python3 looks under the prefix (/usr/local by default).
+set(VISGRAD_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
+    CACHE STRING "where cmake --install puts the Python module, relative to the prefix")
+install(TARGETS visgrad_python LIBRARY DESTINATION ${VISGRAD_PYTHON_INSTALL_DIR})
+install(TARGETS visgrad RUNTIME DESTINATION bin)
+add_test(NAME python_tests COMMAND ${Python_EXECUTABLE} -m pytest -q ${CMAKE_SOURCE_DIR}/tests/python)
+set_tests_properties(python_tests PROPERTIES ENVIRONMENT "VISGRAD_BUILD=${CMAKE_BINARY_DIR}"
+                     WORKING_DIRECTORY ${CMAKE_BINARY_DIR} TIMEOUT 600)

@@ -287,6 +287,9 @@ PYBIND11_MODULE(visgrad, m) {
         py::arg("threads") = 0, py::arg("fd_eps") = py::none(), py::arg("options") = py::dict(),
         py::arg("cache") = "results/cache", py::arg("record_refusals") = false, py::arg("progress") = false,
         "Errors of estimators against an fd reference: the dict 'visgrad compare --json' prints.");
+  m.def(
+      "read_exr", [](const std::string& path) { return to_array(read_exr(path)); }, py::arg("path"),
+      "An RGB EXR (the CLI's primal.exr, grad*.exr, reference*.exr) as a float32 (H, W, 3) array.");
   m.def("set_parameters", &set_parameters, py::arg("scene"), py::arg("values"),
         "The scene with each named parameter moved to its value (offsets from θ₀), as optimize evaluates an "
         "iterate: {'occluder.translate.x': 0.1}.");
