@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "cli/cli_common.h"
@@ -15,6 +16,8 @@
 #include "optimize/heightfield_stages.h"
 #include "optimize/optimize_spec.h"
 #include "optimize/scene_at.h"
+#include "optimize/surface_stages.h"
+#include "scene/json_reader.h"
 #include "scene/scene_loader.h"
 
 namespace vg::cli {
@@ -33,9 +36,11 @@ struct OptimizeOptions {
 struct Outcome {
   std::string estimator;
   FitResult fit;
-  std::vector<int> controls;  ///< heightfield problems: each iteration's control grid size
-  Image heights;              ///< heightfield problems: the final surface's heights
-  std::vector<double> grid;   ///< heightfield problems: the final control values, every node
+  std::vector<int> controls;          ///< staged problems: each iteration's control grid size
+  std::vector<int> texture;           ///< surface problems: each iteration's texture resolution
+  std::vector<double> texture_error;  ///< surface problems: per iteration
+  Image heights;                      ///< heightfield problems: the final surface's heights
+  std::vector<double> grid;           ///< heightfield problems: the final control values, every node
 };
 
 std::string stage_list(const HeightfieldStages& hs) {
@@ -46,10 +51,24 @@ std::string stage_list(const HeightfieldStages& hs) {
   return s;
 }
 
+// A camera of the spec ("views", "novel_view") in the scene's camera format, at the spec's size.
+Camera view_camera(const OptimizeSpec& spec, const nlohmann::json& view, const std::string& where) {
+  nlohmann::json root = read_json_object(spec.scene);
+  root["camera"] = view;
+  root["camera"]["size"] = {spec.width, spec.height};
+  try {
+    return load_scene_from_text(root.dump(), spec.scene).camera;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(spec.file + ": " + where + ": " + e.what());
+  }
+}
+
 std::string csv_of(const OptimizeSpec& spec, const Outcome& oc) {
-  const bool staged = !spec.heightfield.object.empty();
+  const bool surface = !spec.surface.object.empty();
+  const bool staged = !spec.heightfield.object.empty() || surface;
   std::ostringstream csv;
-  csv << "iteration," << (staged ? "controls," : "") << "time_s,loss,param_error";
+  csv << "iteration," << (staged ? "controls," : "") << (surface ? "texture," : "")
+      << "time_s,loss,param_error" << (surface ? ",texture_error" : "");
   if (!staged)
     for (const auto& p : spec.params) csv << ',' << p;
   csv << "\n";
@@ -57,7 +76,9 @@ std::string csv_of(const OptimizeSpec& spec, const Outcome& oc) {
     const FitIteration& it = oc.fit.iterations[r];
     csv << it.iteration << ',';
     if (staged) csv << oc.controls[r] << ',';
+    if (surface) csv << oc.texture[r] << ',';
     csv << it.time_s << ',' << it.loss << ',' << it.param_error;
+    if (surface) csv << ',' << oc.texture_error[r];
     if (!staged)
       for (double v : it.x) csv << ',' << v;
     csv << "\n";
@@ -67,11 +88,18 @@ std::string csv_of(const OptimizeSpec& spec, const Outcome& oc) {
 
 void run_optimize(const OptimizeOptions& o) {
   const OptimizeSpec spec = load_optimize_spec(o.spec, o.quick);
-  Scene truth = load_scene(spec.scene);
-  truth.camera.width = spec.width, truth.camera.height = spec.height;
+  const bool surface = !spec.surface.object.empty();
   const bool staged = !spec.heightfield.object.empty();
+  // The truth: the scene as written, or for a surface problem the spec's truth grids on it.
+  Scene truth = surface ? surface_truth_scene(spec.scene, spec.surface) : load_scene(spec.scene);
+  truth.camera.width = spec.width, truth.camera.height = spec.height;
   FitProblem problem;
   problem.base = &truth;
+  for (size_t k = 0; k < spec.views.size(); ++k)
+    problem.views.push_back(view_camera(spec, spec.views[k], "views[" + std::to_string(k) + "]"));
+  const std::optional<Camera> novel =
+      spec.novel_view.is_null() ? std::nullopt
+                                : std::optional<Camera>(view_camera(spec, spec.novel_view, "novel_view"));
   for (const auto& name : spec.params) {
     problem.params.push_back(find_parameter(truth, name));
     check_fit_parameter(problem.params.back());
@@ -81,9 +109,12 @@ void run_optimize(const OptimizeOptions& o) {
   // the checks below (and show a wrong object or shape before anything renders).
   const Scene first_stage =
       staged ? flat_heightfield_scene(spec.scene, spec.heightfield.object, spec.heightfield.controls.front())
-             : Scene();
-  const Parameter checked =
-      staged ? height_parameters(first_stage, spec.heightfield.object).front() : problem.params.front();
+      : surface ? surface_stage_scene(spec.scene, spec.surface, spec.surface.controls.front(),
+                                      spec.surface.texture.front())
+                : Scene();
+  const Parameter checked = staged    ? height_parameters(first_stage, spec.heightfield.object).front()
+                            : surface ? surface_parameters(first_stage, spec.surface).front()
+                                      : problem.params.front();
   problem.spp = spec.spp;
   problem.seed = spec.seed;
   problem.tiles.threads = o.threads;
@@ -91,8 +122,8 @@ void run_optimize(const OptimizeOptions& o) {
   for (const auto& name : estimators) {
     const Estimator& e = find_estimator(name);
     if (!e.differentiates()) throw std::runtime_error("estimator '" + name + "' produces no gradient");
-    e.check_supported(staged ? first_stage : truth, std::span<const Parameter>(&checked, 1));
-    print_warnings(e, staged ? first_stage : truth);
+    e.check_supported(staged || surface ? first_stage : truth, std::span<const Parameter>(&checked, 1));
+    print_warnings(e, staged || surface ? first_stage : truth);
   }
   const std::string out = o.out.empty() ? "results/optimize/" + spec.name + (o.quick ? "-quick" : "") : o.out;
 
@@ -115,8 +146,18 @@ void run_optimize(const OptimizeOptions& o) {
     problem.target = render_for_fit(target_render, truth);
   }
 
+  // The final shape seen from a camera no residual was taken in, at the target's spp.
+  auto render_novel = [&](const Scene& at) {
+    FitProblem single = problem;
+    single.views.clear();
+    single.spp = spec.target_spp;
+    Scene seen = at;
+    seen.camera = *novel;
+    return render_for_fit(single, seen);
+  };
   std::vector<Outcome> outcomes;
   std::vector<std::pair<std::string, Image>> snapshots;  // written once every fit succeeded
+  if (novel) snapshots.emplace_back("truth_novel_view.png", render_novel(truth));
   for (const auto& name : estimators) {
     problem.estimator = name;
     auto observe = [&](const FitIteration& it, const Scene& at_x) {
@@ -133,8 +174,16 @@ void run_optimize(const OptimizeOptions& o) {
       return spec.solver == "adam" ? fit_adam(p, iterations, spec.learning_rate, obs)
                                    : fit_levenberg_marquardt(p, iterations, obs);
     };
-    Outcome oc{name, {}, {}, {}, {}};
-    if (staged) {
+    Outcome oc{name, {}, {}, {}, {}, {}, {}};
+    if (surface) {
+      SurfaceFit fit = fit_surface_stages(problem, truth, spec.scene, spec.surface, solve, observe);
+      snapshots.emplace_back(name + "/final.png", render_for_fit(problem, fit.final));
+      if (novel) snapshots.emplace_back(name + "/final_novel_view.png", render_novel(fit.final));
+      oc.fit = std::move(fit.fit);
+      oc.controls = std::move(fit.controls);
+      oc.texture = std::move(fit.texture);
+      oc.texture_error = std::move(fit.texture_error);
+    } else if (staged) {
       StagedFit staged_fit =
           fit_heightfield_stages(problem, truth, spec.scene, spec.heightfield, solve, observe);
       snapshots.emplace_back(name + "/final.png", render_for_fit(problem, staged_fit.final));
@@ -173,11 +222,18 @@ void run_optimize(const OptimizeOptions& o) {
   std::ostringstream csv, md;
   nlohmann::json summary = {
       {"spec", spec.file}, {"settings", spec.settings}, {"results", nlohmann::json::array()}};
-  csv << "estimator,iterations,time_s,loss_start,loss_final,param_error_final";
+  csv << "estimator,iterations,time_s,loss_start,loss_final,param_error_final"
+      << (surface ? ",texture_error_final" : "");
   for (const auto& p : spec.params) csv << ',' << p;  // a heightfield's final controls are in summary.json
   csv << "\n";
   const std::string error_definition =
-      staged
+      surface
+          ? "Parameter error: the RMS distance of " + spec.surface.object +
+                "'s vertices from the truth's, over the start's (1 at the start, 0 at the truth); texture "
+                "error likewise for the albedo at the truth's texel centres. " +
+                std::to_string(std::max<size_t>(1, spec.views.size())) +
+                " views, stacked top to bottom in every image."
+      : staged
           ? "Parameter error: the RMS distance of the heightfield's vertices from the truth's, over the flat "
             "start's (1 at the start, 0 at the truth); stages of " +
                 stage_list(spec.heightfield) + "."
@@ -189,27 +245,35 @@ void run_optimize(const OptimizeOptions& o) {
      << ", " << spec.iterations << " iterations at most. " << error_definition
      << " Snapshots are written for the "
      << "iterations a fit reached (Levenberg–Marquardt stops early when it cannot decrease the loss).\n\n"
-     << "| estimator | iterations | time (s) | loss start | loss final | parameter error |\n"
-     << "|---|---|---|---|---|---|\n";
+     << "| estimator | iterations | time (s) | loss start | loss final | parameter error |"
+     << (surface ? " texture error |\n|---|---|---|---|---|---|---|\n" : "\n|---|---|---|---|---|---|\n");
   for (const auto& oc : outcomes) {
     const FitIteration &first = oc.fit.iterations.front(), &last = oc.fit.iterations.back();
     csv << oc.estimator << ',' << last.iteration << ',' << last.time_s << ',' << first.loss << ','
         << last.loss << ',' << last.param_error;
+    if (surface) csv << ',' << oc.texture_error.back();
     if (!staged)
       for (double v : last.x) csv << ',' << v;
     csv << "\n";
     char line[256];
-    std::snprintf(line, sizeof line, "| %s | %d | %.1f | %.4g | %.4g | %.4f |\n", oc.estimator.c_str(),
+    std::snprintf(line, sizeof line, "| %s | %d | %.1f | %.4g | %.4g | %.4f |", oc.estimator.c_str(),
                   last.iteration, last.time_s, first.loss, last.loss, last.param_error);
     md << line;
-    summary["results"].push_back({{"estimator", oc.estimator},
-                                  {"iterations", last.iteration},
-                                  {"time_s", last.time_s},
-                                  {"loss_start", first.loss},
-                                  {"loss_final", last.loss},
-                                  {"param_error_final", last.param_error},
-                                  {"x_final", staged ? oc.grid : last.x},
-                                  {"solver", oc.fit.report}});
+    if (surface) {
+      std::snprintf(line, sizeof line, " %.4f |", oc.texture_error.back());
+      md << line;
+    }
+    md << "\n";
+    summary["results"].push_back(
+        {{"estimator", oc.estimator},
+         {"iterations", last.iteration},
+         {"time_s", last.time_s},
+         {"loss_start", first.loss},
+         {"loss_final", last.loss},
+         {"param_error_final", last.param_error},
+         {"texture_error_final", surface ? nlohmann::json(oc.texture_error.back()) : nlohmann::json(nullptr)},
+         {"x_final", staged ? oc.grid : last.x},
+         {"solver", oc.fit.report}});
   }
   write_text_file((fs::path(staging) / "summary.csv").string(), csv.str());
   write_text_file((fs::path(staging) / "summary.md").string(), md.str());

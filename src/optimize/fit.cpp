@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -27,15 +28,25 @@ double mean_square(const Image& a, const Image& b) {
 // d(image)/d(x_i) for every parameter, from one estimator run about the scene at x (its passes carry up to
 // kMaxJetWidth of the parameters each). A scale parameter about the scaled scene moves points by
 // (1 + x_i)(p − c) per unit, the pose map by (p − c): divide by 1 + x_i.
+// With several views, one request per view and each column stacked like the target.
 std::vector<Image> jacobian_images(const FitProblem& p, const Scene& at_x, const std::vector<double>& x) {
-  EstimateRequest req;
-  req.scene = &at_x;
-  for (const Parameter& base_param : p.params) req.params.push_back(find_parameter(at_x, base_param.name));
-  req.spp = p.spp;
-  req.seed = p.seed;
-  req.tiles = p.tiles;
-  req.options = p.options;
-  std::vector<Image> columns = run_estimator(find_estimator(p.estimator), req).gradients;
+  const size_t views = std::max<size_t>(1, p.views.size());
+  std::vector<std::vector<Image>> per_view(p.params.size());
+  for (size_t k = 0; k < views; ++k) {
+    const Scene in_view = scene_in_view(p, at_x, k);
+    EstimateRequest req;
+    req.scene = &in_view;
+    for (const Parameter& base_param : p.params)
+      req.params.push_back(find_parameter(in_view, base_param.name));
+    req.spp = p.spp;
+    req.seed = p.seed + k;
+    req.tiles = p.tiles;
+    req.options = p.options;
+    std::vector<Image> g = run_estimator(find_estimator(p.estimator), req).gradients;
+    for (size_t i = 0; i < g.size(); ++i) per_view[i].push_back(std::move(g[i]));
+  }
+  std::vector<Image> columns;
+  for (auto& images : per_view) columns.push_back(views == 1 ? std::move(images[0]) : stack_images(images));
   for (size_t i = 0; i < p.params.size(); ++i)
     if (p.params[i].kind == ParamKind::kObjectScale)
       for (double& v : columns[i].values()) v /= 1 + x[i];
@@ -132,13 +143,43 @@ std::vector<Image> fit_jacobian(const FitProblem& p, const std::vector<double>& 
   return jacobian_images(p, scene_at(*p.base, p.params, x), x);
 }
 
+Scene scene_in_view(const FitProblem& p, const Scene& scene, size_t k) {
+  if (p.views.empty()) return scene;
+  Scene s = scene;
+  const int w = s.camera.width, h = s.camera.height;
+  s.camera = p.views.at(k);
+  s.camera.width = w, s.camera.height = h;
+  return s;
+}
+
+Image stack_images(const std::vector<Image>& images) {
+  int height = 0;
+  for (const Image& im : images) {
+    if (im.width() != images.front().width()) throw std::invalid_argument("stack_images: widths differ");
+    height += im.height();
+  }
+  Image out(images.front().width(), height);
+  size_t at = 0;
+  for (const Image& im : images) {
+    std::copy(im.values().begin(), im.values().end(), out.values().begin() + at);
+    at += im.values().size();
+  }
+  return out;
+}
+
 Image render_for_fit(const FitProblem& p, const Scene& scene) {
-  EstimateRequest req;
-  req.scene = &scene;
-  req.spp = p.spp;
-  req.seed = p.seed;
-  req.tiles = p.tiles;
-  return run_estimator(find_estimator("none"), req).primal;
+  const size_t views = std::max<size_t>(1, p.views.size());
+  std::vector<Image> images;
+  for (size_t k = 0; k < views; ++k) {
+    const Scene in_view = scene_in_view(p, scene, k);
+    EstimateRequest req;
+    req.scene = &in_view;
+    req.spp = p.spp;
+    req.seed = p.seed + k;
+    req.tiles = p.tiles;
+    images.push_back(run_estimator(find_estimator("none"), req).primal);
+  }
+  return views == 1 ? std::move(images[0]) : stack_images(images);
 }
 
 double parameter_error(const FitProblem& p, const std::vector<double>& x) {

@@ -23,7 +23,11 @@ struct FitProblem {
   /// Extra residuals prior · x added to the objective (a smoothness penalty); none if empty. The reported
   /// loss stays the image term.
   Eigen::MatrixXd prior;
-  Image target;                       ///< the image to match
+  /// The views the residuals are taken in (each the scene's camera replaced, at the scene's size); empty: the
+  /// scene's own camera. Images of several views are stacked top to bottom, view 0 first, so the target, the
+  /// residuals and each Jacobian column are one tall image.
+  std::vector<Camera> views;
+  Image target;                       ///< the image to match (views stacked)
   std::string estimator = "reparam";  ///< gives the Jacobian
   int spp = 16;                       ///< per evaluation, primal and each gradient
   uint64_t seed = 0;                  ///< the same at every evaluation
@@ -47,6 +51,9 @@ struct FitResult {
 /// Called after each iteration (iteration 0 is the start), e.g. to write snapshots and progress.
 using FitObserver = std::function<void(const FitIteration&, const Scene& at_x)>;
 
+/// A solver run: Levenberg–Marquardt or Adam with their settings bound (the staged fits take one).
+using Solver = std::function<FitResult(const FitProblem&, int iterations, const FitObserver&)>;
+
 /// Ceres Levenberg–Marquardt (dense QR) for at most `iterations` iterations.
 FitResult fit_levenberg_marquardt(const FitProblem& problem, int iterations, const FitObserver& observe);
 /// Adam on ½‖r‖² with per-parameter steps scaled by FitProblem::scale (so that mixed units share one rate).
@@ -56,8 +63,13 @@ FitResult fit_adam(const FitProblem& problem, int iterations, double learning_ra
 /// d(image)/d(x_i) at x for every parameter: the estimator's gradient about scene_at(x), one run each.
 std::vector<Image> fit_jacobian(const FitProblem& problem, const std::vector<double>& x);
 
-/// The image the residuals compare (the plain path tracer at `scene`, spp and seed of the problem).
+/// The image the residuals compare (the plain path tracer at `scene`, spp and seed of the problem; the views
+/// stacked).
 Image render_for_fit(const FitProblem& problem, const Scene& scene);
+/// `scene` seen from view k of the problem (the scene itself without views).
+Scene scene_in_view(const FitProblem& problem, const Scene& scene, size_t k);
+/// Images of the same width one above the other, the first on top.
+Image stack_images(const std::vector<Image>& images);
 double parameter_error(const FitProblem& problem, const std::vector<double>& x);
 
 }  // namespace vg

@@ -40,7 +40,6 @@ struct StagedFit {
   Scene flat, final;          ///< the last stage's flat start and the surface it ended at
   std::vector<double> grid;   ///< the last stage's control values, all nodes (j · n + i)
 };
-using Solver = std::function<FitResult(const FitProblem&, int iterations, const FitObserver&)>;
 StagedFit fit_heightfield_stages(const FitProblem& common, const Scene& truth, const std::string& scene_path,
                                  const HeightfieldStages& stages, const Solver& solve,
                                  const FitObserver& observe);

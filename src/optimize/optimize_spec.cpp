@@ -61,15 +61,63 @@ void read_heightfield_stages(JsonObject h, HeightfieldStages& hs) {
   h.finish();
 }
 
+std::vector<int> grid_list(JsonObject& o, const std::string& key, int lo, int hi) {
+  std::vector<int> out;
+  each_element(o, key, ("grid sizes (" + std::to_string(lo) + "–" + std::to_string(hi) + ")").c_str(),
+               [&](const json& e) {
+                 if (!e.is_number_integer() || e.get<int>() < lo || e.get<int>() > hi) return false;
+                 out.push_back(e.get<int>());
+                 return true;
+               });
+  return out;
+}
+
+std::vector<double> value_list(JsonObject& o, const std::string& key, size_t count) {
+  std::vector<double> out;
+  each_element(o, key, "finite numbers", [&](const json& e) {
+    if (!e.is_number() || !std::isfinite(e.get<double>())) return false;
+    out.push_back(e.get<double>());
+    return true;
+  });
+  if (out.size() != count)
+    o.fail(key, "expected " + std::to_string(count) + " values (the truth grid, row-major), got " +
+                    std::to_string(out.size()));
+  return out;
+}
+
+void read_surface_stages(JsonObject o, SurfaceStages& st) {
+  st.object = o.string("object");
+  st.material = o.string("material");
+  st.controls = grid_list(o, "controls", 2, 64);
+  st.texture = grid_list(o, "texture", 1, 64);
+  each_element(o, "iterations", "iteration counts (1–10000)", [&](const json& e) {
+    if (!e.is_number_integer() || e.get<int>() < 1 || e.get<int>() > 10000) return false;
+    st.iterations.push_back(e.get<int>());
+    return true;
+  });
+  if (st.texture.size() != st.controls.size()) o.fail("texture", "expected one resolution per stage");
+  if (st.iterations.size() != st.controls.size()) o.fail("iterations", "expected one count per stage");
+  st.smoothness = o.number("smoothness", 0);
+  if (!(st.smoothness >= 0 && st.smoothness < 1e6)) o.fail("smoothness", "expected a number in [0, 1e6)");
+  JsonObject t = o.object("truth");
+  st.truth_controls = t.integer("controls", 0, 2, 64);
+  st.truth_texture = t.integer("texture", 0, 1, 64);
+  st.truth_displace = value_list(t, "displace", size_t(st.truth_controls) * st.truth_controls);
+  st.truth_albedo = value_list(t, "albedo", size_t(st.truth_texture) * st.truth_texture);
+  t.finish();
+  o.finish();
+}
+
 }  // namespace
 
 OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
-  json effective = with_quick_settings(
-      read_json_object(path), path, quick,
-      {"size", "spp", "target_spp", "iterations", "estimators", "snapshots", "heightfield"});
+  json effective = with_quick_settings(read_json_object(path), path, quick,
+                                       {"size", "spp", "target_spp", "iterations", "estimators", "snapshots",
+                                        "heightfield", "surface", "views"});
   JsonObject o(effective, path, "");
   o.allow_only({"name", "description", "scene", "params", "start", "heightfield", "size", "spp", "target",
-                "target_spp", "iterations", "seed", "solver", "learning_rate", "estimators", "snapshots"});
+                "target_spp", "iterations", "seed", "solver", "learning_rate", "estimators", "snapshots",
+                "surface", "views", "novel_view"});
   OptimizeSpec s;
   s.file = path;
   s.name = o.string("name");
@@ -80,7 +128,13 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
     s.target = (std::filesystem::path(path).parent_path() / o.string("target")).lexically_normal().string();
     if (!std::filesystem::is_regular_file(s.target)) o.fail("target", "no such image: " + s.target);
   }
-  if (o.has("heightfield")) {
+  if (o.has("surface")) {
+    if (o.has("params") || o.has("start") || o.has("iterations") || o.has("heightfield"))
+      o.fail("surface",
+             "a surface problem has no \"params\", \"start\", \"iterations\" or \"heightfield\" (its "
+             "stages set them)");
+    read_surface_stages(o.object("surface"), s.surface);
+  } else if (o.has("heightfield")) {
     if (o.has("params") || o.has("start") || o.has("iterations"))
       o.fail("heightfield",
              "a heightfield problem has no \"params\", \"start\" or \"iterations\" (its stages "
@@ -98,10 +152,25 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
   }
   s.spp = o.integer("spp", 16, 1, 1 << 16);
   s.target_spp = o.integer("target_spp", 256, 1, 1 << 20);
-  if (s.heightfield.object.empty())
+  if (!s.surface.object.empty())
+    s.iterations = std::accumulate(s.surface.iterations.begin(), s.surface.iterations.end(), 0);
+  else if (s.heightfield.object.empty())
     s.iterations = o.integer("iterations", 15, 1, 10000);
   else
     s.iterations = std::accumulate(s.heightfield.iterations.begin(), s.heightfield.iterations.end(), 0);
+  if (o.has("views")) {
+    const json& v = o.require("views");
+    if (!v.is_array() || v.empty() || v.size() > 64) o.fail("views", "expected a list of 1–64 cameras");
+    for (const json& c : v) {
+      if (!c.is_object()) o.fail("views", "expected camera objects (as a scene's \"camera\")");
+      s.views.push_back(c);
+    }
+    if (!s.target.empty()) o.fail("target", "a multi-view problem renders its targets from the scene");
+  }
+  if (o.has("novel_view")) {
+    s.novel_view = o.require("novel_view");
+    if (!s.novel_view.is_object()) o.fail("novel_view", "expected a camera object (as a scene's \"camera\")");
+  }
   s.seed = uint64_t(o.integer("seed", 0, 0, 1 << 30));
   s.solver = o.string("solver", "levenberg_marquardt");
   if (s.solver != "levenberg_marquardt" && s.solver != "adam")

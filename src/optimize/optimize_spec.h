@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "optimize/surface_stages.h"
+
 namespace vg {
 
 /// A coarse-to-fine heightfield problem: the object starts flat and is fitted on control grids of
@@ -29,6 +31,11 @@ struct OptimizeSpec {
   std::vector<std::string> params;  ///< pose problems
   std::vector<double> start;        ///< offsets from the truth (the scene as written), each non-zero
   HeightfieldStages heightfield;    ///< heightfield problems (instead of params and start)
+  SurfaceStages surface;            ///< displaced, textured object problems (instead of params and start)
+  /// Cameras (the scene format's "camera" objects; their size is the spec's) the residuals of all are stacked
+  /// over; empty: the scene's camera. novel_view: a camera the final shape is also rendered from.
+  std::vector<nlohmann::json> views;
+  nlohmann::json novel_view;
   int width = 32, height = 32, spp = 16, target_spp = 256;
   int iterations = 15;  ///< at most; a heightfield problem: the sum over its stages
   uint64_t seed = 0;

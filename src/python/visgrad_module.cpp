@@ -116,6 +116,13 @@ py::array_t<float> to_array(const Image& image) {
   return a;
 }
 
+Image from_array(const py::array_t<double, py::array::c_style | py::array::forcecast>& a) {
+  if (a.ndim() != 3 || a.shape(2) != 3) throw py::value_error("expected an (H, W, 3) array");
+  Image image(int(a.shape(1)), int(a.shape(0)));
+  std::copy(a.data(), a.data() + a.size(), image.values().begin());
+  return image;
+}
+
 py::object to_python(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
 
 struct RenderResult {
@@ -290,6 +297,15 @@ PYBIND11_MODULE(visgrad, m) {
   m.def(
       "read_exr", [](const std::string& path) { return to_array(read_exr(path)); }, py::arg("path"),
       "An RGB EXR (the CLI's primal.exr, grad*.exr, reference*.exr) as a float32 (H, W, 3) array.");
+  m.def(
+      "mae_rel",
+      [](const py::array_t<double, py::array::c_style | py::array::forcecast>& g,
+         const py::array_t<double, py::array::c_style | py::array::forcecast>& ref) {
+        return mae_rel(from_array(g), from_array(ref));
+      },
+      py::arg("g"), py::arg("ref"),
+      "compare's MAE_rel: mean |g − ref| where |ref| > 1 % of max |ref|, over max |ref| (the paper's Fig. 3 "
+      "metric).");
   m.def("set_parameters", &set_parameters, py::arg("scene"), py::arg("values"),
         "The scene with each named parameter moved to its value (offsets from θ₀), as optimize evaluates an "
         "iterate: {'occluder.translate.x': 0.1}.");

@@ -1,0 +1,56 @@
+#pragma once
+// Coarse-to-fine recovery of a displaced, textured object (paper Fig. 8): the shape a displacement map over
+// the object's uv (<object>.displace.<i>.<j>) and its albedo a texture (<material>.albedo.<i>.<j>), fitted
+// from several views on grids that refine stage by stage, each stage starting from the surface and texture
+// the one before ended at.
+#include <string>
+#include <vector>
+
+#include "optimize/fit.h"
+#include "scene/parameters.h"
+
+namespace vg {
+
+struct SurfaceStages {
+  std::string object, material;  ///< the displaced object and its textured (diffuse) material
+  std::vector<int> controls;     ///< displacement grid per stage (n × n nodes)
+  std::vector<int> texture;      ///< texture resolution per stage (n × n texels)
+  std::vector<int> iterations;   ///< per stage
+  /// Weight λ of a Laplacian smoothness penalty on both grids (0: none), added to the objective.
+  double smoothness = 0;
+  /// The truth: control values on a truth_controls² grid and texel offsets (added to every channel of the
+  /// scene's texture value) on a truth_texture² texture, row-major (j · n + i).
+  int truth_controls = 0, truth_texture = 0;
+  std::vector<double> truth_displace, truth_albedo;
+};
+
+/// The scene file with `object`'s displacement map on a controls² grid and `material`'s texture at
+/// texture² texels of the file's value: every control and texel offset 0. Throws naming what is missing.
+Scene surface_stage_scene(const std::string& scene_path, const SurfaceStages& stages, int controls,
+                          int texture);
+/// The stage's parameters: the object's displacement controls, then the material's texels, in node order.
+std::vector<Parameter> surface_parameters(const Scene& stage, const SurfaceStages& stages);
+/// The truth scene: the truth grids with the truth values.
+Scene surface_truth_scene(const std::string& scene_path, const SurfaceStages& stages);
+
+/// RMS distance of the object's vertices in `at` from `truth`, over the same for `start` (1 at the start, 0
+/// at the truth); the three scenes share the object's tessellation.
+double surface_shape_error(const Scene& truth, const Scene& start, const Scene& at,
+                           const std::string& object);
+/// RMS difference of the material's albedo in `at` from `truth` at the truth's texel centres, over the same
+/// for `start`.
+double surface_texture_error(const Scene& truth, const Scene& start, const Scene& at,
+                             const std::string& material);
+
+struct SurfaceFit {
+  FitResult fit;
+  std::vector<int> controls, texture;  ///< per entry of fit.iterations: the stage's grids
+  std::vector<double> texture_error;   ///< per entry of fit.iterations
+  Scene start, final;                  ///< the first stage's start, and the last stage's end
+};
+/// Fits the stages one after another with `solve`; `common` gives target, views, estimator, spp, seed and
+/// threads. Iterations are numbered across stages and `observe` sees them so numbered.
+SurfaceFit fit_surface_stages(const FitProblem& common, const Scene& truth, const std::string& scene_path,
+                              const SurfaceStages& stages, const Solver& solve, const FitObserver& observe);
+
+}  // namespace vg

@@ -1,0 +1,85 @@
+// Multi-view inverse rendering: the views' images are stacked into one residual vector, their Jacobians
+// alike, and a surface problem's truth, start and errors are what they say (Fig. 8's machinery).
+#include <gtest/gtest.h>
+
+#include "optimize/fit.h"
+#include "optimize/optimize_spec.h"
+#include "optimize/scene_at.h"
+#include "optimize/surface_stages.h"
+#include "scene/scene_loader.h"
+#include "test_util.h"
+
+namespace vg {
+
+namespace {
+
+Camera camera_at(Vec3d origin) {
+  Camera c;
+  c.origin = origin, c.target = {0, 0, 0.55}, c.up = {0, 0, 1}, c.fov_deg = 36;
+  return c;
+}
+
+}  // namespace
+
+TEST(Multiview, StackedImagesAndJacobiansAreEachViewsOwn) {
+  const Scene scene = test::small_scene("multiview_blob.json", 12);
+  FitProblem p;
+  p.base = &scene;
+  p.params = {find_parameter(scene, "blob.translate.x"), find_parameter(scene, "blob_albedo.albedo.2.3")};
+  p.start = {0.1, 0.1};
+  p.spp = 2;
+  p.seed = 5;
+  p.estimator = "naive";
+  p.views = {camera_at({0, -3, 2.6}), camera_at({3, 0, 2.6})};
+  const Image stacked = render_for_fit(p, scene);
+  ASSERT_EQ(stacked.width(), 12);
+  ASSERT_EQ(stacked.height(), 24);
+  const std::vector<Image> J = fit_jacobian(p, {0.0, 0.0});
+  for (size_t k = 0; k < 2; ++k) {
+    FitProblem single = p;
+    single.views.clear();
+    single.seed = p.seed + k;  // view k renders with seed + k
+    const Scene seen = scene_in_view(p, scene, k);
+    const Image one = render_for_fit(single, seen);
+    const size_t n = one.values().size();
+    for (size_t i = 0; i < n; ++i) ASSERT_EQ(stacked.values()[k * n + i], one.values()[i]) << "view " << k;
+    FitProblem single_at_view = single;
+    single_at_view.base = &seen;
+    const std::vector<Image> Jv = fit_jacobian(single_at_view, {0.0, 0.0});
+    for (size_t c = 0; c < 2; ++c)
+      for (size_t i = 0; i < n; ++i) ASSERT_EQ(J[c].values()[k * n + i], Jv[c].values()[i]) << "column " << c;
+  }
+  // The two views see different images (a view that was ignored would repeat the first).
+  double differ = 0;
+  const size_t n = stacked.values().size() / 2;
+  for (size_t i = 0; i < n; ++i) differ += std::abs(stacked.values()[i] - stacked.values()[n + i]);
+  EXPECT_GT(differ / n, 1e-3);
+}
+
+TEST(Multiview, SurfaceTruthStartAndErrors) {
+  const OptimizeSpec spec =
+      load_optimize_spec(std::string(VISGRAD_SOURCE_DIR) + "/experiments/optimize/multiview_blob.json", true);
+  const SurfaceStages& st = spec.surface;
+  ASSERT_EQ(spec.views.size(), 4u);
+  const Scene truth = surface_truth_scene(spec.scene, st);
+  const Scene start = surface_stage_scene(spec.scene, st, st.controls[0], st.texture[0]);
+  const std::vector<Parameter> ps = surface_parameters(start, st);
+  ASSERT_EQ(ps.size(), size_t(st.controls[0] * st.controls[0] + st.texture[0] * st.texture[0]));
+  EXPECT_DOUBLE_EQ(surface_shape_error(truth, start, start, st.object), 1.0);
+  EXPECT_DOUBLE_EQ(surface_shape_error(truth, start, truth, st.object), 0.0);
+  EXPECT_DOUBLE_EQ(surface_texture_error(truth, start, start, st.material), 1.0);
+  EXPECT_NEAR(surface_texture_error(truth, start, truth, st.material), 0.0, 1e-12);
+  // The quick truth is on the first stage's grids: the start moved to the truth's values is the truth.
+  std::vector<double> x = st.truth_displace;
+  x.insert(x.end(), st.truth_albedo.begin(), st.truth_albedo.end());
+  const Scene moved = scene_at(start, ps, x);
+  EXPECT_NEAR(surface_shape_error(truth, start, moved, st.object), 0.0, 1e-12);
+  EXPECT_NEAR(surface_texture_error(truth, start, moved, st.material), 0.0, 1e-12);
+  // Halfway there: both errors one half (the displacement and the texels are linear in the parameters).
+  for (double& v : x) v *= 0.5;
+  const Scene half = scene_at(start, ps, x);
+  EXPECT_NEAR(surface_shape_error(truth, start, half, st.object), 0.5, 1e-9);
+  EXPECT_NEAR(surface_texture_error(truth, start, half, st.material), 0.5, 1e-9);
+}
+
+}  // namespace vg
