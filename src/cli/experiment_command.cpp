@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 
 struct ExperimentOptions {
   std::string spec;
-  bool quick = false, collect = false, quiet = false, resume = false;
+  bool quick = false, paper = false, collect = false, quiet = false, resume = false;
   int jobs = 0, threads = 0;
   std::string emit_jobs, out, cache_dir = "results/cache";
 };
@@ -93,12 +93,15 @@ nlohmann::json machine_and_commit() {
 }
 
 void run_experiment(const ExperimentOptions& o) {
-  ExperimentSpec spec = load_experiment_spec(o.spec, o.quick);
+  const std::string variant = o.quick ? "quick" : o.paper ? "paper" : "";
+  ExperimentSpec spec = load_experiment_spec(o.spec, variant);
   expand_param_globs(spec);
   const std::vector<Cell> cells = expand_cells(spec);
-  const std::string out = !o.out.empty() ? o.out : "results/" + spec.name + (o.quick ? "-quick" : "");
+  const std::string out =
+      !o.out.empty() ? o.out : "results/" + spec.name + (variant.empty() ? "" : "-" + variant);
   nlohmann::json run = machine_and_commit();
   run["quick"] = o.quick;
+  run["variant"] = variant;
   if (o.collect) {
     collect_experiment(spec, cells, out, run);
     if (!o.quiet)
@@ -126,8 +129,8 @@ void run_experiment(const ExperimentOptions& o) {
     std::printf(
         "%zu cells written to %s. Run them, e.g. 'parallel --jobs J < %s' (add --sshlogin for other "
         "machines, or one line per Slurm array task), then: visgrad experiment %s%s --collect --out %s\n",
-        cells.size(), o.emit_jobs.c_str(), o.emit_jobs.c_str(), o.spec.c_str(), o.quick ? " --quick" : "",
-        out.c_str());
+        cells.size(), o.emit_jobs.c_str(), o.emit_jobs.c_str(), o.spec.c_str(),
+        variant.empty() ? "" : (" --" + variant).c_str(), out.c_str());
     return;
   }
   if (std::system("command -v parallel >/dev/null 2>&1") != 0)
@@ -171,6 +174,10 @@ void add_experiment_command(CLI::App& app) {
   cmd->add_option("spec", o.spec, "experiment spec (JSON)")->required()->check(CLI::ExistingFile);
   cmd->add_flag("--quick", o.quick,
                 "the spec's reduced version (its \"quick\" settings), into results/NAME-quick");
+  cmd->add_flag("--paper", o.paper,
+                "the spec's paper-scale version (its \"paper\" settings: the paper's image size and sample "
+                "counts), into results/NAME-paper")
+      ->excludes("--quick");
   cmd->add_option("--jobs", o.jobs, "cells at a time (default: all cores)")->check(CLI::Range(1, 1024));
   cmd->add_option("--threads", o.threads, "threads per cell (default: 1 with several jobs, else all)")
       ->check(CLI::Range(1, 1024));

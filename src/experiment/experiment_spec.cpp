@@ -117,12 +117,12 @@ std::string sanitize(const std::string& s) {
 
 }  // namespace
 
-ExperimentSpec load_experiment_spec(const std::string& path, bool quick) {
+ExperimentSpec load_experiment_spec(const std::string& path, const std::string& variant) {
   ExperimentSpec spec;
   spec.file = path;
-  json effective =
-      with_quick_settings(read_json_object(path), path, quick,
-                          {"size", "spp", "runs", "reference_spp", "scenes", "params", "estimators"});
+  json effective = with_variant_settings(read_json_object(path), path, variant,
+                                         {"size", "spp", "runs", "reference_spp", "reference_richardson",
+                                          "fd_eps", "scenes", "params", "estimators"});
   JsonObject o(effective, path, "");
   o.allow_only({"name", "description", "scenes", "params", "estimators", "spp", "runs", "size",
                 "reference_spp", "reference_richardson", "fd_eps", "seed", "record_refusals"});
@@ -144,7 +144,8 @@ ExperimentSpec load_experiment_spec(const std::string& path, bool quick) {
   spec.record_refusals = o.boolean("record_refusals", false);
   spec.reference_richardson = o.boolean("reference_richardson", false);
   o.finish();
-  effective["quick_mode"] = quick;
+  effective["quick_mode"] = variant == "quick";
+  effective["variant"] = variant;
   spec.settings = effective;
   return spec;
 }

@@ -37,9 +37,10 @@ struct ExperimentSpec {
   nlohmann::json settings;            ///< the effective spec (after --quick), for meta.json
 };
 
-/// Reads and checks a spec; with quick, its "quick" object overrides size, spp, runs, reference_spp,
-/// scenes, params and estimators. Throws std::runtime_error naming the file and key at fault.
-ExperimentSpec load_experiment_spec(const std::string& path, bool quick);
+/// Reads and checks a spec; with variant "quick" or "paper", that object of the spec overrides size, spp,
+/// runs, reference_spp, reference_richardson, fd_eps, scenes, params and estimators. Throws
+/// std::runtime_error naming the file and key at fault.
+ExperimentSpec load_experiment_spec(const std::string& path, const std::string& variant = "");
 /// Replaces each entry's globs (`*`, `?`, `[…]`) by the parameter names they match in its scene, which it
 /// loads (only entries with globs); throws naming the file, scene and item that matches nothing.
 void expand_param_globs(ExperimentSpec& spec);

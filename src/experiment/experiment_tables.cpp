@@ -61,7 +61,8 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
   if (!spec.description.empty()) md << spec.description << "\n\n";
   md << spec.width << "×" << spec.height << ", fd reference at " << spec.reference_spp << " spp (eps "
      << spec.fd_eps << "), " << spec.runs << (spec.runs == 1 ? " run" : " runs") << " per estimator"
-     << (spec.settings.value("quick_mode", false) ? " (--quick)" : "") << ".\n\n"
+     << (spec.settings.value("variant", "").empty() ? "" : " (--" + spec.settings.value("variant", "") + ")")
+     << ".\n\n"
      << "| scene | param | spp | estimator | MAE_rel | ref. error | bias_rel | std_rel | max_rel | proj | "
         "time (s) | "
         "non-finite | images |\n"

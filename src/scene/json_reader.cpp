@@ -133,16 +133,18 @@ nlohmann::json read_json_object(const std::string& path) {
   return j;
 }
 
-nlohmann::json with_quick_settings(const nlohmann::json& spec, const std::string& path, bool quick,
-                                   std::initializer_list<const char*> allowed) {
+nlohmann::json with_variant_settings(const nlohmann::json& spec, const std::string& path,
+                                     const std::string& variant, std::initializer_list<const char*> allowed) {
   nlohmann::json effective = spec;
   effective.erase("quick");
-  if (!quick) return effective;
-  if (!spec.contains("quick")) throw std::runtime_error(path + ": quick: no quick settings in this spec");
-  if (!spec["quick"].is_object()) throw std::runtime_error(path + ": quick: expected an object");
-  JsonObject q(spec["quick"], path, "quick");
+  effective.erase("paper");
+  if (variant.empty()) return effective;
+  if (!spec.contains(variant))
+    throw std::runtime_error(path + ": " + variant + ": no " + variant + " settings in this spec");
+  if (!spec[variant].is_object()) throw std::runtime_error(path + ": " + variant + ": expected an object");
+  JsonObject q(spec[variant], path, variant);
   q.allow_only(allowed);
-  for (auto& [key, value] : spec["quick"].items()) effective[key] = value;
+  for (auto& [key, value] : spec[variant].items()) effective[key] = value;
   return effective;
 }
 

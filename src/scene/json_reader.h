@@ -56,11 +56,12 @@ bool integer_in(const nlohmann::json& v, long long lo, long long hi);
 /// The JSON object in file `path`; throws "<path>: not valid JSON (…)" or "<path>: expected a JSON object".
 nlohmann::json read_json_object(const std::string& path);
 
-/// The settings of a spec with a "quick" variant (experiments, optimize problems): the top level without
-/// "quick", and with `quick`, the keys of the "quick" object — which may only be those in `allowed` —
-/// replacing the top-level ones. Throws naming the file when quick is asked for and absent.
-nlohmann::json with_quick_settings(const nlohmann::json& spec, const std::string& path, bool quick,
-                                   std::initializer_list<const char*> allowed);
+/// The settings of a spec with variants (experiments, optimize problems: "quick", a reduced version; "paper",
+/// the paper's size and sample counts): the top level without the variants' objects, and with `variant`
+/// ("" for none), the keys of that object — which may only be those in `allowed` — replacing the top-level
+/// ones. Throws naming the file when the variant is asked for and absent.
+nlohmann::json with_variant_settings(const nlohmann::json& spec, const std::string& path,
+                                     const std::string& variant, std::initializer_list<const char*> allowed);
 
 /// Error with the file and key path already in its message.
 struct SceneError : std::runtime_error {
