@@ -12,26 +12,29 @@ RESULTS = os.environ.get("VISGRAD_RESULTS", os.path.join(ROOT, "results"))
 PLOTS = os.environ.get("VISGRAD_PLOTS", os.path.join(ROOT, "plots"))
 
 
+def variant():
+    """"-quick" or "-paper" when --quick or --paper is on the command line (the experiment's variant), else ""."""
+    return "-quick" if "--quick" in sys.argv else "-paper" if "--paper" in sys.argv else ""
+
+
 def results_dir(name):
-    """results/NAME, or results/NAME-quick with --quick on the command line."""
-    quick = "--quick" in sys.argv
-    return os.path.join(RESULTS, name + ("-quick" if quick else ""))
+    """results/NAME, or results/NAME-quick (NAME-paper) with --quick (--paper) on the command line."""
+    return os.path.join(RESULTS, name + variant())
 
 
 def read_table(name):
     """Rows of results/NAME/table.csv as dicts, or None (with a message) when the experiment has not run."""
     path = os.path.join(results_dir(name), "table.csv")
     if not os.path.exists(path):
-        print(f"{path}: not found; run 'visgrad experiment experiments/{name}.json' first", file=sys.stderr)
+        print(f"{path}: not found; run 'visgrad experiment experiments/{name}.json{variant().replace('-', ' --')}' "
+              "first", file=sys.stderr)
         return None
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
 
 
 def save(fig, filename):
-    out = os.path.join(PLOTS, filename)
-    if "--quick" in sys.argv:
-        out = out.replace(".png", "-quick.png")
+    out = os.path.join(PLOTS, filename).replace(".png", variant() + ".png")
     fig.savefig(out, dpi=110, bbox_inches="tight")
     print(out)
 

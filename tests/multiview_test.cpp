@@ -1,7 +1,13 @@
 // Multi-view inverse rendering: the views' images are stacked into one residual vector, their Jacobians
 // alike, and a surface problem's truth, start and errors are what they say (Fig. 8's machinery).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <filesystem>
+#include <map>
+
+#include "core/atomic_file.h"
 #include "optimize/fit.h"
 #include "optimize/optimize_spec.h"
 #include "optimize/scene_at.h"
@@ -64,22 +70,62 @@ TEST(Multiview, SurfaceTruthStartAndErrors) {
   const Scene truth = surface_truth_scene(spec.scene, st);
   const Scene start = surface_stage_scene(spec.scene, st, st.controls[0], st.texture[0]);
   const std::vector<Parameter> ps = surface_parameters(start, st);
+  std::vector<Camera> views;  // the spec's cameras, read as the optimize command reads them
+  for (const auto& view : spec.views) {
+    nlohmann::json root = nlohmann::json::parse(read_text_file(spec.scene));
+    root["camera"] = view;
+    views.push_back(load_scene_from_text(root.dump(), spec.scene).camera);
+  }
+  const std::vector<char> seen = seen_vertices(truth, views, st.object);
+  const size_t count = size_t(std::count(seen.begin(), seen.end(), 1));
+  // Four views around it see most of the object but not its underside, which faces the floor.
+  EXPECT_GT(count, seen.size() / 2);
+  EXPECT_LT(count, seen.size());
+  EXPECT_EQ(surface_shape_error(truth, start, start, st.object, std::vector<char>(seen.size(), 0)), 0.0);
   ASSERT_EQ(ps.size(), size_t(st.controls[0] * st.controls[0] + st.texture[0] * st.texture[0]));
-  EXPECT_DOUBLE_EQ(surface_shape_error(truth, start, start, st.object), 1.0);
-  EXPECT_DOUBLE_EQ(surface_shape_error(truth, start, truth, st.object), 0.0);
-  EXPECT_DOUBLE_EQ(surface_texture_error(truth, start, start, st.material), 1.0);
-  EXPECT_NEAR(surface_texture_error(truth, start, truth, st.material), 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(surface_shape_error(truth, start, start, st.object, seen), 1.0);
+  EXPECT_DOUBLE_EQ(surface_shape_error(truth, start, truth, st.object, seen), 0.0);
+  EXPECT_DOUBLE_EQ(surface_texture_error(truth, start, start, st.object, seen), 1.0);
+  EXPECT_NEAR(surface_texture_error(truth, start, truth, st.object, seen), 0.0, 1e-12);
   // The quick truth is on the first stage's grids: the start moved to the truth's values is the truth.
   std::vector<double> x = st.truth_displace;
   x.insert(x.end(), st.truth_albedo.begin(), st.truth_albedo.end());
   const Scene moved = scene_at(start, ps, x);
-  EXPECT_NEAR(surface_shape_error(truth, start, moved, st.object), 0.0, 1e-12);
-  EXPECT_NEAR(surface_texture_error(truth, start, moved, st.material), 0.0, 1e-12);
+  EXPECT_NEAR(surface_shape_error(truth, start, moved, st.object, seen), 0.0, 1e-12);
+  EXPECT_NEAR(surface_texture_error(truth, start, moved, st.object, seen), 0.0, 1e-12);
   // Halfway there: both errors one half (the displacement and the texels are linear in the parameters).
   for (double& v : x) v *= 0.5;
   const Scene half = scene_at(start, ps, x);
-  EXPECT_NEAR(surface_shape_error(truth, start, half, st.object), 0.5, 1e-9);
-  EXPECT_NEAR(surface_texture_error(truth, start, half, st.material), 0.5, 1e-9);
+  EXPECT_NEAR(surface_shape_error(truth, start, half, st.object, seen), 0.5, 1e-9);
+  EXPECT_NEAR(surface_texture_error(truth, start, half, st.object, seen), 0.5, 1e-9);
+}
+
+}  // namespace vg
+
+namespace vg {
+
+// Fig. 8's claim at CI size (the spec's --quick: 4 views of 20×20 at 16 spp, 4×4 displacement and texture,
+// 15 Adam steps): the silhouettes and shadows carry the shape, so reparam, which differentiates them, ends
+// closer to the truth than naive, which sees only the shading and barely moves the shape.
+TEST(Multiview, ReparamRecoversTheShapeNaiveDoesNot) {
+  const std::string out =
+      (std::filesystem::temp_directory_path() / ("visgrad-multiview-" + std::to_string(::getpid()))).string();
+  const test::CommandResult r =
+      test::run_visgrad("optimize " + std::string(VISGRAD_SOURCE_DIR) +
+                        "/experiments/optimize/multiview_blob.json --quick --threads 2 --quiet --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json summary = nlohmann::json::parse(read_text_file(out + "/summary.json"));
+  std::map<std::string, nlohmann::json> by;
+  for (const auto& row : summary.at("results")) by[row.at("estimator").get<std::string>()] = row;
+  const double naive = by.at("naive").at("param_error_final"),
+               reparam = by.at("reparam").at("param_error_final");
+  EXPECT_GT(naive, 0.85) << "naive should barely recover the shape";
+  EXPECT_LT(reparam, 0.8 * naive);
+  EXPECT_LT(by.at("reparam").at("texture_error_final").get<double>(),
+            by.at("naive").at("texture_error_final").get<double>());
+  EXPECT_TRUE(std::filesystem::exists(out + "/truth_novel_view.png"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/reparam/final_novel_view.png"));
+  std::filesystem::remove_all(out);
 }
 
 }  // namespace vg

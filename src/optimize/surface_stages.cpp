@@ -5,6 +5,7 @@
 
 #include "optimize/scene_at.h"
 #include "render/albedo_texture.h"
+#include "scene/accel.h"
 #include "scene/json_reader.h"
 #include "scene/scene_loader.h"
 
@@ -91,6 +92,13 @@ Eigen::MatrixXd surface_prior(const Scene& stage, const SurfaceStages& st, size_
   std::vector<Eigen::VectorXd> rows;
   add_laplacian_rows(rows, d.nx, d.ny, d.wrap_u, 0, columns, st.smoothness);
   add_laplacian_rows(rows, t.nx, t.ny, false, size_t(d.nx) * d.ny, columns, st.smoothness);
+  // A weak pull of every value towards the start (the sphere, the uniform albedo): the Laplacian leaves
+  // linear ramps free, and what no view sees would follow them.
+  for (size_t c = 0; c < columns; ++c) {
+    Eigen::VectorXd r = Eigen::VectorXd::Zero(Eigen::Index(columns));
+    r[Eigen::Index(c)] = 0.1 * st.smoothness;
+    rows.push_back(std::move(r));
+  }
   Eigen::MatrixXd P(Eigen::Index(rows.size()), Eigen::Index(columns));
   for (size_t r = 0; r < rows.size(); ++r) P.row(Eigen::Index(r)) = rows[r].transpose();
   return P;
@@ -141,31 +149,54 @@ Scene surface_truth_scene(const std::string& scene_path, const SurfaceStages& st
   return scene_at(grid, ps, x);
 }
 
-double surface_shape_error(const Scene& truth, const Scene& start, const Scene& at,
-                           const std::string& object) {
+std::vector<char> seen_vertices(const Scene& truth, const std::vector<Camera>& views,
+                                const std::string& object) {
+  const int m = mesh_of(truth, object);
+  const Mesh& mesh = truth.meshes[m];
+  std::vector<char> seen(mesh.positions.size(), 0);
+  const Accel accel(truth);
+  for (const Camera& view : views.empty() ? std::vector<Camera>{truth.camera} : views) {
+    const CameraState<double> c = camera_basis(view);
+    for (size_t v = 0; v < mesh.positions.size(); ++v) {
+      const Vec3d d = mesh.positions[v] - c.origin;
+      const double z = dot(d, c.forward), dist = length(d);
+      if (!(z > 0) || std::abs(dot(d, c.right)) > z * c.tan_half_fov_x ||
+          std::abs(dot(d, c.up)) > z * c.tan_half_fov_y)
+        continue;
+      const RayHit hit = accel.intersect(c.origin, d / dist);
+      if (hit.mesh == m && std::abs(hit.t - dist) < 1e-3 * dist) seen[v] = 1;
+    }
+  }
+  return seen;
+}
+
+double surface_shape_error(const Scene& truth, const Scene& start, const Scene& at, const std::string& object,
+                           const std::vector<char>& seen) {
   const auto& t = truth.meshes[mesh_of(truth, object)].positions;
   const auto& s = start.meshes[mesh_of(start, object)].positions;
   const auto& a = at.meshes[mesh_of(at, object)].positions;
-  if (t.size() != s.size() || t.size() != a.size())
+  if (t.size() != s.size() || t.size() != a.size() || t.size() != seen.size())
     throw std::runtime_error("surface: the truth and the fit tessellate " + object + " differently");
   double num = 0, den = 0;
   for (size_t v = 0; v < t.size(); ++v)
-    num += length_squared(a[v] - t[v]), den += length_squared(s[v] - t[v]);
+    if (seen[v]) num += length_squared(a[v] - t[v]), den += length_squared(s[v] - t[v]);
   return den > 0 ? std::sqrt(num / den) : 0.0;
 }
 
 double surface_texture_error(const Scene& truth, const Scene& start, const Scene& at,
-                             const std::string& material) {
-  const Material& tm = truth.materials[material_of(truth, material)];
-  const MaterialState<double> s = texture_state(start.materials[material_of(start, material)]);
-  const MaterialState<double> a = texture_state(at.materials[material_of(at, material)]);
+                             const std::string& object, const std::vector<char>& seen) {
+  const Mesh& mesh = truth.meshes[mesh_of(truth, object)];
+  auto texture_of = [&](const Scene& s) {
+    return texture_state(s.materials[s.meshes[mesh_of(s, object)].material]);
+  };
+  const MaterialState<double> t = texture_of(truth), s = texture_of(start), a = texture_of(at);
   double num = 0, den = 0;
-  for (int j = 0; j < tm.texture.ny; ++j)
-    for (int i = 0; i < tm.texture.nx; ++i) {
-      const double u = (i + 0.5) / tm.texture.nx, v = (j + 0.5) / tm.texture.ny;
-      const Color& truth_texel = tm.texture.texels[size_t(j) * tm.texture.nx + i];
-      num += length_squared(albedo_at(a, u, v) - truth_texel);
-      den += length_squared(albedo_at(s, u, v) - truth_texel);
+  for (size_t v = 0; v < mesh.uvs.size(); ++v)
+    if (seen[v]) {
+      const Vec2d& uv = mesh.uvs[v];
+      const Vec3d truth_albedo = albedo_at(t, uv.x, uv.y);
+      num += length_squared(albedo_at(a, uv.x, uv.y) - truth_albedo);
+      den += length_squared(albedo_at(s, uv.x, uv.y) - truth_albedo);
     }
   return den > 0 ? std::sqrt(num / den) : 0.0;
 }
@@ -173,6 +204,7 @@ double surface_texture_error(const Scene& truth, const Scene& start, const Scene
 SurfaceFit fit_surface_stages(const FitProblem& common, const Scene& truth, const std::string& scene_path,
                               const SurfaceStages& st, const Solver& solve, const FitObserver& observe) {
   SurfaceFit out;
+  const std::vector<char> seen = seen_vertices(truth, common.views, st.object);
   Scene previous;
   std::vector<double> previous_x;
   int numbered = 0;
@@ -187,10 +219,12 @@ SurfaceFit fit_surface_stages(const FitProblem& common, const Scene& truth, cons
     p.start = k == 0 ? std::vector<double>(ps.size(), 0.0)
                      : refined_start(previous, stage, st, previous_x, file_texture_value(stage, st));
     p.prior = surface_prior(stage, st, ps.size());
-    p.scale.assign(ps.size(), 0.05);  // Adam's unit: 0.05 of a control (units of the map's scale) or albedo
+    // Adam's unit of step: a tenth of a control (units of the map's scale), a fiftieth of an albedo.
+    p.scale.clear();
+    for (const Parameter& q : ps) p.scale.push_back(q.kind == ParamKind::kDisplaceControl ? 0.1 : 0.02);
     const Scene& start = out.start;
     p.error = [&](const std::vector<double>& x) {
-      return surface_shape_error(truth, start, scene_at(stage, ps, x), st.object);
+      return surface_shape_error(truth, start, scene_at(stage, ps, x), st.object, seen);
     };
     const int first = numbered;
     FitResult r = solve(p, st.iterations[k], [&](const FitIteration& it, const Scene& at_x) {
@@ -205,7 +239,7 @@ SurfaceFit fit_surface_stages(const FitProblem& common, const Scene& truth, cons
       const Scene at_x = scene_at(stage, ps, it.x);
       it.iteration += first;
       it.time_s += time_offset;
-      out.texture_error.push_back(surface_texture_error(truth, start, at_x, st.material));
+      out.texture_error.push_back(surface_texture_error(truth, start, at_x, st.object, seen));
       out.controls.push_back(st.controls[k]);
       out.texture.push_back(st.texture[k]);
       out.fit.iterations.push_back(it);

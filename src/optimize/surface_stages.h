@@ -33,14 +33,19 @@ std::vector<Parameter> surface_parameters(const Scene& stage, const SurfaceStage
 /// The truth scene: the truth grids with the truth values.
 Scene surface_truth_scene(const std::string& scene_path, const SurfaceStages& stages);
 
-/// RMS distance of the object's vertices in `at` from `truth`, over the same for `start` (1 at the start, 0
-/// at the truth); the three scenes share the object's tessellation.
-double surface_shape_error(const Scene& truth, const Scene& start, const Scene& at,
-                           const std::string& object);
-/// RMS difference of the material's albedo in `at` from `truth` at the truth's texel centres, over the same
-/// for `start`.
+/// Per vertex of `object` in the truth, whether a view sees it (inside its frame, and the first hit of the
+/// ray from the camera to it): what the images can tell, and all the errors below count.
+std::vector<char> seen_vertices(const Scene& truth, const std::vector<Camera>& views,
+                                const std::string& object);
+
+/// RMS distance of the seen vertices of `object` in `at` from `truth`, over the same for `start` (1 at the
+/// start, 0 at the truth); the three scenes share the object's tessellation.
+double surface_shape_error(const Scene& truth, const Scene& start, const Scene& at, const std::string& object,
+                           const std::vector<char>& seen);
+/// RMS difference of the albedo in `at` from `truth` at the uvs of the seen vertices of `object` (whose
+/// material it is), over the same for `start`.
 double surface_texture_error(const Scene& truth, const Scene& start, const Scene& at,
-                             const std::string& material);
+                             const std::string& object, const std::vector<char>& seen);
 
 struct SurfaceFit {
   FitResult fit;

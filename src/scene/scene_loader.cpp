@@ -195,7 +195,9 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
       sh.fail("frequency", "give either subdivisions or frequency, not both");
     s = sh.has("frequency") ? make_geodesic_sphere(sh.integer("frequency", 1, 1, 600))
                             : make_icosphere(sh.integer("subdivisions", 3, 0, 9));
-  } else if (gen == "cylinder")
+  } else if (gen == "uv_sphere")
+    s = make_uv_sphere(sh.integer("segments", 64, 3, 4096), sh.integer("rings", 32, 2, 4096));
+  else if (gen == "cylinder")
     s = make_cylinder(sh.integer("segments", 64, 3, 1 << 20), sh.boolean("capped", true));
   else if (gen == "heightfield") {
     const json& res = sh.require("resolution");
@@ -231,7 +233,8 @@ ShapeData read_shape(JsonObject& obj, const std::filesystem::path& base_dir, uin
   }
   sh.finish();
   s = apply_modifiers(sh, modifiers, std::move(s));
-  if (modifiers.controls_nx > 0) displacement = object_displacement(s, modifiers, gen == "sphere", sh);
+  if (modifiers.controls_nx > 0)
+    displacement = object_displacement(s, modifiers, gen == "sphere" || gen == "uv_sphere", sh);
   return s;
 }
 
@@ -517,6 +520,12 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
       std::string mat = o.string("material");
       mesh.material = scene.find_material(mat);
       if (mesh.material < 0) o.fail("material", "unknown material '" + mat + "'");
+      // A texture is looked up at the hit's uv: without the shape's own uvs that would be the triangle's
+      // barycentrics, the texture repeated on every triangle.
+      if (scene.materials[mesh.material].texture.nx > 0 && mesh.uvs.empty())
+        o.fail("material", "material '" + mat + "' has an albedo texture, but this shape has no uvs (" +
+                               shape_name + "; textured shapes: rectangle, disk, cylinder, heightfield, " +
+                               "uv_sphere, without \"subdivide\")");
     }
     o.finish();
     scene.meshes.push_back(std::move(mesh));

@@ -157,6 +157,28 @@ ShapeData make_geodesic_sphere(int frequency) {
   return s;
 }
 
+ShapeData make_uv_sphere(int segments, int rings) {
+  ShapeData s;
+  for (int j = 0; j <= rings; ++j)
+    for (int i = 0; i <= segments; ++i) {
+      const double u = double(i) / segments, v = double(j) / rings;
+      const double phi = 2 * kPi * (u - 0.5), theta = kPi * v;
+      const Vec3d p(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+      s.positions.push_back(p);
+      s.normals.push_back(p);
+      s.uvs.push_back({u, v});
+    }
+  auto at = [&](int i, int j) { return uint32_t(j * (segments + 1) + i); };
+  for (int j = 0; j < rings; ++j)
+    for (int i = 0; i < segments; ++i) {
+      const uint32_t a = at(i, j), b = at(i + 1, j), c = at(i + 1, j + 1), d = at(i, j + 1);
+      // Counter-clockwise seen from outside; the quads touching a pole are triangles.
+      if (j > 0) s.triangles.push_back({a, d, b});
+      if (j + 1 < rings) s.triangles.push_back({b, d, c});
+    }
+  return s;
+}
+
 ShapeData make_cylinder(int segments, bool capped) {
   ShapeData s;
   for (int k = 0; k < segments; ++k) {

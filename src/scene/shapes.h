@@ -26,6 +26,10 @@ ShapeData make_icosphere(int subdivisions);
 /// (20·f² triangles, 30·f² edges), vertices projected onto the sphere, smooth normals. Lets experiments
 /// pick an edge count (e.g. f = 23, 66, 183 for about 16K, 130K, 1M edges).
 ShapeData make_geodesic_sphere(int frequency);
+/// Unit latitude–longitude sphere: u = longitude (atan2(y, x) / 2π + ½), v = colatitude / π (0 at +z),
+/// (segments + 1) × (rings + 1) vertices with the seam and the poles duplicated so that uv is continuous on
+/// every triangle (what a texture needs), one triangle per quad at the poles, smooth normals.
+ShapeData make_uv_sphere(int segments, int rings);
 /// Radius 1, z in [-1, 1], smooth sides; flat caps when capped (their own vertices).
 ShapeData make_cylinder(int segments, bool capped);
 /// A (nx × ny)-vertex grid over [-1, 1]² with z = heights[j * nx + i], smooth normals, uv over [0, 1]².
