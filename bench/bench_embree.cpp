@@ -217,5 +217,9 @@ REPLAY(teapot1m_primal_as_traced, "fig10_teapot_1m.json", "", false);
 // reparam's own rays: the floor Embree alone puts under render/shadow_reparam, against render/shadow_naive.
 REPLAY(shadow_reparam_as_traced, "shadow.json", "occluder.translate.x", false);
 REPLAY(glossy_reparam_as_traced, "fig3_glossy.json", "object.translate.x", false);
+// The paper's timing scene (bench_paper_timing.cpp): Embree alone on its primal and reparam rays.
+REPLAY(fig6gi_primal_single, "fig6_shadow_gi.json", "", true);
+REPLAY(fig6gi_primal_as_traced, "fig6_shadow_gi.json", "", false);
+REPLAY(fig6gi_reparam_as_traced, "fig6_shadow_gi.json", "object.translate.x", false);
 
 }  // namespace

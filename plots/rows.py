@@ -65,6 +65,9 @@ def main():
         return
     ncols = 2 + len(estimators)
     first_cell = os.path.dirname(os.path.join(base, next(iter(grid[0][2].values()))["images"]))
+    if not os.path.exists(os.path.join(first_cell, "reference.exr")):  # EXRs are not committed, only the PNGs
+        print(f"rows.py: {first_cell}/reference.exr: not found; run the experiment here first", file=sys.stderr)
+        return
     h, w = visgrad.read_exr(os.path.join(first_cell, "reference.exr")).shape[:2]
     inch = max(1.1, min(2.2, w / 64))
     fig, axes = plt.subplots(len(grid), ncols, figsize=(inch * ncols, (inch + 0.45) * len(grid)), squeeze=False)
@@ -86,13 +89,15 @@ def main():
                 continue
             g = visgrad.read_exr(os.path.join(base, os.path.dirname(r["images"]), f"grad_{est}.exr")).mean(axis=2)
             ax.imshow(g, cmap="RdBu_r", vmin=-scale, vmax=scale, interpolation="nearest")
-            ax.set_xlabel(f"{float(r['mae_rel']):.3f} · {float(r['time_s']):.1f} s · {r['spp']} spp", fontsize=7)
+            ax.set_xlabel(f"{float(r['mae_rel']):.3f} · {float(r['time_s']):.1f} s", fontsize=7)
         for ax in axes[i]:
             ax.set_xticks([]), ax.set_yticks([])
-    for j, title in enumerate(["primal", "reference"] + estimators):
-        axes[0][j].set_title(title, fontsize=8)
-    fig.suptitle(f"{args.name}{' (paper scale)' if args.paper else ''}: gradient images; under each: MAE_rel · "
-                 "time · spp (blue negative, red positive, one scale per row)", fontsize=8)
+    spps = {est: sorted({line[est]["spp"] for _, _, line in grid if est in line}, key=int) for est in estimators}
+    titles = ["primal", "reference"] + [f"{est} ({'/'.join(spps[est])} spp)" for est in estimators]
+    for j, title in enumerate(titles):
+        axes[0][j].set_title(title, fontsize=7)
+    fig.suptitle(f"{args.name}{' (paper scale)' if args.paper else ''}, {w}×{h}: gradient images; under each: "
+                 "MAE_rel · time (blue negative, red positive, one scale per row)", fontsize=8)
     fig.tight_layout()
     save(fig, f"{args.name}_rows.png")
 
