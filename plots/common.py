@@ -33,9 +33,9 @@ def read_table(name):
         return list(csv.DictReader(f))
 
 
-def save(fig, filename):
+def save(fig, filename, dpi=110):
     out = os.path.join(PLOTS, filename).replace(".png", variant() + ".png")
-    fig.savefig(out, dpi=110, bbox_inches="tight")
+    fig.savefig(out, dpi=dpi, bbox_inches="tight")
     print(out)
 
 

@@ -69,7 +69,7 @@ def main():
         print(f"rows.py: {first_cell}/reference.exr: not found; run the experiment here first", file=sys.stderr)
         return
     h, w = visgrad.read_exr(os.path.join(first_cell, "reference.exr")).shape[:2]
-    inch = max(1.1, min(2.2, w / 64))
+    inch = max(1.1, w / 90)  # one image pixel per figure pixel at 90 dpi (small images are enlarged)
     fig, axes = plt.subplots(len(grid), ncols, figsize=(inch * ncols, (inch + 0.45) * len(grid)), squeeze=False)
     for i, (scene, param, line) in enumerate(grid):
         cell = os.path.dirname(os.path.join(base, next(iter(line.values()))["images"]))
@@ -96,10 +96,10 @@ def main():
     titles = ["primal", "reference"] + [f"{est} ({'/'.join(spps[est])} spp)" for est in estimators]
     for j, title in enumerate(titles):
         axes[0][j].set_title(title, fontsize=7)
-    fig.suptitle(f"{args.name}{' (paper scale)' if args.paper else ''}, {w}×{h}: gradient images; under each: "
+    fig.suptitle(f"{args.name}{' (paper scale)' if args.paper else ''}, {w}×{h}: gradient images\nunder each: "
                  "MAE_rel · time (blue negative, red positive, one scale per row)", fontsize=8)
-    fig.tight_layout()
-    save(fig, f"{args.name}_rows.png")
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.5 / (inch * len(grid) + 0.5)))
+    save(fig, f"{args.name}_rows.png", dpi=90)
 
 
 if __name__ == "__main__":
