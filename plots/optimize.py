@@ -49,3 +49,33 @@ for name in problems:
                fontsize=8)  # below the panels (save() crops to what is drawn)
     save(fig, f"optimize_{name.replace('-quick', '')}.png")
     fig.savefig(os.path.join(folder, "curves.png"), dpi=110, bbox_inches="tight")  # beside the CSVs it charts
+
+    # A multi-view problem with a novel view (Fig. 8-like): the target's views and each estimator's final
+    # scene from them, one column each, and below, the truth and each final scene from the view no residual
+    # used.
+    if os.path.exists(os.path.join(folder, "truth_novel_view.png")):
+        import matplotlib.image as mpimg
+
+        columns = [("target", "target.png", "truth_novel_view.png")] + [
+            (est, os.path.join(est, "final.png"), os.path.join(est, "final_novel_view.png")) for est in estimators]
+        views = mpimg.imread(os.path.join(folder, "target.png"))
+        ratio = views.shape[0] / views.shape[1]
+        fig, axes = plt.subplots(2, len(columns), figsize=(1.6 * len(columns), 1.6 * (ratio + 1.2)),
+                                 gridspec_kw={"height_ratios": [ratio, 1]}, squeeze=False)
+        errors = {}
+        with open(os.path.join(folder, "summary.csv"), newline="") as f:
+            for r in csv.DictReader(f):
+                errors[r["estimator"]] = r
+        for j, (label, views_png, novel_png) in enumerate(columns):
+            for i, png in enumerate((views_png, novel_png)):
+                ax = axes[i][j]
+                ax.imshow(mpimg.imread(os.path.join(folder, png)), interpolation="nearest")
+                ax.set_xticks([]), ax.set_yticks([])
+            r = errors.get(label)
+            axes[0][j].set_title(label if r is None else f"{label}\nshape {float(r['param_error_final']):.2f}"
+                                 + (f", texture {float(r['texture_error_final']):.2f}" if r.get("texture_error_final")
+                                    else ""), fontsize=7)
+        axes[0][0].set_ylabel("the fitted views", fontsize=7)
+        axes[1][0].set_ylabel("a new view", fontsize=7)
+        fig.tight_layout()
+        save(fig, f"optimize_{name.replace('-quick', '')}_views.png")

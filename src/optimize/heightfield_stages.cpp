@@ -11,12 +11,6 @@ namespace vg {
 
 namespace {
 
-int mesh_of(const Scene& scene, const std::string& object) {
-  const int m = scene.find_mesh(object);
-  if (m < 0) throw std::runtime_error(scene.path + ": no object '" + object + "'");
-  return m;
-}
-
 // λ times the discrete Laplacian at every node with four neighbours, over the fitted nodes (the others are
 // 0): with residuals λ (n − 1) (Σ neighbours − 4 c), their sum of squares approximates λ² ∫|∇²h|² du dv on
 // the uv square whatever the grid (the Laplacian scales as (n − 1)², a node's area as (n − 1)⁻²), so one
@@ -55,7 +49,7 @@ Scene flat_heightfield_scene(const std::string& scene_path, const std::string& o
 }
 
 std::vector<Parameter> height_parameters(const Scene& scene, const std::string& object) {
-  const int m = mesh_of(scene, object);
+  const int m = scene.require_mesh(object);
   std::vector<Parameter> out;
   for (const Parameter& p : list_parameters(scene))
     if (p.kind == ParamKind::kHeightControl && p.target == m) out.push_back(p);
@@ -79,9 +73,9 @@ std::vector<double> refine_controls(const std::vector<double>& coarse, int m, in
 }
 
 double surface_error(const Scene& truth, const Scene& flat, const Scene& at, const std::string& object) {
-  const auto& T = truth.meshes[mesh_of(truth, object)].positions;
-  const auto& F = flat.meshes[mesh_of(flat, object)].positions;
-  const auto& A = at.meshes[mesh_of(at, object)].positions;
+  const auto& T = truth.meshes[truth.require_mesh(object)].positions;
+  const auto& F = flat.meshes[flat.require_mesh(object)].positions;
+  const auto& A = at.meshes[at.require_mesh(object)].positions;
   if (T.size() != F.size() || T.size() != A.size())
     throw std::invalid_argument("surface_error: the scenes do not share the object's grid");
   double num = 0, den = 0;
@@ -91,8 +85,8 @@ double surface_error(const Scene& truth, const Scene& flat, const Scene& at, con
 }
 
 Image height_image(const Scene& flat, const Scene& at, const std::string& object) {
-  const Mesh& f = flat.meshes[mesh_of(flat, object)];
-  const auto& A = at.meshes[mesh_of(at, object)].positions;
+  const Mesh& f = flat.meshes[flat.require_mesh(object)];
+  const auto& A = at.meshes[at.require_mesh(object)].positions;
   int nx = 0;  // the generator's vertices are row by row, v = 0 first
   while (nx < int(f.uvs.size()) && f.uvs[nx].y == 0) ++nx;
   if (nx < 2 || f.positions.size() % nx != 0 || A.size() != f.positions.size())

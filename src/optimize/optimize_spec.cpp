@@ -111,9 +111,10 @@ void read_surface_stages(JsonObject o, SurfaceStages& st) {
 }  // namespace
 
 OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
-  json effective = with_variant_settings(read_json_object(path), path, quick ? "quick" : "",
-                                         {"size", "spp", "target_spp", "iterations", "estimators",
-                                          "snapshots", "heightfield", "surface", "views", "learning_rate", "solver"});
+  json effective =
+      with_variant_settings(read_json_object(path), path, quick ? "quick" : "",
+                            {"size", "spp", "target_spp", "iterations", "estimators", "snapshots",
+                             "heightfield", "surface", "views", "learning_rate", "solver"});
   JsonObject o(effective, path, "");
   o.allow_only({"name", "description", "scene", "params", "start", "heightfield", "size", "spp", "target",
                 "target_spp", "iterations", "seed", "solver", "learning_rate", "estimators", "snapshots",

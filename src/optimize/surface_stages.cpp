@@ -13,18 +13,6 @@ namespace vg {
 
 namespace {
 
-int mesh_of(const Scene& scene, const std::string& object) {
-  const int m = scene.find_mesh(object);
-  if (m < 0) throw std::runtime_error(scene.path + ": no object '" + object + "'");
-  return m;
-}
-
-int material_of(const Scene& scene, const std::string& material) {
-  const int m = scene.find_material(material);
-  if (m < 0) throw std::runtime_error(scene.path + ": no material '" + material + "'");
-  return m;
-}
-
 MaterialState<double> texture_state(const Material& m) {
   MaterialState<double> s;
   s.albedo = m.albedo;
@@ -38,8 +26,8 @@ MaterialState<double> texture_state(const Material& m) {
 // is.
 std::vector<double> refined_start(const Scene& coarse, const Scene& fine, const SurfaceStages& st,
                                   const std::vector<double>& coarse_x, double texture_value) {
-  const Mesh& cm = coarse.meshes[mesh_of(coarse, st.object)];
-  const Mesh& fm = fine.meshes[mesh_of(fine, st.object)];
+  const Mesh& cm = coarse.meshes[coarse.require_mesh(st.object)];
+  const Mesh& fm = fine.meshes[fine.require_mesh(st.object)];
   const DisplacementControls &cd = cm.displacement, &fd = fm.displacement;
   std::vector<double> x;
   const int coarse_nodes = cd.nx * cd.ny;
@@ -51,8 +39,9 @@ std::vector<double> refined_start(const Scene& coarse, const Scene& fine, const 
       x.push_back(v);
     }
   const Scene coarse_at = scene_at(coarse, surface_parameters(coarse, st), coarse_x);
-  const MaterialState<double> tex = texture_state(coarse_at.materials[material_of(coarse_at, st.material)]);
-  const AlbedoTexture& ft = fine.materials[material_of(fine, st.material)].texture;
+  const MaterialState<double> tex =
+      texture_state(coarse_at.materials[coarse_at.require_material(st.material)]);
+  const AlbedoTexture& ft = fine.materials[fine.require_material(st.material)].texture;
   for (int j = 0; j < ft.ny; ++j)
     for (int i = 0; i < ft.nx; ++i) {
       const Vec3d a = albedo_at(tex, (i + 0.5) / ft.nx, (j + 0.5) / ft.ny);
@@ -62,7 +51,7 @@ std::vector<double> refined_start(const Scene& coarse, const Scene& fine, const 
 }
 
 double file_texture_value(const Scene& stage, const SurfaceStages& st) {
-  const AlbedoTexture& t = stage.materials[material_of(stage, st.material)].texture;
+  const AlbedoTexture& t = stage.materials[stage.require_material(st.material)].texture;
   const Color& c = t.texels.front();
   return (c.x + c.y + c.z) / 3;
 }
@@ -87,8 +76,8 @@ void add_laplacian_rows(std::vector<Eigen::VectorXd>& rows, int nx, int ny, bool
 
 Eigen::MatrixXd surface_prior(const Scene& stage, const SurfaceStages& st, size_t columns) {
   if (!(st.smoothness > 0)) return {};
-  const DisplacementControls& d = stage.meshes[mesh_of(stage, st.object)].displacement;
-  const AlbedoTexture& t = stage.materials[material_of(stage, st.material)].texture;
+  const DisplacementControls& d = stage.meshes[stage.require_mesh(st.object)].displacement;
+  const AlbedoTexture& t = stage.materials[stage.require_material(st.material)].texture;
   std::vector<Eigen::VectorXd> rows;
   add_laplacian_rows(rows, d.nx, d.ny, d.wrap_u, 0, columns, st.smoothness);
   add_laplacian_rows(rows, t.nx, t.ny, false, size_t(d.nx) * d.ny, columns, st.smoothness);
@@ -125,7 +114,7 @@ Scene surface_stage_scene(const std::string& scene_path, const SurfaceStages& st
 }
 
 std::vector<Parameter> surface_parameters(const Scene& stage, const SurfaceStages& st) {
-  const int m = mesh_of(stage, st.object), mat = material_of(stage, st.material);
+  const int m = stage.require_mesh(st.object), mat = stage.require_material(st.material);
   std::vector<Parameter> shape, texels;
   for (const Parameter& p : list_parameters(stage)) {
     if (p.kind == ParamKind::kDisplaceControl && p.target == m) shape.push_back(p);
@@ -151,7 +140,7 @@ Scene surface_truth_scene(const std::string& scene_path, const SurfaceStages& st
 
 std::vector<char> seen_vertices(const Scene& truth, const std::vector<Camera>& views,
                                 const std::string& object) {
-  const int m = mesh_of(truth, object);
+  const int m = truth.require_mesh(object);
   const Mesh& mesh = truth.meshes[m];
   std::vector<char> seen(mesh.positions.size(), 0);
   const Accel accel(truth);
@@ -172,9 +161,9 @@ std::vector<char> seen_vertices(const Scene& truth, const std::vector<Camera>& v
 
 double surface_shape_error(const Scene& truth, const Scene& start, const Scene& at, const std::string& object,
                            const std::vector<char>& seen) {
-  const auto& t = truth.meshes[mesh_of(truth, object)].positions;
-  const auto& s = start.meshes[mesh_of(start, object)].positions;
-  const auto& a = at.meshes[mesh_of(at, object)].positions;
+  const auto& t = truth.meshes[truth.require_mesh(object)].positions;
+  const auto& s = start.meshes[start.require_mesh(object)].positions;
+  const auto& a = at.meshes[at.require_mesh(object)].positions;
   if (t.size() != s.size() || t.size() != a.size() || t.size() != seen.size())
     throw std::runtime_error("surface: the truth and the fit tessellate " + object + " differently");
   double num = 0, den = 0;
@@ -185,9 +174,9 @@ double surface_shape_error(const Scene& truth, const Scene& start, const Scene& 
 
 double surface_texture_error(const Scene& truth, const Scene& start, const Scene& at,
                              const std::string& object, const std::vector<char>& seen) {
-  const Mesh& mesh = truth.meshes[mesh_of(truth, object)];
+  const Mesh& mesh = truth.meshes[truth.require_mesh(object)];
   auto texture_of = [&](const Scene& s) {
-    return texture_state(s.materials[s.meshes[mesh_of(s, object)].material]);
+    return texture_state(s.materials[s.meshes[s.require_mesh(object)].material]);
   };
   const MaterialState<double> t = texture_of(truth), s = texture_of(start), a = texture_of(at);
   double num = 0, den = 0;

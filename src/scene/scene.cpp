@@ -42,6 +42,18 @@ std::string FilterSpec::describe() const {
 
 int Scene::find_mesh(const std::string& name) const { return find_by_name(meshes, name); }
 int Scene::find_material(const std::string& name) const { return find_by_name(materials, name); }
+
+int Scene::require_mesh(const std::string& name) const {
+  const int m = find_mesh(name);
+  if (m < 0) throw std::runtime_error(path + ": no object '" + name + "'");
+  return m;
+}
+
+int Scene::require_material(const std::string& name) const {
+  const int m = find_material(name);
+  if (m < 0) throw std::runtime_error(path + ": no material '" + name + "'");
+  return m;
+}
 int Scene::find_emitter(const std::string& name) const { return find_by_name(emitters, name); }
 
 size_t Scene::triangle_count() const {

@@ -131,6 +131,9 @@ struct Scene {
 
   int find_mesh(const std::string& name) const;
   int find_material(const std::string& name) const;
+  /// find_mesh / find_material, throwing std::runtime_error "<path>: no object 'NAME'" (material) if absent.
+  int require_mesh(const std::string& name) const;
+  int require_material(const std::string& name) const;
   int find_emitter(const std::string& name) const;
   size_t triangle_count() const;
   /// Distinct edges over all meshes, vertices at the same position welded (a cylinder's rim counts once):
