@@ -89,7 +89,8 @@ def main():
                 continue
             g = visgrad.read_exr(os.path.join(base, os.path.dirname(r["images"]), f"grad_{est}.exr")).mean(axis=2)
             ax.imshow(g, cmap="RdBu_r", vmin=-scale, vmax=scale, interpolation="nearest")
-            ax.set_xlabel(f"{float(r['mae_rel']):.3f} · {float(r['time_s']):.1f} s", fontsize=7)
+            mae = f"{float(r['mae_rel']):.3f}" if r["mae_rel"] else "zero ref."
+            ax.set_xlabel(f"{mae} · {float(r['time_s']):.1f} s", fontsize=7)
         for ax in axes[i]:
             ax.set_xticks([]), ax.set_yticks([])
     spps = {est: sorted({line[est]["spp"] for _, _, line in grid if est in line}, key=int) for est in estimators}

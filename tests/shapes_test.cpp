@@ -330,3 +330,46 @@ TEST(SceneLoader, Fig10ScenesLoad) {
 }
 
 }  // namespace vg
+
+namespace vg {
+
+// The uv sphere duplicates its seam and pole vertices (a texture needs continuous uvs on every triangle); the
+// duplicates must sit at exactly one position, or the edge estimator sees the seam and the poles as open
+// boundaries (silhouettes from everywhere) and a displacement tears them open.
+TEST(ShapesUvSphere, SeamAndPolesAreClosedAndUvsContinuous) {
+  const ShapeData s = make_uv_sphere(16, 8);
+  EXPECT_EQ(s.positions.size(), size_t(17 * 9));
+  EXPECT_EQ(s.triangles.size(), size_t(16 * (2 * 8 - 2)));
+  size_t boundary = 0;
+  for (const MeshEdge& e : edges_of(s).edges) boundary += e.boundary;
+  EXPECT_EQ(boundary, 0u);
+  for (const auto& t : s.triangles) {
+    double umin = 1, umax = 0;
+    for (uint32_t v : t) umin = std::min(umin, s.uvs[v].x), umax = std::max(umax, s.uvs[v].x);
+    EXPECT_LE(umax - umin, 1.0 / 16 + 1e-12);  // no triangle spans the seam in uv
+    const Vec3d n = cross(s.positions[t[1]] - s.positions[t[0]], s.positions[t[2]] - s.positions[t[0]]);
+    EXPECT_GT(dot(n, s.positions[t[0]] + s.positions[t[1]] + s.positions[t[2]]), 0);  // outward
+  }
+}
+
+TEST(ShapesUvSphere, ATextureNeedsTheShapesUvs) {
+  const std::string base = R"({"camera": {"look_at": {"origin": [0, 0, 5], "target": [0, 0, 0]}, "size": [4, 4]},
+      "emitters": {"sky": {"type": "constant", "radiance": 1}}, "materials": {"t": {"type": "diffuse", "albedo":
+      {"texture": {"resolution": [2, 2], "value": 0.5}}}}, "objects": {"o": {"shape": {"generator": "SHAPE"},
+      "material": "t"}}})";
+  auto with = [&](const std::string& shape) {
+    std::string text = base;
+    text.replace(text.find("SHAPE"), 5, shape);
+    return text;
+  };
+  EXPECT_NO_THROW(load_scene_from_text(with("uv_sphere"), "t.json"));
+  try {
+    load_scene_from_text(with("sphere"), "t.json");
+    FAIL() << "a texture on the icosphere (no uvs) was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("has an albedo texture, but this shape has no uvs"), std::string::npos)
+        << e.what();
+  }
+}
+
+}  // namespace vg

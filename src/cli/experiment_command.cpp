@@ -58,6 +58,30 @@ void check_cells(const ExperimentSpec& spec) {
   }
 }
 
+// Whether a cell's compare.json was made with the spec's current settings (size, spp, runs, the reference's
+// spp, step and kind, the estimators): --resume keeps only those; a changed spec re-runs its cells.
+bool cell_is_current(const ExperimentSpec& spec, const Cell& cell, const fs::path& file) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(read_text_file(file.string()));
+    const nlohmann::json& ref = j.at("reference");
+    if (j.at("size") != nlohmann::json{spec.width, spec.height} || ref.at("spp") != spec.reference_spp ||
+        ref.at("eps").get<double>() != spec.fd_eps ||
+        ref.value("richardson", false) != spec.reference_richardson)
+      return false;
+    for (const auto* v : cell.variants) {
+      bool found = false;
+      for (const auto& r : j.at("results"))
+        if (r.at("estimator") == v->estimator && r.at("spp") == cell.spp &&
+            (r.value("refused", "") != "" || r.at("runs") == spec.runs))
+          found = true;
+      if (!found) return false;
+    }
+    return true;
+  } catch (const std::exception&) {
+    return false;  // unreadable or of another format: run it again
+  }
+}
+
 std::string run_output(const std::string& command) {
   std::string out;
   if (FILE* pipe = popen(command.c_str(), "r")) {
@@ -118,7 +142,8 @@ void run_experiment(const ExperimentOptions& o) {
   std::ostringstream lines;
   size_t done = 0;
   for (const auto& c : cells) {
-    if (o.resume && fs::is_regular_file(fs::path(out) / "cells" / c.id / "compare.json")) {
+    if (const fs::path done_file = fs::path(out) / "cells" / c.id / "compare.json";
+        o.resume && fs::is_regular_file(done_file) && cell_is_current(spec, c, done_file)) {
       ++done;
       continue;
     }

@@ -187,15 +187,16 @@ void run_optimize(const OptimizeOptions& o) {
       StagedFit staged_fit =
           fit_heightfield_stages(problem, truth, spec.scene, spec.heightfield, solve, observe);
       snapshots.emplace_back(name + "/final.png", render_for_fit(problem, staged_fit.final));
+      if (novel) snapshots.emplace_back(name + "/final_novel_view.png", render_novel(staged_fit.final));
       oc.fit = std::move(staged_fit.fit);
       oc.controls = std::move(staged_fit.controls);
       oc.heights = height_image(staged_fit.flat, staged_fit.final, spec.heightfield.object);
       oc.grid = std::move(staged_fit.grid);
     } else {
       oc.fit = solve(problem, spec.iterations, observe);
-      snapshots.emplace_back(
-          name + "/final.png",
-          render_for_fit(problem, scene_at(truth, problem.params, oc.fit.iterations.back().x)));
+      const Scene final_scene = scene_at(truth, problem.params, oc.fit.iterations.back().x);
+      snapshots.emplace_back(name + "/final.png", render_for_fit(problem, final_scene));
+      if (novel) snapshots.emplace_back(name + "/final_novel_view.png", render_novel(final_scene));
     }
     outcomes.push_back(std::move(oc));
   }
@@ -228,9 +229,9 @@ void run_optimize(const OptimizeOptions& o) {
   csv << "\n";
   const std::string error_definition =
       surface
-          ? "Parameter error: the RMS distance of " + spec.surface.object +
-                "'s vertices from the truth's, over the start's (1 at the start, 0 at the truth); texture "
-                "error likewise for the albedo at the truth's texel centres. " +
+          ? "Parameter error: the RMS distance of the vertices of " + spec.surface.object +
+                " that a view sees from the truth's, over the start's (1 at the start, 0 at the truth); texture "
+                "error likewise for the albedo at those vertices' uvs. " +
                 std::to_string(std::max<size_t>(1, spec.views.size())) +
                 " views, stacked top to bottom in every image."
       : staged
@@ -252,7 +253,7 @@ void run_optimize(const OptimizeOptions& o) {
     csv << oc.estimator << ',' << last.iteration << ',' << last.time_s << ',' << first.loss << ','
         << last.loss << ',' << last.param_error;
     if (surface) csv << ',' << oc.texture_error.back();
-    if (!staged)
+    if (!staged && !surface)  // a staged problem's final values are in summary.json
       for (double v : last.x) csv << ',' << v;
     csv << "\n";
     char line[256];

@@ -30,14 +30,16 @@ struct CompareSettings {
   /// the two: the noise floor below which no estimator's error means anything.
   bool reference_error = true;
   bool record_refusals = false;  ///< an estimator that refuses the scene is a row, not an error
-  bool quiet = false;
+  bool quiet = false;  ///< no progress lines (an estimator's warnings still print)
 };
 
 struct CompareReference {
   Image gradient;
   double time_s = 0;
   std::string path;             ///< the file, or the cached EXR (of g(h/2) when Richardson)
-  double reference_error = -1;  ///< MAE_rel against the independent reference; −1 when not measured
+  /// MAE_rel against the independent reference; −1 when not measured. It holds both references' noise (about
+  /// √2 times one reference's own error, when the noise dominates).
+  double reference_error = -1;
 };
 
 struct CompareRow {

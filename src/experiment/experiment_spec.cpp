@@ -122,7 +122,8 @@ ExperimentSpec load_experiment_spec(const std::string& path, const std::string& 
   spec.file = path;
   json effective = with_variant_settings(read_json_object(path), path, variant,
                                          {"size", "spp", "runs", "reference_spp", "reference_richardson",
-                                          "fd_eps", "scenes", "params", "estimators"});
+                                          "fd_eps", "scenes", "params", "estimators"},
+                                         {"quick", "paper"});
   JsonObject o(effective, path, "");
   o.allow_only({"name", "description", "scenes", "params", "estimators", "spp", "runs", "size",
                 "reference_spp", "reference_richardson", "fd_eps", "seed", "record_refusals"});

@@ -56,10 +56,10 @@ double file_texture_value(const Scene& stage, const SurfaceStages& st) {
   return (c.x + c.y + c.z) / 3;
 }
 
-// λ times a discrete Laplacian over each grid (the displacement map's with u wrapping, the texture's
-// without), rows at the nodes with both v neighbours, columns offset by `first` for the texture's block; it
-// stands for λ² ∫|∇²f|² so that what no view sees (the underside, the poles) stays smooth instead of
-// wandering.
+// λ times the discrete Laplacian (the sum of the four neighbours less 4×, unscaled by the grid spacing, so a
+// finer stage's penalty is weaker per unit of curvature) over each grid (the displacement map's with u
+// wrapping, the texture's without), rows at the nodes with both v neighbours, columns offset by `first` for the
+// texture's block: what no view sees (the underside, the poles) stays smooth instead of wandering.
 void add_laplacian_rows(std::vector<Eigen::VectorXd>& rows, int nx, int ny, bool wrap_u, size_t first,
                         size_t columns, double lambda) {
   for (int j = 1; j + 1 < ny; ++j)
@@ -217,7 +217,9 @@ SurfaceFit fit_surface_stages(const FitProblem& common, const Scene& truth, cons
     };
     const int first = numbered;
     FitResult r = solve(p, st.iterations[k], [&](const FitIteration& it, const Scene& at_x) {
-      if (k > 0 && it.iteration == 0) return;  // the previous stage's end, already recorded
+      // The previous stage's end, already recorded (where the grids do not nest, the refined start is its
+      // nearest bilinear surface, not exactly it).
+      if (k > 0 && it.iteration == 0) return;
       FitIteration renumbered = it;
       renumbered.iteration = first + it.iteration;
       if (observe) observe(renumbered, at_x);

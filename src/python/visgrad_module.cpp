@@ -9,6 +9,7 @@
 #include <csignal>
 #include <filesystem>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 
@@ -26,31 +27,49 @@ namespace {
 
 // ---- Ctrl-C -----------------------------------------------------------------------------------------------
 // While a render runs without the GIL, Python's own SIGINT handler only sets a flag that nobody reads until
-// the render returns. For its duration a handler of ours asks the tile loops to stop instead; the call then
-// raises KeyboardInterrupt and the previous handler is back.
+// the render returns. While any render runs, a handler of ours asks every tile loop to stop instead (one flag
+// for the process: a Ctrl-C stops all renders of all threads, each raising KeyboardInterrupt); the first
+// render to start installs it and the last to finish puts Python's back, so concurrent calls from several
+// Python threads neither lose the handler nor clear each other's Ctrl-C.
 void on_sigint(int) { request_cancel(true); }
+
+std::mutex g_sigint_mutex;
+int g_renders = 0;
+struct sigaction g_python_handler {};
+
+struct SigintScope {
+  SigintScope() {
+    std::lock_guard<std::mutex> lock(g_sigint_mutex);
+    if (g_renders++ > 0) return;
+    request_cancel(false);
+    struct sigaction ours {};
+    ours.sa_handler = on_sigint;
+    sigemptyset(&ours.sa_mask);
+    sigaction(SIGINT, &ours, &g_python_handler);
+  }
+  ~SigintScope() {
+    std::lock_guard<std::mutex> lock(g_sigint_mutex);
+    if (--g_renders > 0) return;
+    sigaction(SIGINT, &g_python_handler, nullptr);
+    request_cancel(false);
+  }
+};
 
 template <class F>
 auto interruptible(F&& render) {
-  struct sigaction ours {
-  }, previous{};
-  ours.sa_handler = on_sigint;
-  sigemptyset(&ours.sa_mask);
-  request_cancel(false);
-  sigaction(SIGINT, &ours, &previous);
-  struct Restore {
-    struct sigaction previous;
-    ~Restore() {
-      sigaction(SIGINT, &previous, nullptr);
-      request_cancel(false);
-    }
-  } restore{previous};
+  const SigintScope scope;
+  auto interrupted = [] {
+    PyErr_SetNone(PyExc_KeyboardInterrupt);
+    return py::error_already_set();
+  };
   try {
     py::gil_scoped_release release;
-    return render();
+    auto result = render();
+    // A Ctrl-C after the last tile's check: the render finished, but it was asked to stop.
+    if (cancel_requested()) throw Cancelled();
+    return result;
   } catch (const Cancelled&) {
-    PyErr_SetNone(PyExc_KeyboardInterrupt);
-    throw py::error_already_set();
+    throw interrupted();
   }
 }
 

@@ -134,10 +134,10 @@ nlohmann::json read_json_object(const std::string& path) {
 }
 
 nlohmann::json with_variant_settings(const nlohmann::json& spec, const std::string& path,
-                                     const std::string& variant, std::initializer_list<const char*> allowed) {
+                                     const std::string& variant, std::initializer_list<const char*> allowed,
+                                     std::initializer_list<const char*> variants) {
   nlohmann::json effective = spec;
-  effective.erase("quick");
-  effective.erase("paper");
+  for (const char* v : variants) effective.erase(v);
   if (variant.empty()) return effective;
   if (!spec.contains(variant))
     throw std::runtime_error(path + ": " + variant + ": no " + variant + " settings in this spec");

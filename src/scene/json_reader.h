@@ -59,9 +59,11 @@ nlohmann::json read_json_object(const std::string& path);
 /// The settings of a spec with variants (experiments, optimize problems: "quick", a reduced version; "paper",
 /// the paper's size and sample counts): the top level without the variants' objects, and with `variant`
 /// ("" for none), the keys of that object — which may only be those in `allowed` — replacing the top-level
-/// ones. Throws naming the file when the variant is asked for and absent.
+/// ones. `variants` are the variant objects this kind of spec may have (others stay, for the unknown-key
+/// check). Throws naming the file when the variant is asked for and absent.
 nlohmann::json with_variant_settings(const nlohmann::json& spec, const std::string& path,
-                                     const std::string& variant, std::initializer_list<const char*> allowed);
+                                     const std::string& variant, std::initializer_list<const char*> allowed,
+                                     std::initializer_list<const char*> variants = {"quick"});
 
 /// Error with the file and key path already in its message.
 struct SceneError : std::runtime_error {

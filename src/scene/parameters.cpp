@@ -34,10 +34,13 @@ Vec3<T> rotate_about_axis(const Vec3<T>& v, int axis, const T& angle) {
 template <class T>
 void recompute_smooth_normals(const Mesh& mesh, const std::vector<Vec3<T>>& P, std::vector<Vec3<T>>& N) {
   for (auto& n : N) n = Vec3<T>();
+  const std::vector<uint32_t>& weld = mesh.displacement.weld;  // empty: every vertex on its own
   for (const auto& t : mesh.triangles) {
     const Vec3<T> n = cross(P[t[1]] - P[t[0]], P[t[2]] - P[t[0]]);
-    for (uint32_t i : t) N[i] += n;
+    for (uint32_t i : t) N[weld.empty() ? i : weld[i]] += n;
   }
+  if (!weld.empty())
+    for (size_t i = 0; i < N.size(); ++i) N[i] = N[weld[i]];
   for (auto& n : N) n = normalize(n);
 }
 

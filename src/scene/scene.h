@@ -28,6 +28,9 @@ struct DisplacementControls {
   bool wrap_u = false;
   std::vector<Vec2d> uv;         ///< per vertex: where its weights are taken
   std::vector<Vec3d> direction;  ///< per vertex: world-space displacement per unit of θ · weight
+  /// Per vertex: the first vertex at its position. The shading normals a displacement recomputes are summed
+  /// over such a group, so that a seam (uv_sphere's, a pole) shades as one smooth surface.
+  std::vector<uint32_t> weld;
 };
 
 struct Mesh {

@@ -142,6 +142,7 @@ DisplacementControls object_displacement(ShapeData& s, const ShapeModifiers& m, 
   DisplacementControls dc;
   dc.nx = m.controls_nx, dc.ny = m.controls_ny, dc.wrap_u = sphere;
   const std::vector<uint32_t> rep = weld_coincident_vertices(s.positions);
+  dc.weld = rep;
   std::vector<Vec3d> summed(s.positions.size(), Vec3d(0.0));
   for (size_t v = 0; v < rep.size(); ++v) summed[rep[v]] += s.normals[v];
   for (size_t v = 0; v < rep.size(); ++v) {

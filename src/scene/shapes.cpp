@@ -162,8 +162,13 @@ ShapeData make_uv_sphere(int segments, int rings) {
   for (int j = 0; j <= rings; ++j)
     for (int i = 0; i <= segments; ++i) {
       const double u = double(i) / segments, v = double(j) / rings;
-      const double phi = 2 * kPi * (u - 0.5), theta = kPi * v;
-      const Vec3d p(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+      // The seam's second column and the poles repeat positions exactly (sin π is not 0 in floating
+      // point), so that welding finds them: no open edge at the seam or at a pole.
+      const double phi = 2 * kPi * ((i == segments ? 0.0 : u) - 0.5), theta = kPi * v;
+      const Vec3d p = j == 0        ? Vec3d(0, 0, 1)
+                      : j == rings ? Vec3d(0, 0, -1)
+                                   : Vec3d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                                           std::cos(theta));
       s.positions.push_back(p);
       s.normals.push_back(p);
       s.uvs.push_back({u, v});

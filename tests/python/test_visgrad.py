@@ -179,7 +179,11 @@ def test_ctrl_c_stops_a_long_render():
     assert p.stdout.readline().strip() == "start"
     time.sleep(1.0)
     p.send_signal(signal.SIGINT)
-    out, _ = p.communicate(timeout=60)
+    try:
+        out, _ = p.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        p.kill()  # it did not stop: do not leave it rendering at 4096 spp
+        raise
     assert p.returncode == 0
     assert out.startswith("interrupted after") and "usable" in out, out
 
