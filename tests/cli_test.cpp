@@ -1,6 +1,7 @@
 // The command-line contract (DESIGN.md): outputs on success, and on bad input a one-line error naming what is
 // wrong, a non-zero exit, and no output written.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -96,8 +97,11 @@ TEST(Cli, CompareJsonFollowsTheContract) {
   for (const char* f : {"compare.json", "compare.csv", "compare.md", "gradients.png", "grad_naive.png",
                         "grad_fd.png", "reference.exr", "primal.png"})
     EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
-  // The reference was cached, and a second run reads it back.
-  EXPECT_EQ(count_files(dir / "cache"), 2);
+  // The reference and its independent twin (another seed; their MAE_rel is the reference's noise floor) were
+  // cached, EXR and JSON each, and a second run reads them back.
+  EXPECT_EQ(count_files(dir / "cache"), 4);
+  EXPECT_GT(j["reference"]["reference_error"].get<double>(), 0.0);
+  EXPECT_EQ(j["reference"]["richardson"], false);
   auto again = test::run_visgrad("compare " + test::scene_path("shadow.json") +
                                  " --param occluder.translate.x --estimators naive --spp 4 --size 12x12"
                                  " --reference-spp 64 --fd-eps 0.03 --json --quiet --cache " +
@@ -136,6 +140,48 @@ TEST(Cli, ParamsAndEstimatorsList) {
   for (const char* n : {"naive", "fd", "none"}) EXPECT_NE(e.out.find(n), std::string::npos) << n;
   EXPECT_EQ(test::run_visgrad("render --help").exit_code, 0);
   EXPECT_NE(test::run_visgrad("render").exit_code, 0);
+}
+
+}  // namespace vg
+
+namespace vg {
+
+// --reference-richardson's reference is (4·g(h/2) − g(h))/3 of the two fd references it names (the same spp
+// and seed), here rebuilt from two renders; and on the shadow's boundary it is closer to edge sampling at
+// high spp than fd at step h alone (the O(h²) term it cancels).
+TEST(Cli, RichardsonReferenceCombinesTwoSteps) {
+  const fs::path dir = fs::temp_directory_path() / ("visgrad-richardson-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const std::string common = test::scene_path("fig3_sharp.json") + " --param object.translate.x --size 24x24";
+  auto r =
+      test::run_visgrad("compare " + common +
+                        " --estimators naive --spp 2 --reference-spp 32 --fd-eps 0.1 --reference-richardson"
+                        " --no-reference-error --quiet --cache '' --out " +
+                        (dir / "rich").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* eps : {"0.1", "0.05"}) {
+    auto f =
+        test::run_visgrad("render " + common + " --estimator fd --spp 32 --seed 1000003 --quiet --fd-eps " +
+                          eps + " --out " + (dir / eps).string());
+    ASSERT_EQ(f.exit_code, 0) << f.err;
+  }
+  const Image rich = read_exr((dir / "rich" / "reference.exr").string());
+  const Image coarse = read_exr((dir / "0.1" / "grad.exr").string()),
+              fine = read_exr((dir / "0.05" / "grad.exr").string());
+  double peak = 0, worst = 0, differs = 0;
+  for (size_t i = 0; i < rich.values().size(); ++i) {
+    const double expected = (4 * fine.values()[i] - coarse.values()[i]) / 3;
+    peak = std::max(peak, std::abs(expected));
+    worst = std::max(worst, std::abs(rich.values()[i] - expected));
+    differs = std::max(differs, std::abs(rich.values()[i] - fine.values()[i]));
+  }
+  EXPECT_GT(peak, 0.1);
+  EXPECT_LT(worst, 1e-5 * peak);    // float rounding only
+  EXPECT_GT(differs, 0.01 * peak);  // and not simply g(h/2)
+  const auto j = nlohmann::json::parse(read_text_file((dir / "rich" / "compare.json").string()));
+  EXPECT_EQ(j["reference"]["estimator"], "fd-richardson");
+  EXPECT_TRUE(j["reference"]["reference_error"].is_null());  // --no-reference-error
+  fs::remove_all(dir);
 }
 
 }  // namespace vg

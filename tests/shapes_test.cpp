@@ -353,7 +353,8 @@ TEST(ShapesUvSphere, SeamAndPolesAreClosedAndUvsContinuous) {
 }
 
 TEST(ShapesUvSphere, ATextureNeedsTheShapesUvs) {
-  const std::string base = R"({"camera": {"look_at": {"origin": [0, 0, 5], "target": [0, 0, 0]}, "size": [4, 4]},
+  const std::string base =
+      R"({"camera": {"look_at": {"origin": [0, 0, 5], "target": [0, 0, 0]}, "size": [4, 4]},
       "emitters": {"sky": {"type": "constant", "radiance": 1}}, "materials": {"t": {"type": "diffuse", "albedo":
       {"texture": {"resolution": [2, 2], "value": 0.5}}}}, "objects": {"o": {"shape": {"generator": "SHAPE"},
       "material": "t"}}})";
@@ -367,7 +368,8 @@ TEST(ShapesUvSphere, ATextureNeedsTheShapesUvs) {
     load_scene_from_text(with("sphere"), "t.json");
     FAIL() << "a texture on the icosphere (no uvs) was accepted";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("has an albedo texture, but this shape has no uvs"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("has an albedo texture, but this shape has no uvs"),
+              std::string::npos)
         << e.what();
   }
 }

@@ -228,12 +228,12 @@ void run_optimize(const OptimizeOptions& o) {
   for (const auto& p : spec.params) csv << ',' << p;  // a heightfield's final controls are in summary.json
   csv << "\n";
   const std::string error_definition =
-      surface
-          ? "Parameter error: the RMS distance of the vertices of " + spec.surface.object +
-                " that a view sees from the truth's, over the start's (1 at the start, 0 at the truth); texture "
-                "error likewise for the albedo at those vertices' uvs. " +
-                std::to_string(std::max<size_t>(1, spec.views.size())) +
-                " views, stacked top to bottom in every image."
+      surface ? "Parameter error: the RMS distance of the vertices of " + spec.surface.object +
+                    " that a view sees from the truth's, over the start's (1 at the start, 0 at the truth); "
+                    "texture "
+                    "error likewise for the albedo at those vertices' uvs. " +
+                    std::to_string(std::max<size_t>(1, spec.views.size())) +
+                    " views, stacked top to bottom in every image."
       : staged
           ? "Parameter error: the RMS distance of the heightfield's vertices from the truth's, over the flat "
             "start's (1 at the start, 0 at the truth); stages of " +

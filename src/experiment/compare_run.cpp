@@ -95,7 +95,8 @@ CompareResult compare_estimators(const Scene& scene, const CompareSettings& s,
     try {
       e.check_supported(scene, params);
       // Warnings print even when quiet, as on the command line (the cells of an experiment are quiet).
-      for (const std::string& w : e.warnings(scene)) std::fprintf(stderr, "visgrad: warning: %s\n", w.c_str());
+      for (const std::string& w : e.warnings(scene))
+        std::fprintf(stderr, "visgrad: warning: %s\n", w.c_str());
       refusals.emplace_back();
     } catch (const Unsupported& why) {
       if (!s.record_refusals) throw;

@@ -58,8 +58,8 @@ double file_texture_value(const Scene& stage, const SurfaceStages& st) {
 
 // λ times the discrete Laplacian (the sum of the four neighbours less 4×, unscaled by the grid spacing, so a
 // finer stage's penalty is weaker per unit of curvature) over each grid (the displacement map's with u
-// wrapping, the texture's without), rows at the nodes with both v neighbours, columns offset by `first` for the
-// texture's block: what no view sees (the underside, the poles) stays smooth instead of wandering.
+// wrapping, the texture's without), rows at the nodes with both v neighbours, columns offset by `first` for
+// the texture's block: what no view sees (the underside, the poles) stays smooth instead of wandering.
 void add_laplacian_rows(std::vector<Eigen::VectorXd>& rows, int nx, int ny, bool wrap_u, size_t first,
                         size_t columns, double lambda) {
   for (int j = 1; j + 1 < ny; ++j)

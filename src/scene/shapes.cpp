@@ -165,7 +165,7 @@ ShapeData make_uv_sphere(int segments, int rings) {
       // The seam's second column and the poles repeat positions exactly (sin π is not 0 in floating
       // point), so that welding finds them: no open edge at the seam or at a pole.
       const double phi = 2 * kPi * ((i == segments ? 0.0 : u) - 0.5), theta = kPi * v;
-      const Vec3d p = j == 0        ? Vec3d(0, 0, 1)
+      const Vec3d p = j == 0       ? Vec3d(0, 0, 1)
                       : j == rings ? Vec3d(0, 0, -1)
                                    : Vec3d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
                                            std::cos(theta));
