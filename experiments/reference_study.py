@@ -88,6 +88,8 @@ def main():
             print(f"{name} h={h}: step {rows[-1]['step_h_vs_h2']:.4f}, seeds {rows[-1]['seed_noise_h']:.4f}, "
                   f"edge vs fd {rows[-1]['edge_vs_fd_h']:.4f}", file=sys.stderr, flush=True)
 
+    if not rows:
+        sys.exit(f"reference_study.py: no case matches --cases {args.cases!r}")
     fields = list(rows[0].keys())
     with open(os.path.join(args.out, "table.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields)

@@ -155,6 +155,8 @@ TEST(ManyParams, CommandLineTakesListsAndGlobs) {
   ASSERT_GE(csv.size(), 5u);
   EXPECT_EQ(csv[0][1], "param");
   EXPECT_EQ(csv[4][1], "object.scale");
+  EXPECT_EQ(csv[0].back(), "reference_error");
+  EXPECT_GT(std::stod(csv[4].back()), 0.0);  // each parameter's own reference's noise floor
 
   const test::CommandResult bad = test::run_visgrad("render " + scene +
                                                     " --param 'object.translate.x,nope*' "

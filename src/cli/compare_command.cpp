@@ -69,8 +69,7 @@ void run_compare(const CompareOptions& o) {
     const fs::path dir(o.common.out);
     std::ostringstream csv, md;
     csv << "estimator,param,spp,runs,time_s,mae_rel,rmse,bias_rel,std_rel,max_rel,proj,mae,ref_peak,"
-           "nonfinite,"
-           "refused\n";
+           "nonfinite,refused,reference_error\n";
     md << "# " << (K == 1 ? params[0].name : std::to_string(K) + " parameters") << " on "
        << o.common.scene_path << "\n\n"
        << "Reference: " << ref_label << ", eps " << o.common.fd_eps << ", " << scene.camera.width << "x"
@@ -81,10 +80,17 @@ void run_compare(const CompareOptions& o) {
           "proj | "
           "non-finite |\n"
        << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    // The reference error of the row's parameter ("" when not measured).
+    auto reference_error_of = [&](const std::string& param) {
+      for (size_t k = 0; k < K; ++k)
+        if (params[k].name == param && refs[k].reference_error >= 0)
+          return std::to_string(refs[k].reference_error);
+      return std::string();
+    };
     for (const auto& r : results) {
       if (!r.refused.empty()) {
         csv << r.estimator << ',' << r.param << ',' << r.spp << ",0,,,,,,,,,,0," << csv_quoted(r.refused)
-            << "\n";
+            << ',' << reference_error_of(r.param) << "\n";
         md << "| " << r.estimator << " | " << r.param << " | " << r.spp
            << " | 0 | - | refused | - | - | - | - | - | - |\n";
         continue;
@@ -93,7 +99,7 @@ void run_compare(const CompareOptions& o) {
       csv << r.estimator << ',' << r.param << ',' << r.spp << ',' << r.stats.runs << ',' << r.time_s << ','
           << r.stats.mae_rel << ',' << r.stats.rmse << ',' << r.stats.bias_rel << ',' << std_rel << ','
           << r.stats.max_rel << ',' << r.stats.projection << ',' << r.stats.mae << ',' << r.stats.ref_peak
-          << ',' << r.nonfinite << ",\n";
+          << ',' << r.nonfinite << ",," << reference_error_of(r.param) << "\n";
       char line[512];
       std::snprintf(
           line, sizeof line, "| %s | %s | %d | %d | %.3f | %.4f | %.4g | %.4f | %s | %.3g | %.3f | %llu |\n",

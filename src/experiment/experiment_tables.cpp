@@ -59,8 +59,10 @@ void collect_experiment(const ExperimentSpec& spec, const std::vector<Cell>& cel
          "reference_spp,reference_time_s,reference_error,images,refused,triangles,edges\n";
   md << "# " << spec.name << "\n\n";
   if (!spec.description.empty()) md << spec.description << "\n\n";
-  md << spec.width << "×" << spec.height << ", fd reference at " << spec.reference_spp << " spp (eps "
-     << spec.fd_eps << "), " << spec.runs << (spec.runs == 1 ? " run" : " runs") << " per estimator"
+  md << spec.width << "×" << spec.height << ", "
+     << (spec.reference_richardson ? "Richardson-extrapolated fd reference" : "fd reference") << " at "
+     << spec.reference_spp << " spp (eps " << spec.fd_eps << "), " << spec.runs
+     << (spec.runs == 1 ? " run" : " runs") << " per estimator"
      << (spec.settings.value("variant", "").empty() ? "" : " (--" + spec.settings.value("variant", "") + ")")
      << ".\n\n"
      << "| scene | param | spp | estimator | MAE_rel | ref. error | bias_rel | std_rel | max_rel | proj | "
