@@ -105,9 +105,4 @@ void make_output_dir(const std::string& dir) {
   if (ec) throw std::runtime_error(dir + ": cannot create output folder (" + ec.message() + ")");
 }
 
-void print_warnings(const Estimator& estimator, const Scene& scene) {
-  for (const std::string& w : estimator.warnings(scene))
-    std::fprintf(stderr, "visgrad: warning: %s\n", w.c_str());
-}
-
 }  // namespace vg::cli

@@ -36,8 +36,6 @@ TileOptions tile_options(const CommonOptions& o);
 
 /// Creates the output folder (after every input was checked, so failures leave nothing behind).
 void make_output_dir(const std::string& dir);
-/// The estimator's warnings about this scene on stderr, "visgrad: warning: …", one line each.
-void print_warnings(const Estimator& estimator, const Scene& scene);
 
 void add_render_command(CLI::App& app);
 void add_compare_command(CLI::App& app);

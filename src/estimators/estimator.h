@@ -87,6 +87,9 @@ Estimate estimate_for(size_t k);
 const std::vector<std::unique_ptr<Estimator>>& estimator_registry();
 /// The estimator with this name; throws std::runtime_error listing the known names if absent.
 const Estimator& find_estimator(const std::string& name);
+/// The estimator's warnings about this scene on stderr, "visgrad: warning: …", one line each (even when
+/// progress is off: they say what a result will not mean).
+void print_warnings(const Estimator& estimator, const Scene& scene);
 /// check_supported, then run, timing the call.
 Estimate run_estimator(const Estimator& estimator, const EstimateRequest& request);
 

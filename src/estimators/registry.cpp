@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <stdexcept>
 
 #include "estimators/edge/edge.h"
@@ -11,6 +12,11 @@
 #include "estimators/reparam/reparam.h"
 
 namespace vg {
+
+void print_warnings(const Estimator& estimator, const Scene& scene) {
+  for (const std::string& w : estimator.warnings(scene))
+    std::fprintf(stderr, "visgrad: warning: %s\n", w.c_str());
+}
 
 const std::vector<std::unique_ptr<Estimator>>& estimator_registry() {
   static const std::vector<std::unique_ptr<Estimator>> registry = [] {

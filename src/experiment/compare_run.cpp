@@ -94,9 +94,7 @@ CompareResult compare_estimators(const Scene& scene, const CompareSettings& s,
     if (!e.differentiates()) throw std::runtime_error("--estimators: '" + name + "' produces no gradient");
     try {
       e.check_supported(scene, params);
-      // Warnings print even when quiet, as on the command line (the cells of an experiment are quiet).
-      for (const std::string& w : e.warnings(scene))
-        std::fprintf(stderr, "visgrad: warning: %s\n", w.c_str());
+      print_warnings(e, scene);  // even when quiet, as on the command line (an experiment's cells are quiet)
       refusals.emplace_back();
     } catch (const Unsupported& why) {
       if (!s.record_refusals) throw;
