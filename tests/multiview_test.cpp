@@ -71,11 +71,7 @@ TEST(Multiview, SurfaceTruthStartAndErrors) {
   const Scene start = surface_stage_scene(spec.scene, st, st.controls[0], st.texture[0]);
   const std::vector<Parameter> ps = surface_parameters(start, st);
   std::vector<Camera> views;  // the spec's cameras, read as the optimize command reads them
-  for (const auto& view : spec.views) {
-    nlohmann::json root = nlohmann::json::parse(read_text_file(spec.scene));
-    root["camera"] = view;
-    views.push_back(load_scene_from_text(root.dump(), spec.scene).camera);
-  }
+  for (const auto& view : spec.views) views.push_back(load_camera(view, spec.file, "views"));
   const std::vector<char> seen = seen_vertices(truth, views, st.object);
   const size_t count = size_t(std::count(seen.begin(), seen.end(), 1));
   // Four views around it see most of the object but not its underside, which faces the floor.

@@ -17,7 +17,6 @@
 #include "optimize/optimize_spec.h"
 #include "optimize/scene_at.h"
 #include "optimize/surface_stages.h"
-#include "scene/json_reader.h"
 #include "scene/scene_loader.h"
 
 namespace vg::cli {
@@ -53,14 +52,9 @@ std::string stage_list(const HeightfieldStages& hs) {
 
 // A camera of the spec ("views", "novel_view") in the scene's camera format, at the spec's size.
 Camera view_camera(const OptimizeSpec& spec, const nlohmann::json& view, const std::string& where) {
-  nlohmann::json root = read_json_object(spec.scene);
-  root["camera"] = view;
-  root["camera"]["size"] = {spec.width, spec.height};
-  try {
-    return load_scene_from_text(root.dump(), spec.scene).camera;
-  } catch (const std::exception& e) {
-    throw std::runtime_error(spec.file + ": " + where + ": " + e.what());
-  }
+  Camera camera = load_camera(view, spec.file, where);
+  camera.width = spec.width, camera.height = spec.height;
+  return camera;
 }
 
 std::string csv_of(const OptimizeSpec& spec, const Outcome& oc) {

@@ -414,6 +414,39 @@ void check_name(const JsonObject& where, const std::string& name, std::set<std::
 
 }  // namespace
 
+// The "camera" object (scene files, optimize specs' views): look_at, fov, size, filter.
+static Camera read_camera(JsonObject cam) {
+  Camera camera;
+  JsonObject look = cam.object("look_at");
+  camera.origin = look.coordinates("origin");
+  camera.target = look.coordinates("target");
+  camera.up = look.coordinates("up", Vec3d(0, 1, 0));
+  look.finish();
+  if (!(length(cross(camera.target - camera.origin, camera.up)) > 1e-9))
+    cam.fail("look_at", "origin, target and up must not be collinear");
+  const CameraState<double> basis = camera_basis(camera);
+  for (const Vec3d& axis : {basis.forward, basis.right, basis.up})
+    if (!(std::abs(length(axis) - 1) < 1e-6))
+      cam.fail("look_at", "origin, target and up do not give a camera frame (nearly collinear)");
+  camera.fov_deg = cam.number("fov", 40);
+  if (camera.fov_deg <= 0.01 || camera.fov_deg >= 179) cam.fail("fov", "must be in (0.01, 179) degrees");
+  if (const json* size = cam.get("size")) {
+    if (!size->is_array() || size->size() != 2 || !(*size)[0].is_number_integer() ||
+        !(*size)[1].is_number_integer())
+      cam.fail("size", "expected [width, height] (integers)");
+    if (!integer_in((*size)[0], 1, 8192) || !integer_in((*size)[1], 1, 8192))
+      cam.fail("size", "width and height must be between 1 and 8192");
+    camera.width = (*size)[0].get<int>(), camera.height = (*size)[1].get<int>();
+  }
+  if (cam.get("filter")) camera.filter = read_filter(cam.object("filter"));
+  cam.finish();
+  return camera;
+}
+
+Camera load_camera(const nlohmann::json& camera, const std::string& file, const std::string& where) {
+  return read_camera(JsonObject(camera, file, where));
+}
+
 Scene load_scene_from_text(const std::string& text, const std::string& path) {
   json root;
   try {
@@ -429,33 +462,7 @@ Scene load_scene_from_text(const std::string& text, const std::string& path) {
   top.allow_only({"camera", "render", "materials", "objects", "emitters"});
   std::set<std::string> names;
 
-  {
-    JsonObject cam = top.object("camera");
-    JsonObject look = cam.object("look_at");
-    scene.camera.origin = look.coordinates("origin");
-    scene.camera.target = look.coordinates("target");
-    scene.camera.up = look.coordinates("up", Vec3d(0, 1, 0));
-    look.finish();
-    if (!(length(cross(scene.camera.target - scene.camera.origin, scene.camera.up)) > 1e-9))
-      cam.fail("look_at", "origin, target and up must not be collinear");
-    const CameraState<double> basis = camera_basis(scene.camera);
-    for (const Vec3d& axis : {basis.forward, basis.right, basis.up})
-      if (!(std::abs(length(axis) - 1) < 1e-6))
-        cam.fail("look_at", "origin, target and up do not give a camera frame (nearly collinear)");
-    scene.camera.fov_deg = cam.number("fov", 40);
-    if (scene.camera.fov_deg <= 0.01 || scene.camera.fov_deg >= 179)
-      cam.fail("fov", "must be in (0.01, 179) degrees");
-    if (const json* size = cam.get("size")) {
-      if (!size->is_array() || size->size() != 2 || !(*size)[0].is_number_integer() ||
-          !(*size)[1].is_number_integer())
-        cam.fail("size", "expected [width, height] (integers)");
-      if (!integer_in((*size)[0], 1, 8192) || !integer_in((*size)[1], 1, 8192))
-        cam.fail("size", "width and height must be between 1 and 8192");
-      scene.camera.width = (*size)[0].get<int>(), scene.camera.height = (*size)[1].get<int>();
-    }
-    if (cam.get("filter")) scene.camera.filter = read_filter(cam.object("filter"));
-    cam.finish();
-  }
+  scene.camera = read_camera(top.object("camera"));
   if (top.get("render")) {
     JsonObject r = top.object("render");
     scene.render.spp = r.integer("spp", 16, 1, 1 << 20);
