@@ -139,6 +139,24 @@ class Recorder : public ceres::IterationCallback {
 
 }  // namespace
 
+FitResult fit_stage(const Solver& solve, const FitProblem& stage, int iterations, FitResult& all,
+                    const FitObserver& observe) {
+  const bool later = !all.iterations.empty();
+  const int iteration_offset = later ? all.iterations.back().iteration : 0;
+  const double time_offset = later ? all.iterations.back().time_s : 0;
+  auto renumber = [&](FitIteration it) {
+    it.iteration += iteration_offset;
+    it.time_s += time_offset;
+    return it;
+  };
+  FitResult r = solve(stage, iterations, [&](const FitIteration& it, const Scene& at) {
+    if ((!later || it.iteration > 0) && observe) observe(renumber(it), at);
+  });
+  for (const FitIteration& it : r.iterations)
+    if (!later || it.iteration > 0) all.iterations.push_back(renumber(it));
+  return r;
+}
+
 std::vector<Image> fit_jacobian(const FitProblem& p, const std::vector<double>& x) {
   return jacobian_images(p, scene_at(*p.base, p.params, x), x);
 }

@@ -60,6 +60,13 @@ FitResult fit_levenberg_marquardt(const FitProblem& problem, int iterations, con
 FitResult fit_adam(const FitProblem& problem, int iterations, double learning_rate,
                    const FitObserver& observe);
 
+/// One stage of a coarse-to-fine fit (heightfield_stages.h, surface_stages.h): solves `stage` and appends its
+/// iterations to `all`, numbered and timed on from the last one there; a later stage's iteration 0 (the
+/// previous stage's end, already recorded) is not repeated. `observe` sees them so numbered. Returns the
+/// stage's own result, numbered from 0.
+FitResult fit_stage(const Solver& solve, const FitProblem& stage, int iterations, FitResult& all,
+                    const FitObserver& observe);
+
 /// d(image)/d(x_i) at x for every parameter: the estimator's gradient about scene_at(x), one run each.
 std::vector<Image> fit_jacobian(const FitProblem& problem, const std::vector<double>& x);
 

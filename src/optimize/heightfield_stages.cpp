@@ -108,8 +108,6 @@ StagedFit fit_heightfield_stages(const FitProblem& common, const Scene& truth, c
                                  const FitObserver& observe) {
   StagedFit out;
   std::vector<double> x;
-  int iteration_offset = 0;
-  double time_offset = 0;
   for (size_t k = 0; k < stages.controls.size(); ++k) {
     const int n = stages.controls[k];
     Scene flat = flat_heightfield_scene(scene_path, stages.object, n);
@@ -133,22 +131,9 @@ StagedFit fit_heightfield_stages(const FitProblem& common, const Scene& truth, c
     stage.error = [&](const std::vector<double>& v) {
       return surface_error(truth, flat, scene_at(flat, stage.params, v), stages.object);
     };
-    auto renumber = [&](FitIteration it) {
-      it.iteration += iteration_offset;
-      it.time_s += time_offset;
-      return it;
-    };
-    FitResult r = solve(stage, stages.iterations[k], [&](const FitIteration& it, const Scene& at) {
-      if (k == 0 || it.iteration > 0) observe(renumber(it), at);
-    });
-    for (const FitIteration& it : r.iterations)
-      if (k == 0 || it.iteration > 0) {
-        out.fit.iterations.push_back(renumber(it));
-        out.controls.push_back(n);
-      }
+    const FitResult r = fit_stage(solve, stage, stages.iterations[k], out.fit, observe);
+    out.controls.resize(out.fit.iterations.size(), n);
     out.fit.report += (k ? "; " : "") + std::to_string(n) + "×" + std::to_string(n) + ": " + r.report;
-    iteration_offset = out.fit.iterations.back().iteration;
-    time_offset = out.fit.iterations.back().time_s;
     x = grid;
     for (size_t q = 0; q < fitted.size(); ++q) x[fitted[q]] = r.iterations.back().x[q];
     if (k + 1 == stages.controls.size()) {

@@ -13,20 +13,12 @@ namespace vg {
 
 namespace {
 
-MaterialState<double> texture_state(const Material& m) {
-  MaterialState<double> s;
-  s.albedo = m.albedo;
-  s.texels = m.texture.texels;
-  s.texture_nx = m.texture.nx, s.texture_ny = m.texture.ny;
-  return s;
-}
-
-// The stage's start values from the surface and texture the previous stage ended at (`coarse`): each node's
-// displacement and each texel's offset from the file's value, evaluated where the new node or texel centre
-// is.
-std::vector<double> refined_start(const Scene& coarse, const Scene& fine, const SurfaceStages& st,
+// The stage's start values from the surface and texture the previous stage ended at (`coarse_at`, that
+// stage's scene at its final values `coarse_x`): each node's displacement and each texel's offset from the
+// file's value, evaluated where the new node or texel centre is.
+std::vector<double> refined_start(const Scene& coarse_at, const Scene& fine, const SurfaceStages& st,
                                   const std::vector<double>& coarse_x, double texture_value) {
-  const Mesh& cm = coarse.meshes[coarse.require_mesh(st.object)];
+  const Mesh& cm = coarse_at.meshes[coarse_at.require_mesh(st.object)];
   const Mesh& fm = fine.meshes[fine.require_mesh(st.object)];
   const DisplacementControls &cd = cm.displacement, &fd = fm.displacement;
   std::vector<double> x;
@@ -38,9 +30,8 @@ std::vector<double> refined_start(const Scene& coarse, const Scene& fine, const 
       for (int k = 0; k < coarse_nodes; ++k) v += coarse_x[size_t(k)] * control_weight(cd, k, uv);
       x.push_back(v);
     }
-  const Scene coarse_at = scene_at(coarse, surface_parameters(coarse, st), coarse_x);
   const MaterialState<double> tex =
-      texture_state(coarse_at.materials[coarse_at.require_material(st.material)]);
+      material_state<double>(coarse_at.materials[coarse_at.require_material(st.material)]);
   const AlbedoTexture& ft = fine.materials[fine.require_material(st.material)].texture;
   for (int j = 0; j < ft.ny; ++j)
     for (int i = 0; i < ft.nx; ++i) {
@@ -176,7 +167,7 @@ double surface_texture_error(const Scene& truth, const Scene& start, const Scene
                              const std::string& object, const std::vector<char>& seen) {
   const Mesh& mesh = truth.meshes[truth.require_mesh(object)];
   auto texture_of = [&](const Scene& s) {
-    return texture_state(s.materials[s.meshes[s.require_mesh(object)].material]);
+    return material_state<double>(s.materials[s.meshes[s.require_mesh(object)].material]);
   };
   const MaterialState<double> t = texture_of(truth), s = texture_of(start), a = texture_of(at);
   double num = 0, den = 0;
@@ -194,9 +185,7 @@ SurfaceFit fit_surface_stages(const FitProblem& common, const Scene& truth, cons
                               const SurfaceStages& st, const Solver& solve, const FitObserver& observe) {
   SurfaceFit out;
   const std::vector<char> seen = seen_vertices(truth, common.views, st.object);
-  Scene previous;
   std::vector<double> previous_x;
-  int numbered = 0;
   for (size_t k = 0; k < st.controls.size(); ++k) {
     Scene stage = surface_stage_scene(scene_path, st, st.controls[k], st.texture[k]);
     stage.camera.width = common.base->camera.width, stage.camera.height = common.base->camera.height;
@@ -206,7 +195,7 @@ SurfaceFit fit_surface_stages(const FitProblem& common, const Scene& truth, cons
     p.base = &stage;
     p.params = ps;
     p.start = k == 0 ? std::vector<double>(ps.size(), 0.0)
-                     : refined_start(previous, stage, st, previous_x, file_texture_value(stage, st));
+                     : refined_start(out.final, stage, st, previous_x, file_texture_value(stage, st));
     p.prior = surface_prior(stage, st, ps.size());
     // Adam's unit of step: a tenth of a control (units of the map's scale), a fiftieth of an albedo.
     p.scale.clear();
@@ -215,31 +204,19 @@ SurfaceFit fit_surface_stages(const FitProblem& common, const Scene& truth, cons
     p.error = [&](const std::vector<double>& x) {
       return surface_shape_error(truth, start, scene_at(stage, ps, x), st.object, seen);
     };
-    const int first = numbered;
-    FitResult r = solve(p, st.iterations[k], [&](const FitIteration& it, const Scene& at_x) {
-      // The previous stage's end, already recorded (where the grids do not nest, the refined start is its
-      // nearest bilinear surface, not exactly it).
-      if (k > 0 && it.iteration == 0) return;
-      FitIteration renumbered = it;
-      renumbered.iteration = first + it.iteration;
-      if (observe) observe(renumbered, at_x);
-    });
-    const double time_offset = out.fit.iterations.empty() ? 0.0 : out.fit.iterations.back().time_s;
-    for (FitIteration& it : r.iterations) {
-      if (k > 0 && it.iteration == 0) continue;
-      const Scene at_x = scene_at(stage, ps, it.x);
-      it.iteration += first;
-      it.time_s += time_offset;
+    // A later stage's iteration 0 is the previous stage's end, already recorded (where the grids do not
+    // nest, the refined start is its nearest bilinear surface, not exactly it).
+    const size_t before = out.fit.iterations.size();
+    const FitResult r = fit_stage(solve, p, st.iterations[k], out.fit, observe);
+    for (size_t q = before; q < out.fit.iterations.size(); ++q) {
+      const Scene at_x = scene_at(stage, ps, out.fit.iterations[q].x);
       out.texture_error.push_back(surface_texture_error(truth, start, at_x, st.object, seen));
       out.controls.push_back(st.controls[k]);
       out.texture.push_back(st.texture[k]);
-      out.fit.iterations.push_back(it);
     }
-    numbered = out.fit.iterations.back().iteration;
     out.fit.report += (k ? "; " : "") + r.report;
     previous_x = r.iterations.back().x;
     out.final = scene_at(stage, ps, previous_x);
-    previous = std::move(stage);
   }
   return out;
 }

@@ -93,6 +93,14 @@ bool only_geometry_moves(const SceneState<T>& s) {
   return !has_derivative(s.camera.origin);
 }
 
+/// A material at θ₀ in scalar type T.
+template <class T>
+MaterialState<T> material_state(const Material& mat) {
+  std::vector<Vec3<T>> texels(mat.texture.texels.begin(), mat.texture.texels.end());
+  return {Vec3<T>(mat.albedo), Vec3<T>(mat.specular), T(mat.roughness), T(mat.ior),
+          mat.distribution,    std::move(texels),     mat.texture.nx,   mat.texture.ny};
+}
+
 /// The scene at θ₀ in scalar type T (no derivatives yet).
 template <class T>
 SceneState<T> lift(const Scene& scene) {
@@ -106,11 +114,7 @@ SceneState<T> lift(const Scene& scene) {
     s.normals[m].assign(mesh.normals.size(), Vec3<T>());
     for (size_t i = 0; i < mesh.normals.size(); ++i) s.normals[m][i] = Vec3<T>(mesh.normals[i]);
   }
-  for (const auto& mat : scene.materials) {
-    std::vector<Vec3<T>> texels(mat.texture.texels.begin(), mat.texture.texels.end());
-    s.materials.push_back({Vec3<T>(mat.albedo), Vec3<T>(mat.specular), T(mat.roughness), T(mat.ior),
-                           mat.distribution, std::move(texels), mat.texture.nx, mat.texture.ny});
-  }
+  for (const auto& mat : scene.materials) s.materials.push_back(material_state<T>(mat));
   for (const auto& e : scene.emitters) s.emitters.push_back({Vec3<T>(e.radiance), Vec3<T>(e.position)});
   CameraState<double> basis = camera_basis(scene.camera);
   s.camera.origin = Vec3<T>(basis.origin);
