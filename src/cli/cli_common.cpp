@@ -99,6 +99,18 @@ TileOptions tile_options(const CommonOptions& o) {
   return t;
 }
 
+const Estimator& render_estimator(const std::string& name, bool has_params, const std::string& param_word,
+                                  const std::string& list_hint) {
+  const std::string chosen = !name.empty() ? name : (has_params ? "naive" : "none");
+  const Estimator& est = find_estimator(chosen);
+  if (est.differentiates() && !has_params)
+    throw std::runtime_error("estimator '" + chosen + "' needs " + param_word + " (see " + list_hint + ")");
+  if (!est.differentiates() && has_params)
+    throw std::runtime_error("estimator 'none' renders no gradient: drop " + param_word +
+                             " or choose an estimator");
+  return est;
+}
+
 void make_output_dir(const std::string& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);

@@ -34,6 +34,12 @@ int effective_spp(const CommonOptions& o, const Scene& scene);
 EstimatorOptions estimator_options(const CommonOptions& o);
 TileOptions tile_options(const CommonOptions& o);
 
+/// The estimator a render uses: `name`, or (empty) naive with parameters and none without. Throws when a
+/// gradient estimator gets no parameters or `none` gets some, naming the option (`param_word`) and where to
+/// list them (`list_hint`).
+const Estimator& render_estimator(const std::string& name, bool has_params, const std::string& param_word,
+                                  const std::string& list_hint);
+
 /// Creates the output folder (after every input was checked, so failures leave nothing behind).
 void make_output_dir(const std::string& dir);
 

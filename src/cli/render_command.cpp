@@ -21,15 +21,12 @@ struct RenderOptions {
 void run_render(const RenderOptions& o) {
   // Check every input before anything is written.
   Scene scene = prepare_scene(o.common);
-  const std::string est_name = !o.estimator.empty() ? o.estimator : (o.param.empty() ? "none" : "naive");
-  const Estimator& est = find_estimator(est_name);
+  // The estimator first, then the parameters: the order their errors are reported in.
+  const Estimator& est = render_estimator(o.estimator, !o.param.empty(), "--param",
+                                          "'visgrad params " + o.common.scene_path + "'");
   std::vector<Parameter> params;
   if (!o.param.empty()) params = find_parameters(scene, o.param);
-  if (est.differentiates() && params.empty())
-    throw std::runtime_error("estimator '" + est_name + "' needs --param (see 'visgrad params " +
-                             o.common.scene_path + "')");
-  if (!est.differentiates() && !params.empty())
-    throw std::runtime_error("estimator 'none' renders no gradient: drop --param or choose an estimator");
+  const std::string est_name = est.name();
   est.check_supported(scene, params);
   print_warnings(est, scene);
 

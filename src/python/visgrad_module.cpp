@@ -177,12 +177,8 @@ RenderResult render(const Scene& base, const std::optional<std::string>& estimat
   const cli::CommonOptions common = parse_options(options, spp, seed, threads, std::nullopt);
   const Scene scene = sized(base, size);
   const std::vector<Parameter> params = parameters_named(scene, param_names);
-  const std::string name = estimator ? *estimator : (params.empty() ? "none" : "naive");
-  const Estimator& est = find_estimator(name);
-  if (est.differentiates() && params.empty())
-    throw std::runtime_error("estimator '" + name + "' needs params (see visgrad.params(scene))");
-  if (!est.differentiates() && !params.empty())
-    throw std::runtime_error("estimator 'none' renders no gradient: drop params or choose an estimator");
+  const Estimator& est =
+      cli::render_estimator(estimator.value_or(""), !params.empty(), "params", "visgrad.params(scene)");
   est.check_supported(scene, params);
   EstimateRequest req;
   req.scene = &scene;
