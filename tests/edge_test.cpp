@@ -227,6 +227,33 @@ TEST(EdgeSampling, BitwiseIdenticalForOneAndTwoThreads) {
 
 TEST(EdgeSampling, NoNonFiniteValuesOnShippedScenes) { test::expect_finite_on_shipped_scenes("edge"); }
 
+// A primary edge sample on an edge that does not move adds (L_A − L_B) · 0: its side paths are not traced.
+// A floor whose far border is in view, a cube behind the camera: moving the cube, the primary pass traces
+// nothing (edge without secondary edges traces the rays of naive, its interior term, and no more); moving
+// the floor, it traces the border's side paths.
+TEST(EdgeSampling, PrimaryPassTracesNoPathsForEdgesThatDoNotMove) {
+  Scene scene = scene_with(std::string(R"("floor": {"shape": {"generator": "rectangle"}, "material": "red",
+                                                      "transform": {"translate": [0, 0, -0.5], "scale": 4}},
+                                           )") +
+                           R"("object": {"shape": {"generator": "cube"}, "material": "red",
+                                       "transform": {"translate": [0, -6, 1.5], "scale": 0.3}})");
+  EstimateRequest req;
+  req.scene = &scene;
+  req.spp = 4;
+  req.options.edge.secondary = false;
+  uint64_t primary_rays[2];
+  for (int moving_floor = 0; moving_floor < 2; ++moving_floor) {
+    req.params = {find_parameter(scene, moving_floor ? "floor.translate.z" : "object.translate.x")};
+    const uint64_t edge = run_estimator(find_estimator("edge"), req).rays;
+    const uint64_t naive = run_estimator(find_estimator("naive"), req).rays;
+    primary_rays[moving_floor] = edge - naive;
+  }
+  std::printf("[ measured ] primary-pass rays, still floor border: %llu, moving: %llu\n",
+              (unsigned long long)primary_rays[0], (unsigned long long)primary_rays[1]);
+  EXPECT_EQ(primary_rays[0], 0u);
+  EXPECT_GT(primary_rays[1], uint64_t(scene.camera.width) * scene.camera.height * req.spp);
+}
+
 }  // namespace vg
 
 namespace vg {

@@ -17,15 +17,14 @@ using Kernel = CGAL::Simple_cartesian<double>;
 
 double angle_between(const Vec3d& a, const Vec3d& b) { return std::acos(std::clamp(dot(a, b), -1.0, 1.0)); }
 
-// A diffuse surface weighs what it sees by cos θ about its normal: an upper bound of cos θ over a ball seen
-// from x (the cone from x around it), kept at least 0.05 so that a loose bound cannot make a pdf tiny.
-// cos max(θ − β, 0) for θ the angle to the centre and β = asin(radius / d), expanded as
-// cos θ cos β + sin θ sin β: the sampling loop evaluates it for every node it visits, and acos, asin and cos
-// were a third of the secondary-edge pass.
-double cosine_weight(const Vec3d& normal, const Vec3d& x, const Vec3d& centre, double radius) {
-  const double d = length(centre - x);
+// A diffuse surface weighs what it sees by cos θ about its normal: an upper bound of cos θ over a ball of
+// that radius whose centre lies at to_centre (distance d) from x, kept at least 0.05 so that a loose bound
+// cannot make a pdf tiny. cos max(θ − β, 0) for θ the angle to the centre and β = asin(radius / d), expanded
+// as cos θ cos β + sin θ sin β: the sampling loop evaluates it for every node it visits, and acos, asin and
+// cos were a third of the secondary-edge pass.
+double cosine_weight(const Vec3d& normal, const Vec3d& to_centre, double d, double radius) {
   if (d <= radius) return 1;
-  const double cos_t = std::clamp(dot(normal, centre - x) / d, -1.0, 1.0);
+  const double cos_t = std::clamp(dot(normal, to_centre) / d, -1.0, 1.0);
   const double sin_b = radius / d, cos_b = std::sqrt(1 - sin_b * sin_b);
   if (cos_t >= cos_b) return 1;  // θ ≤ β
   return std::max(cos_t * cos_b + std::sqrt(1 - cos_t * cos_t) * sin_b, 0.05);
@@ -86,6 +85,9 @@ void EdgeTree::bound(Node& node, int begin, int end) const {
     node.has_crease = node.has_crease || e.crease;
     if (!e.boundary) sum += e.n0 + e.n1;
   }
+  const Vec3d lo(node.box.xmin(), node.box.ymin(), node.box.zmin()),
+      hi(node.box.xmax(), node.box.ymax(), node.box.zmax());
+  node.centre = (lo + hi) * 0.5, node.half_extent = (hi - lo) * 0.5, node.diagonal = length(hi - lo);
   if (node.has_boundary || !(length(sum) > 1e-9 * node.edges)) {
     node.half_angle = kPi;  // boundary edges are always silhouettes; no cone culls them
     return;
@@ -93,7 +95,7 @@ void EdgeTree::bound(Node& node, int begin, int end) const {
   // The cone around the mean face normal holding every face normal, and the range of the faces' plane
   // offsets n · (v − o) about the box centre o: together they bound n · (x − v) for any x (see importance()).
   node.axis = normalize(sum);
-  const Vec3d o = box_centre(node);
+  const Vec3d& o = node.centre;
   node.offset_lo = 1e300, node.offset_hi = -1e300;
   for (int i = begin; i < end; ++i) {
     const MeshEdge& e = set_.edges[order_[i]];
@@ -159,28 +161,26 @@ double EdgeTree::importance(const Node& n, const Vec3d& x, const Vec3d* above, b
     if (Memo::Entry* e = memo.add(id)) e->value = sum;
     return sum;
   }
-  const Vec3d lo(n.box.xmin(), n.box.ymin(), n.box.zmin()), hi(n.box.xmax(), n.box.ymax(), n.box.zmax());
-  if (above) {  // culled when every corner is on or below the surface's plane
-    double top = -1e300;
-    for (int c = 0; c < 8; ++c) {
-      const Vec3d corner(c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z);
-      top = std::max(top, dot(*above, corner - x));
-    }
-    if (top <= 1e-9 * (1 + length(hi - lo))) return 0;
+  const Vec3d to_x = x - n.centre;
+  if (above) {  // culled when the box lies on or below the surface's plane: its highest corner is at
+                // above · (o − x) + Σ |above_i| e_i (o the centre, e the half-extents)
+    const Vec3d& a = *above;
+    const double top = -dot(a, to_x) + std::abs(a.x) * n.half_extent.x + std::abs(a.y) * n.half_extent.y +
+                       std::abs(a.z) * n.half_extent.z;
+    if (top <= 1e-9 * (1 + n.diagonal)) return 0;
   }
+  const double d = length(to_x);
   // Every face f below has n_f · (x − v_f) = n_f · (x − o) − n_f · (v_f − o); the first term lies within
   // d·cos(α ± half) (α: angle between the cone axis and x − o), the second within the stored offsets. When
   // all are positive (every face towards x) or all negative, no edge below is a silhouette.
   double straddle = 1;
   if (n.half_angle < kPi) {
-    const Vec3d to_x = x - box_centre(n);
-    const double d = length(to_x);
     // α is the angle between the axis and x − o (π/2 when x is at o).
     const double cos_a = d > 0 ? std::clamp(dot(n.axis, to_x) / d, -1.0, 1.0) : 0.0;
     const double sin_a = std::sqrt(1 - cos_a * cos_a);
     const double least = d * cos_sum_clamped(cos_a, sin_a, n.cos_half, n.sin_half) - n.offset_hi;
     const double most = d * cos_difference_clamped(cos_a, sin_a, n.cos_half, n.sin_half) - n.offset_lo;
-    const double tolerance = 1e-9 * (1 + d + length(hi - lo));
+    const double tolerance = 1e-9 * (1 + d + n.diagonal);
     const bool all_front = least > tolerance, all_back = most < -tolerance;
     if (all_back || (all_front && !n.has_crease)) return 0;
     // How far the node straddles the condition (a heuristic weight, never zero: the pdf stays exact).
@@ -189,11 +189,12 @@ double EdgeTree::importance(const Node& n, const Vec3d& x, const Vec3d* above, b
   }
   // An estimate of the arc length its discontinuities subtend (only positivity matters for unbiasedness):
   // the shorter of the edges' total length and of a silhouette curve across the box (1.6 × its diagonal),
-  // over the distance to the box; at most π per edge.
-  Vec3d nearest(std::clamp(x.x, lo.x, hi.x), std::clamp(x.y, lo.y, hi.y), std::clamp(x.z, lo.z, hi.z));
-  const double arc_bound =
-      std::min(std::min(n.length, 1.6 * length(hi - lo)) / length(nearest - x), kPi * n.edges);
-  const double weight = above && cosine ? cosine_weight(*above, x, box_centre(n), 0.5 * length(hi - lo)) : 1;
+  // over the distance from x to the box; at most π per edge.
+  const Vec3d outside(std::max(std::abs(to_x.x) - n.half_extent.x, 0.0),
+                      std::max(std::abs(to_x.y) - n.half_extent.y, 0.0),
+                      std::max(std::abs(to_x.z) - n.half_extent.z, 0.0));
+  const double arc_bound = std::min(std::min(n.length, 1.6 * n.diagonal) / length(outside), kPi * n.edges);
+  const double weight = above && cosine ? cosine_weight(*above, -to_x, d, 0.5 * n.diagonal) : 1;
   return straddle * weight * arc_bound;
 }
 
@@ -206,7 +207,10 @@ double EdgeTree::bucket_arcs(const Node& leaf, const Vec3d& x, const Vec3d* abov
     arcs[i] = discontinuity_arc(e, mesh, x, above);
     if (arcs[i] <= 0) continue;
     const Vec3d d0 = mesh.positions[e.v0] - x, d1 = mesh.positions[e.v1] - x;
-    if (above && cosine) arcs[i] *= cosine_weight(*above, x, x + (d0 + d1) * 0.5, 0.5 * length(d1 - d0));
+    if (above && cosine) {
+      const Vec3d to_middle = (d0 + d1) * 0.5;
+      arcs[i] *= cosine_weight(*above, to_middle, length(to_middle), 0.5 * length(d1 - d0));
+    }
     total += arcs[i];
   }
   return total;

@@ -35,6 +35,8 @@ class EdgeTree {
  private:
   struct Node {
     CGAL::Bbox_3 box;
+    Vec3d centre, half_extent;            ///< of the box, and its diagonal's length: importance() reads
+    double diagonal = 0;                  ///< them for every node it visits
     Vec3d axis;                           ///< normal cone: unit axis …
     double half_angle = 0;                ///< … and half-angle (radians); ≥ π: any direction
     double cos_half = 1, sin_half = 0;    ///< of half_angle (importance() bounds without trigonometry)
@@ -48,9 +50,6 @@ class EdgeTree {
   static constexpr int kBucket = 8;  ///< edges per leaf, chosen among exactly by arc length
   int build(int begin, int end, int parent, int level);
   void bound(Node& node, int begin, int end) const;  ///< box, cone, offsets, length of order_[begin, end)
-  static Vec3d box_centre(const Node& n) {
-    return Vec3d(n.box.xmin() + n.box.xmax(), n.box.ymin() + n.box.ymax(), n.box.zmin() + n.box.zmax()) * 0.5;
-  }
   // Importances found within one sample() or pdf() call, with a leaf's arcs: a descent through nodes of
   // several meshes asks for the same subtrees level after level (such a node's importance is its
   // children's sum), and the leaf it ends in was already evaluated as its parent's child.

@@ -154,6 +154,21 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
       const Vec2d x{pe.a.x + t * (pe.b.x - pe.a.x), pe.a.y + t * (pe.b.y - pe.a.y)};
       // Unit image-space normal of the edge; side A is x − δn, side B is x + δn.
       const Vec2d n{-(pe.b.y - pe.a.y) / pe.length, (pe.b.x - pe.a.x) / pe.length};
+      // Image-space velocity of the edge point, from the Jet positions of its endpoints.
+      const Mesh& mesh = scene.meshes[e.mesh];
+      const double alpha = segment_parameter_on_ray(c0.origin, camera_direction(c0, cam, x.x, x.y),
+                                                    mesh.positions[e.v0], mesh.positions[e.v1]);
+      const auto& P = state.positions[e.mesh];
+      const Vec3<T> X = P[e.v0] + (P[e.v1] - P[e.v0]) * T(alpha);
+      T fx, fy, cos_theta;
+      if (!film_position(state.camera, cam, X - state.camera.origin, fx, fy, cos_theta)) continue;
+      double vn[N];
+      bool moves = false;
+      for (int k = 0; k < K; ++k) moves |= (vn[k] = derivative(fx, k) * n.x + derivative(fy, k) * n.y) != 0;
+      // An edge that does not move (a still mesh seen by a still camera) adds (L_A − L_B) · 0: its side
+      // paths are not traced. Without this, the Fig. 6 scene's floor border, which takes half of the
+      // samples, costs as much as the moving sphere's outline.
+      if (!moves) continue;
       const double delta = 1e-4;  // pixels
       // Both sides with the same random numbers, traced together.
       const SampleRng path_rng[2] = {SampleRng(seed, s, 1, Stream::kEdge),
@@ -166,19 +181,10 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
       }
       Color L[2];
       tracer.radiance(origin, dir, path_rng, 2, L, local_rays);
-      // Image-space velocity of the edge point, from the Jet positions of its endpoints.
-      const Mesh& mesh = scene.meshes[e.mesh];
-      const double alpha = segment_parameter_on_ray(c0.origin, camera_direction(c0, cam, x.x, x.y),
-                                                    mesh.positions[e.v0], mesh.positions[e.v1]);
-      const auto& P = state.positions[e.mesh];
-      const Vec3<T> X = P[e.v0] + (P[e.v1] - P[e.v0]) * T(alpha);
-      T fx, fy, cos_theta;
-      if (!film_position(state.camera, cam, X - state.camera.origin, fx, fy, cos_theta)) continue;
       // dI/dθ = ∫ filter · (L_A − L_B) · v_n dℓ: moving towards +n, the edge turns B-side points into A.
       Splat sp{x, {}};
       for (int k = 0; k < K; ++k) {
-        const double vn = derivative(fx, k) * n.x + derivative(fy, k) * n.y;
-        sp.jump[k] = (L[0] - L[1]) * (vn * weight);
+        sp.jump[k] = (L[0] - L[1]) * (vn[k] * weight);
         if (!all_finite(sp.jump[k])) ++local_nonfinite[k], sp.jump[k] = Color(0.0);
       }
       // One record per band of rows the filter footprint reaches; the pass over bands splats it.

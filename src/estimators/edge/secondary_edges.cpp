@@ -132,17 +132,26 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
               const Vec3d y = point_on_edge_towards(hit.p, w, P0[e.v0], P0[e.v1]);
               const double eps = 1e-5 * length(y - hit.p);
               const SampleRng side_rng(seed, pixel, uint64_t(s) * 64 + depth, Stream::kSecondaryEdge);
-              Color f[2];
+              // The sides the surface can reflect towards, their paths traced together (one packet, the
+              // same random numbers): f[side] = ρ L.
+              Color f[2], rho[2];
+              Vec3d o[2], ws[2];
+              const SampleRng rngs[2] = {side_rng, side_rng};
+              int traced[2], count = 0;
               for (int side = 0; side < 2; ++side) {
                 const Vec3d target = y + mv * (side == 0 ? -eps : eps);
-                const Vec3d ws = normalize(target - hit.p);
+                const Vec3d w_side = normalize(target - hit.p);
                 f[side] = Color(0.0);
-                if (!geometry_allows(bsdf, sf.ng, -dir, ws)) continue;
-                const Color rho = bsdf.eval(sf.wo, sf.frame.to_local(ws));
-                if (!(max_component(rho) > 0)) continue;
-                const Vec3d o = sf.origin_towards(hit.p, ws);
-                f[side] = rho * tracer.radiance(o, normalize(target - o), side_rng, rays, depth + 1);
+                if (!geometry_allows(bsdf, sf.ng, -dir, w_side)) continue;
+                rho[side] = bsdf.eval(sf.wo, sf.frame.to_local(w_side));
+                if (!(max_component(rho[side]) > 0)) continue;
+                o[count] = sf.origin_towards(hit.p, w_side);
+                ws[count] = normalize(target - o[count]);
+                traced[count++] = side;
               }
+              Color L[2];
+              if (count > 0) tracer.radiance(o, ws, rngs, count, L, rays, depth + 1);
+              for (int i = 0; i < count; ++i) f[traced[i]] = rho[traced[i]] * L[i];
               // (f⁻ − f⁺) v_n / pdf, pdf per unit arc = P(edge) / arc, for every component.
               const Color jump = beta * (f[0] - f[1]);
               Vec3<T> term;
