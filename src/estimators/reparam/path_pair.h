@@ -46,6 +46,12 @@ class PathContributions {
 /// two paths; without control variates the derivative is too. For next-event slots the control's f is the
 /// other path's mean over its light samples at that depth: as independent of this path's own numbers as
 /// one sample (so the control keeps its zero mean), closer to this slot's expectation (so it cancels more).
+/// f is exactly zero: value and every derivative component.
+template <class T>
+bool is_zero(const Vec3<T>& f) {
+  return value(f.x) == 0 && value(f.y) == 0 && value(f.z) == 0 && !has_derivative(f);
+}
+
 template <class T>
 Vec3<T> combine_pair(const PathContributions<T>& a, const PathContributions<T>& b, bool control_variates) {
   Vec3<T> r = a.derivative() + b.derivative();
@@ -54,7 +60,10 @@ Vec3<T> combine_pair(const PathContributions<T>& a, const PathContributions<T>& 
   for (size_t l = 0; l < a.slots().size(); ++l) {
     const Contribution<T>& c0 = a.slots()[l];
     const Contribution<T>& c1 = b.slots()[l];
-    r += c0.f * c0.W + c1.f * c1.W;
+    // Terms that are exact zeros are skipped: f = 0 (slots a path did not fill, occluded light samples) and
+    // control variates of a W without derivative (integrals that rotated nothing).
+    if (!is_zero(c0.f)) r += c0.f * c0.W;
+    if (!is_zero(c1.f)) r += c1.f * c1.W;
     if (!control_variates) continue;
     Vec3d f0 = value(c0.f), f1 = value(c1.f);
     if (l % per_depth == 1) {  // the depth's first next-event slot: its mean, once for all of them
@@ -64,8 +73,8 @@ Vec3<T> combine_pair(const PathContributions<T>& a, const PathContributions<T>& 
       mean0 = mean0 / double(a.light_samples()), mean1 = mean1 / double(a.light_samples());
     }
     if (l % per_depth != 0) f0 = mean0, f1 = mean1;
-    r -= Vec3<T>(f1) * (c0.W - detach(c0.W));
-    r -= Vec3<T>(f0) * (c1.W - detach(c1.W));
+    if (has_derivative(c0.W)) r -= Vec3<T>(f1) * (c0.W - detach(c0.W));
+    if (has_derivative(c1.W)) r -= Vec3<T>(f0) * (c1.W - detach(c1.W));
   }
   return r * T(0.5);
 }

@@ -70,6 +70,9 @@ Estimate ReparamEstimator::run(const EstimateRequest& r) const { return run_repa
 Estimate run_reparam(const EstimateRequest& r, const ReparamOptions& opt, const Accel* shared_accel) {
   if (opt.aux_rays < 1 || opt.aux_rays > kMaxAuxRays)
     throw std::runtime_error("--aux-rays must be between 1 and " + std::to_string(kMaxAuxRays));
+  if (opt.emitter_search_rays < 0 || opt.emitter_search_rays > kMaxEmitterSearchRays)
+    throw std::runtime_error("--emitter-search-rays must be between 0 and " +
+                             std::to_string(kMaxEmitterSearchRays));
   if (!(opt.kappa >= 1)) throw std::runtime_error("--kappa must be at least 1");
   const Scene& scene = *r.scene;
   std::unique_ptr<Accel> own_accel;

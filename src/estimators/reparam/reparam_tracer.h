@@ -8,7 +8,7 @@
 // constant in θ: it is evaluated in double (the value the Jet would compute, without its derivative half).
 #include <algorithm>
 #include <atomic>
-#include <boost/container/small_vector.hpp>
+#include <boost/container/static_vector.hpp>
 #include <optional>
 #include <span>
 
@@ -42,11 +42,12 @@ inline uint32_t bounce(int depth, uint32_t offset) { return kFirstBounce + depth
 constexpr int kMaxAuxRays = 8;
 constexpr int kMaxEmitterSearchRays = 16;
 
-/// Per-integral arrays (the auxiliary rays' hits, light samples): on the stack up to the most any option
-/// allows. As std::vector they cost a dozen heap allocations per sample, 2–3 % of a reparam render.
+/// Per-integral arrays (the auxiliary rays' hits, light samples): on the stack, as many as any option allows
+/// (the CLI bounds both counts). As std::vector they cost a dozen heap allocations per sample, 2–3 % of a
+/// reparam render; as small_vector the capacity checks of push_back another 1.4 %.
 template <class V>
-using Scratch = boost::container::small_vector<V, kMaxAuxRays + kMaxEmitterSearchRays>;
-/// A Scratch as a span (its iterators are not std::contiguous_iterator, so the conversion is spelled out).
+using Scratch = boost::container::static_vector<V, kMaxAuxRays + kMaxEmitterSearchRays>;
+/// A Scratch as a span.
 template <class V>
 std::span<const V> view(const Scratch<V>& s) {
   return {s.data(), s.size()};
@@ -244,17 +245,20 @@ class ReparamTracer {
     }
     // What chooses the occluder: the other camera rays, and the pixel's fixed probes.
     const PixelProbes& probes = probes_of(px, py, rays);
-    Scratch<AuxHit<T>> finders(aux.begin() + (n > 1 ? 1 : 0), aux.end());
-    finders.insert(finders.end(), probes.aux.begin(), probes.aux.end());
+    const auto others_begin = aux.begin() + (n > 1 ? 1 : 0);
     Vec3<T> dir;
     T W;
     if (only_geometry_moves_ && found_only_still(hits) && found_only_still(probes.hits)) {
-      const Scratch<AuxHit<double>> finders0 = values_of(finders);  // the camera does not move either
+      // Constant in θ (the camera does not move either): the finders in double, the probes' kept per pixel.
+      Scratch<AuxHit<double>> finders0 = values_of(Scratch<AuxHit<T>>(others_begin, aux.end()));
+      finders0.insert(finders0.end(), probes.aux0.begin(), probes.aux0.end());
       Vec3d d;
       double w;
       rotate_camera_ray<double>(value(origin), dir0, view(finders0), px, py, d, w);
       dir = Vec3<T>(d), W = T(w);
     } else {
+      Scratch<AuxHit<T>> finders(others_begin, aux.end());
+      finders.insert(finders.end(), probes.aux.begin(), probes.aux.end());
       rotate_camera_ray<T>(origin, dir0, view(finders), px, py, dir, W);
     }
     path(origin, dir, first, Vec3<T>(T(fis_weight)), W, shared, own, out, rays);
@@ -271,6 +275,7 @@ class ReparamTracer {
     uint64_t tracer = 0;  ///< which tracer filled it (its id_)
     int px = -1, py = -1;
     Scratch<AuxHit<T>> aux;
+    Scratch<AuxHit<double>> aux0;  ///< aux's values, for the pixels whose camera rays see nothing move
     Scratch<RayHit> hits;
   };
   const PixelProbes& probes_of(int px, int py, uint64_t& rays) const {
@@ -292,6 +297,7 @@ class ReparamTracer {
                          j * kProbesPerSide + i});
       }
     trace_aux_rays(batch, cache.aux, cache.hits, rays);
+    cache.aux0 = values_of(cache.aux);
     return cache;
   }
 
