@@ -46,6 +46,21 @@ def cell_points(rows):
     return points
 
 
+def reference_errors(rows):
+    """{(kind, K): the mean over a cell's parameters of its reference's own error (MAE_rel against a second
+    reference at another seed), the parameters with a zero reference left out}."""
+    per = collections.defaultdict(list)
+    counts = collections.Counter()
+    for r in rows:
+        if r["time_s"] and r["estimator"] == "fd":
+            counts[(r["images"].split("/")[1])] += 1
+    for r in rows:
+        if r["time_s"] and r["estimator"] == "fd" and r["mae_rel"] and r.get("reference_error"):
+            kind = "displacement" if ".displace." in r["param"] else "albedo"
+            per[(kind, counts[r["images"].split("/")[1]])].append(float(r["reference_error"]))
+    return {key: sum(v) / len(v) for key, v in per.items()}
+
+
 def fd_at(fd, t):
     """fd's error at time t: (value, "exact") between its runs, (its best, "at most") past its slowest run,
     (its fastest run's error, "at least") before its fastest run (fd has no result that fast), or None."""
@@ -143,6 +158,7 @@ if rows is not None:
     Ks = sorted({K for (_, _, K) in points})
     spps = sorted({p[0] for v in points.values() for p in v})
     zero = {(kind, K): p[3] for (kind, _, K), v in points.items() for p in v}
+    ref_error = reference_errors(rows)
     lines = ["# many_params: K parameters in one request, against fd at equal time", "",
              "From table.csv (`plots/many_params.py`). error = MAE_rel averaged over the K gradients of a cell "
              "(without those whose reference is zero in view); "
@@ -155,6 +171,8 @@ if rows is not None:
         lines += [f"## {kind}", ""]
         lines += [f"K = {K}: {zero[(kind, K)]} of the {K} references are zero in view." for K in Ks
                   if zero.get((kind, K))]
+        lines += ["", "The references' own error (`reference_error`, mean over the cell's parameters): " +
+                  ", ".join(f"K = {K} {ref_error[(kind, K)]:.4f}" for K in Ks if (kind, K) in ref_error) + "."]
         lines += ["", "| K | estimator | spp | time (s) | error | fd then | ratio |", "|---|---|---|---|---|---|---|"]
         for K in Ks:
             for est in ESTIMATORS[:-1]:
@@ -183,10 +201,10 @@ if rows is not None:
     # The per-cell summary this chart and equal_time.md are drawn from, small enough to commit (table.csv holds
     # one row per estimator and parameter: 10,230 rows, 3 MB).
     with open(os.path.join(results_dir("many_params"), "summary.csv"), "w") as f:
-        f.write("kind,K,estimator,spp,time_s,mean_mae_rel,zero_references\n")
+        f.write("kind,K,estimator,spp,time_s,mean_mae_rel,zero_references,mean_reference_error\n")
         for (kind, est, K), v in sorted(points.items()):
             for spp, t, e, zero_refs in v:
-                f.write(f"{kind},{K},{est},{spp},{t},{e},{zero_refs}\n")
+                f.write(f"{kind},{K},{est},{spp},{t},{e},{zero_refs},{ref_error.get((kind, K), '')}\n")
     out = os.path.join(results_dir("many_params"), "equal_time.md")
     with open(out, "w") as f:
         f.write("\n".join(lines) + "\n")
