@@ -42,16 +42,16 @@ class PathContributions {
   Vec3<T> derivative_;
 };
 
-/// Eq. 28: ½ Σ_l [f0 W0 − f1 (W0 − W0(θ₀))] + ½ Σ_l [f1 W1 − f0 (W1 − W1(θ₀))]. The primal is the mean of the
-/// two paths; without control variates the derivative is too. For next-event slots the control's f is the
-/// other path's mean over its light samples at that depth: as independent of this path's own numbers as
-/// one sample (so the control keeps its zero mean), closer to this slot's expectation (so it cancels more).
 /// f is exactly zero: value and every derivative component.
 template <class T>
 bool is_zero(const Vec3<T>& f) {
   return value(f.x) == 0 && value(f.y) == 0 && value(f.z) == 0 && !has_derivative(f);
 }
 
+/// Eq. 28: ½ Σ_l [f0 W0 − f1 (W0 − W0(θ₀))] + ½ Σ_l [f1 W1 − f0 (W1 − W1(θ₀))]. The primal is the mean of the
+/// two paths; without control variates the derivative is too. For next-event slots the control's f is the
+/// other path's mean over its light samples at that depth: as independent of this path's own numbers as
+/// one sample (so the control keeps its zero mean), closer to this slot's expectation (so it cancels more).
 template <class T>
 Vec3<T> combine_pair(const PathContributions<T>& a, const PathContributions<T>& b, bool control_variates) {
   Vec3<T> r = a.derivative() + b.derivative();
