@@ -27,17 +27,21 @@ COLOURS = {"naive": "tab:grey", "reparam": "tab:blue", "edge": "tab:orange", "hy
 KINDS = ["displacement", "albedo"]
 
 
-def cell_points(rows):
-    """{(kind, estimator, K): [(spp, time_s, mean MAE_rel, parameters with a zero reference)]}."""
+def cells_of(rows):
+    """{(kind, cell, estimator): the rows of one cell's estimator, one per parameter}, refusals left out."""
     cells = collections.defaultdict(list)
     for r in rows:
         if not r["time_s"]:
             continue  # refused
-        cell = r["images"].split("/")[1]
         kind = "displacement" if ".displace." in r["param"] else "albedo"
-        cells[(kind, cell, r["estimator"])].append(r)
+        cells[(kind, r["images"].split("/")[1], r["estimator"])].append(r)
+    return cells
+
+
+def cell_points(rows):
+    """{(kind, estimator, K): [(spp, time_s, mean MAE_rel, parameters with a zero reference)]}."""
     points = collections.defaultdict(list)
-    for (kind, _, estimator), rs in cells.items():
+    for (kind, _, estimator), rs in cells_of(rows).items():
         rel = [float(r["mae_rel"]) for r in rs if r["mae_rel"]]
         points[(kind, estimator, len(rs))].append(
             (int(rs[0]["spp"]), float(rs[0]["time_s"]), sum(rel) / len(rel), len(rs) - len(rel)))
@@ -48,17 +52,14 @@ def cell_points(rows):
 
 def reference_errors(rows):
     """{(kind, K): the mean over a cell's parameters of its reference's own error (MAE_rel against a second
-    reference at another seed), the parameters with a zero reference left out}."""
+    reference at another seed), the parameters with a zero reference left out}. Every estimator of a cell
+    shares its references: fd's rows stand for them."""
     per = collections.defaultdict(list)
-    counts = collections.Counter()
-    for r in rows:
-        if r["time_s"] and r["estimator"] == "fd":
-            counts[(r["images"].split("/")[1])] += 1
-    for r in rows:
-        if r["time_s"] and r["estimator"] == "fd" and r["mae_rel"] and r.get("reference_error"):
-            kind = "displacement" if ".displace." in r["param"] else "albedo"
-            per[(kind, counts[r["images"].split("/")[1]])].append(float(r["reference_error"]))
-    return {key: sum(v) / len(v) for key, v in per.items()}
+    for (kind, _, estimator), rs in cells_of(rows).items():
+        if estimator == "fd":
+            per[(kind, len(rs))] += [float(r["reference_error"]) for r in rs
+                                     if r["mae_rel"] and r.get("reference_error")]
+    return {key: sum(v) / len(v) for key, v in per.items() if v}
 
 
 def fd_at(fd, t):

@@ -144,7 +144,7 @@ class ReparamTracer {
            !has_derivative(sf.ns) && !has_derivative(sf.wo) && !has_derivative(beta) && !has_derivative(W);
   }
 
-  static Scratch<AuxHit<double>> values_of(const Scratch<AuxHit<T>>& aux) {
+  static Scratch<AuxHit<double>> values_of(std::span<const AuxHit<T>> aux) {
     Scratch<AuxHit<double>> out(aux.size());
     for (size_t i = 0; i < aux.size(); ++i)
       out[i] = {aux[i].hit, aux[i].object, value(aux[i].p), value(aux[i].n)};
@@ -245,19 +245,19 @@ class ReparamTracer {
     }
     // What chooses the occluder: the other camera rays, and the pixel's fixed probes.
     const PixelProbes& probes = probes_of(px, py, rays);
-    const auto others_begin = aux.begin() + (n > 1 ? 1 : 0);
+    const size_t others = n > 1 ? 1 : 0;  // the camera rays but ray 0
     Vec3<T> dir;
     T W;
     if (only_geometry_moves_ && found_only_still(hits) && found_only_still(probes.hits)) {
       // Constant in θ (the camera does not move either): the finders in double, the probes' kept per pixel.
-      Scratch<AuxHit<double>> finders0 = values_of(Scratch<AuxHit<T>>(others_begin, aux.end()));
+      Scratch<AuxHit<double>> finders0 = values_of(view(aux).subspan(others));
       finders0.insert(finders0.end(), probes.aux0.begin(), probes.aux0.end());
       Vec3d d;
       double w;
       rotate_camera_ray<double>(value(origin), dir0, view(finders0), px, py, d, w);
       dir = Vec3<T>(d), W = T(w);
     } else {
-      Scratch<AuxHit<T>> finders(others_begin, aux.end());
+      Scratch<AuxHit<T>> finders(aux.begin() + others, aux.end());
       finders.insert(finders.end(), probes.aux.begin(), probes.aux.end());
       rotate_camera_ray<T>(origin, dir0, view(finders), px, py, dir, W);
     }
@@ -297,7 +297,7 @@ class ReparamTracer {
                          j * kProbesPerSide + i});
       }
     trace_aux_rays(batch, cache.aux, cache.hits, rays);
-    cache.aux0 = values_of(cache.aux);
+    cache.aux0 = values_of(view(cache.aux));
     return cache;
   }
 
@@ -417,7 +417,7 @@ class ReparamTracer {
       if (samples[k].valid && e.is_area() && moves_[e.mesh]) constant = false;
     }
     if (constant) {
-      const Scratch<AuxHit<double>> occluders0 = values_of(occluders);
+      const Scratch<AuxHit<double>> occluders0 = values_of(view(occluders));
       light_samples<double>(at0.hit, at0.sf, at0.bsdf, value(beta), value(W), view(occluders0), samples,
                             visible, view(directions), depth, out);
     } else {
@@ -726,7 +726,7 @@ class ReparamTracer {
       return go;
     };
     if (constant_vertex(hit, sf, beta, W) && found_only_still(hits)) {
-      const Scratch<AuxHit<double>> aux0 = values_of(aux);
+      const Scratch<AuxHit<double>> aux0 = values_of(view(aux));
       Step<double> s;
       s.beta = value(beta), s.W = value(W);
       return write_back(eval(at0.hit, at0.sf, at0.bsdf, at0.wo_world, view(aux0), s), s);
