@@ -82,9 +82,11 @@ class PathTracer {
     return out;
   }
 
-  /// radiance() of count ≤ kBatch paths at once, path k from origins[k] along dirs[k] with rngs[k].
+  /// radiance() of count ≤ kBatch paths at once, path k from origins[k] along dirs[k] with rngs[k]. With
+  /// first_hits, what each path's first ray met goes to first_hits[k] (edge sampling's side rays weigh the
+  /// emission they find there).
   void radiance(const Vec3<T>* origins, const Vec3<T>* dirs, const SampleRng* rngs, int count, Vec3<T>* L,
-                uint64_t& rays, int first_depth = 0) const {
+                uint64_t& rays, int first_depth = 0, RayHit* first_hits = nullptr) const {
     if (count > kBatch) throw std::logic_error("PathTracer::radiance: more paths than one batch holds");
     const int max_depth = scene_.render.max_depth;
     Vec3<T> origin[kBatch], dir[kBatch], beta[kBatch];
@@ -102,6 +104,8 @@ class PathTracer {
       for (int i = 0; i < n_live; ++i) ray[i] = Ray{value(origin[live[i]]), value(dir[live[i]])};
       accel_.intersect(ray, n_live, rh);
       rays += n_live;
+      if (first_hits && depth == first_depth)
+        for (int i = 0; i < n_live; ++i) first_hits[live[i]] = rh[i];
 
       // Emission found by this segment, and the next-event estimation rays of the paths that go on. A path
       // without derivatives so far that hit a still mesh makes its vertex in double (v0), the others in T.

@@ -7,6 +7,7 @@
 #include "core/rng.h"
 #include "estimators/edge/edge_tree.h"
 #include "render/camera.h"
+#include "render/emitters.h"
 #include "render/path_tracer.h"
 #include "render/render_image.h"
 
@@ -23,6 +24,39 @@ Vec3d point_on_edge_towards(const Vec3d& x, const Vec3d& w, const Vec3d& v0, con
   const double denom = a * c - b * b;
   const double t = std::abs(denom) > 1e-300 ? std::clamp((b * f - c * d) / denom, 0.0, 1.0) : 0.5;
   return v0 + e * t;
+}
+
+// The light-sampled share of the emission a side ray from x meets, as a velocity. Next-event estimation
+// integrates an area emitter over its surface at points that move with it (fixed barycentrics, emitters.h),
+// so what a jump in its integrand adds to the derivative moves with the edge relative to those points:
+// w_L E (v_n − v_y) rather than w_L E v_n, where v_y is the normal velocity on the sphere at x of the point
+// the ray hit. (The BSDF-sampled share w_B E is over directions at x and moves with the edge: v_n.) On the
+// light's own outline the point moves with the edge, v_y = v_n, and only w_B E remains; behind a still
+// occluder, a moving light gives v_n = 0 and −w_L E v_y alone. Adds w_L E ρ v_y[k] · sign to share[k];
+// nothing off area emitters.
+template <class T>
+void add_light_share(const Scene& scene, const SceneState<T>& state, const SceneState<double>& state0,
+                     const RayHit& first, const Vec3d& origin, const Vec3d& w, const Vec3d& x0,
+                     const Vec3<T>& x, const Vec3d& m, double bsdf_pdf, const Color& rho, double sign, int K,
+                     Color* share) {
+  if (!first.hit()) return;
+  const int index = scene.meshes[first.mesh].emitter;
+  if (index < 0 || !scene.emitters[index].is_area()) return;
+  const Emitter& e = scene.emitters[index];
+  const SurfaceHit<double> y0 = reintersect(scene, state0, first.mesh, first.triangle, origin, w);
+  const Color E = area_radiance(e, state0.emitters[index], y0, -w);
+  const Vec3d to_light = y0.p - x0;
+  const double dist2 = dot(to_light, to_light), cos_light = -dot(y0.ng, to_light) / std::sqrt(dist2);
+  // Next-event estimation does not sample what it would see this close to grazing (emitters.h).
+  if (!(max_component(E) > 0) || !(cos_light > kMinLightCosine)) return;
+  const double w_light = power_heuristic(area_emitter_pdf(scene, e, y0, dist2, cos_light), bsdf_pdf);
+  const Vec3<T> y = surface_point(scene, state, first.mesh, first.triangle, T(y0.b1), T(y0.b2)).p;
+  const Vec3<T> wy = normalize(y - x);
+  const Color weighted = rho * E * (w_light * sign);
+  for (int k = 0; k < K; ++k) {
+    const double v_y = m.x * derivative(wy.x, k) + m.y * derivative(wy.y, k) + m.z * derivative(wy.z, k);
+    share[k] += weighted * v_y;
+  }
 }
 
 // Dimensions of the secondary pass's own stream, per vertex.
@@ -61,6 +95,10 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
   const PixelFilter filter(cam.filter);
   const PathTracer<double> tracer(scene, state0, accel, filter);
   const int max_depth = scene.render.max_depth;
+  // A moving area light moves behind every edge, still ones too (add_light_share).
+  bool light_moves = false;
+  const std::vector<char> moving = moving_meshes(state);
+  for (const Emitter& e : scene.emitters) light_moves |= e.is_area() && moving[e.mesh];
   TileOptions t = tiles;
   t.label = "edge secondary";
   // Each sample returns its boundary terms as the derivative components of a T of value zero, so that the
@@ -121,8 +159,9 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
             const auto& P = state.positions[e.mesh];
             const Vec3<T> m = normalize(cross(P[e.v0] - x, P[e.v1] - x));
             const Vec3d mv = value(m);
-            double vn[N];
-            bool moves = false;
+            double vn[N] = {};
+            // The light-sampled share moves wherever x or a light does, even across a still circle.
+            bool moves = light_moves || has_derivative(x);
             for (int k = 0; k < K; ++k)
               moves |= (vn[k] = -(derivative(m.x, k) * w.x + derivative(m.y, k) * w.y +
                                   derivative(m.z, k) * w.z)) != 0;
@@ -150,13 +189,24 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
                 traced[count++] = side;
               }
               Color L[2];
-              if (count > 0) tracer.radiance(o, ws, rngs, count, L, rays, depth + 1);
-              for (int i = 0; i < count; ++i) f[traced[i]] = rho[traced[i]] * L[i];
-              // (f⁻ − f⁺) v_n / pdf, pdf per unit arc = P(edge) / arc, for every component.
+              RayHit first[2];
+              if (count > 0) tracer.radiance(o, ws, rngs, count, L, rays, depth + 1, first);
+              Color share[N] = {};
+              for (int i = 0; i < count; ++i) {
+                const int side = traced[i];
+                f[side] = rho[side] * L[i];
+                add_light_share(scene, state, state0, first[i], o[i], ws[i], hit.p, x, mv,
+                                bsdf.pdf(sf.wo, sf.frame.to_local(ws[i])), rho[side], side == 0 ? 1.0 : -1.0,
+                                K, share);
+              }
+              // (f⁻ − f⁺) v_n / pdf, pdf per unit arc = P(edge) / arc, for every component, less the
+              // light-sampled share's motion with the light.
               const Color jump = beta * (f[0] - f[1]);
               Vec3<T> term;
               for (int k = 0; k < K; ++k) {
-                const Color t = jump * (vn[k] * arc / edge_pdf);
+                Color t = jump * (vn[k] * arc / edge_pdf);
+                if (share[k].x != 0 || share[k].y != 0 || share[k].z != 0)
+                  t -= beta * share[k] * (arc / edge_pdf);
                 term.x.v[k] = t.x, term.y.v[k] = t.y, term.z.v[k] = t.z;
               }
               sum += term;
