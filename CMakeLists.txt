@@ -9,9 +9,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-# The libFuzzer target for the scene loader (scripts/fuzz; off by default, outside CI): everything built with
+# The libFuzzer targets for the scene loader and the mesh readers (scripts/fuzz; off by default, outside CI): everything built with
 # clang's coverage instrumentation, AddressSanitizer and UndefinedBehaviorSanitizer, any report fatal.
-option(VISGRAD_FUZZ "build the libFuzzer target visgrad_scene_loader_fuzz (clang)" OFF)
+option(VISGRAD_FUZZ "build the libFuzzer targets visgrad_scene_loader_fuzz and visgrad_mesh_reader_fuzz (clang)" OFF)
 if(VISGRAD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "VISGRAD_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++), not ${CMAKE_CXX_COMPILER_ID}")
@@ -84,6 +84,9 @@ if(VISGRAD_FUZZ)
   target_link_libraries(visgrad_scene_loader_fuzz PRIVATE visgrad_core)
   target_link_options(visgrad_scene_loader_fuzz PRIVATE -fsanitize=fuzzer)
   target_compile_definitions(visgrad_scene_loader_fuzz PRIVATE VISGRAD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_executable(visgrad_mesh_reader_fuzz fuzz/mesh_reader_fuzz.cpp)
+  target_link_libraries(visgrad_mesh_reader_fuzz PRIVATE visgrad_core)
+  target_link_options(visgrad_mesh_reader_fuzz PRIVATE -fsanitize=fuzzer)
 endif()
 
 # The Python module (src/python): visgrad.cpython-*.so in the build tree; tests/python runs it with pytest.

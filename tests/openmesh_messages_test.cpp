@@ -51,4 +51,23 @@ TEST(OpenMeshMessages, CollectedPerScopeAndRedirectedOncePerProcess) {
   std::filesystem::remove_all(dir);
 }
 
+// A reader that complains on every turn of a loop (OpenMesh's PLY reader printed "Unsupported entry type" at
+// 75 MB/s on a bad header) fills neither the memory nor the disk: what is collected and what reaches stderr
+// are capped.
+TEST(OpenMeshMessages, AFloodIsCapped) {
+  const std::string line(100, 'x');
+  {
+    OpenMeshMessages scope;
+    for (int k = 0; k < 100000; ++k) omerr() << "Unsupported entry type " << line << "\n";
+    EXPECT_EQ(scope.first(), "Unsupported entry type " + line);
+  }
+  testing::internal::CaptureStderr();
+  for (int k = 0; k < 100000; ++k) omerr() << "Unsupported entry type " << line << "\n";
+  omerr().flush();
+  const std::string shown = testing::internal::GetCapturedStderr();
+  EXPECT_GT(shown.size(), 1000u);
+  EXPECT_LT(shown.size(), 70000u) << "10 MB written";
+  EXPECT_NE(shown.find("further OpenMesh messages not shown"), std::string::npos);
+}
+
 }  // namespace vg

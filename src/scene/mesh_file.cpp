@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "scene/coordinate_bound.h"
+#include "scene/mesh_file_checks.h"
 #include "scene/openmesh_messages.h"
 
 namespace vg {
@@ -21,33 +22,13 @@ struct DoubleTraits : OpenMesh::DefaultTraits {
   typedef OpenMesh::Vec3d Normal;
 };
 using TriMesh = OpenMesh::TriMesh_ArrayKernelT<DoubleTraits>;
-// OpenMesh's text readers skip values they cannot parse (such as "nan") and go on; find them first so the
-// message says what is wrong. Returns the 1-based line of the first non-finite token, or 0.
-int first_non_finite_line(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  for (int n = 1; std::getline(in, line); ++n) {
-    std::istringstream tokens(line);
-    std::string t;
-    while (tokens >> t) {
-      std::string lower;
-      for (char c : t) lower += char(std::tolower(static_cast<unsigned char>(c)));
-      if (lower.find('#') == 0) break;
-      const size_t start = (lower[0] == '-' || lower[0] == '+') ? 1 : 0;
-      if (lower.compare(start, 3, "nan") == 0 || lower.compare(start, 3, "inf") == 0) return n;
-    }
-  }
-  return 0;
-}
-
 }  // namespace
 
 ShapeData read_mesh_file(const std::string& path) {
   if (!std::filesystem::exists(path)) throw std::runtime_error(path + ": mesh file not found");
   // A folder (an empty "mesh" name) or a device such as /dev/zero, which would be read without end.
   if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": not a regular file");
-  if (int line = first_non_finite_line(path))
-    throw std::runtime_error(path + ": line " + std::to_string(line) + " has a non-finite number");
+  check_mesh_file_text(path);
   TriMesh mesh;
   mesh.request_vertex_normals();
   OpenMesh::IO::Options opt = OpenMesh::IO::Options::VertexNormal;

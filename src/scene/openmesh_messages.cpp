@@ -1,6 +1,7 @@
 #include "scene/openmesh_messages.h"
 
 #include <OpenMesh/Core/System/omstream.hh>
+#include <algorithm>
 #include <atomic>
 #include <iostream>
 #include <streambuf>
@@ -26,10 +27,16 @@ class Sink : public std::streambuf {
  protected:
   std::streamsize xsputn(const char* s, std::streamsize n) override {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (collecting_)
-      text_.append(s, size_t(n));
-    else
-      std::cerr.write(s, n);
+    // Capped either way: a reader that complains on every turn of a loop (OpenMesh's PLY reader on a bad
+    // header printed "Unsupported entry type" at 75 MB/s) must not fill a disk or the memory.
+    if (collecting_) {
+      text_.append(s, size_t(std::min<std::streamsize>(n, std::streamsize(kMaxCollected - text_.size()))));
+    } else if (forwarded_ < kMaxForwarded) {
+      const std::streamsize k = std::min<std::streamsize>(n, std::streamsize(kMaxForwarded - forwarded_));
+      std::cerr.write(s, k);
+      forwarded_ += size_t(k);
+      if (forwarded_ == kMaxForwarded) std::cerr << "\n[further OpenMesh messages not shown]\n";
+    }
     return n;
   }
   int_type overflow(int_type c) override {
@@ -40,8 +47,11 @@ class Sink : public std::streambuf {
   }
 
  private:
+  static constexpr size_t kMaxCollected = 4096;   // the first message is all anyone reads
+  static constexpr size_t kMaxForwarded = 65536;  // per process
   std::mutex mutex_;
   bool collecting_ = false;
+  size_t forwarded_ = 0;
   std::string text_;
 };
 

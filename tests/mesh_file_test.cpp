@@ -1,0 +1,111 @@
+// Mesh files that OpenMesh would loop on, run out of memory on, or misreport: each is one error naming the
+// fault, at once, with nothing on stderr.
+#include "scene/mesh_file.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <fstream>
+
+#include "test_util.h"
+
+namespace vg {
+
+namespace {
+
+// The message read_mesh_file throws for `text` written to a file `name`, and how long it took; stderr must
+// stay empty.
+struct Outcome {
+  std::string message;
+  double seconds = 0;
+};
+Outcome read_text(const std::string& name, const std::string& text) {
+  const auto dir = test::fresh_dir("mesh-file");
+  const std::string path = (dir / name).string();
+  std::ofstream(path, std::ios::binary) << text;
+  Outcome out;
+  testing::internal::CaptureStderr();
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    read_mesh_file(path);
+    out.message = "(read)";
+  } catch (const std::exception& e) {
+    out.message = e.what();
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "") << name;
+  std::filesystem::remove_all(dir);
+  return out;
+}
+
+bool says(const Outcome& o, const std::string& what) { return o.message.find(what) != std::string::npos; }
+
+}  // namespace
+
+// A truncated download: OpenMesh's PLY reader looped for ever on it, printing "Unsupported entry type".
+TEST(MeshFile, PlyHeaderThatNeverEndsIsAnErrorAtOnce) {
+  const Outcome o = read_text("cut.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n");
+  EXPECT_TRUE(says(o, "no end_header")) << o.message;
+  EXPECT_LT(o.seconds, 1.0);
+  // Binary junk after a plausible start.
+  std::string junk = "ply\nformat binary_little_endian 1.0\nelement vertex 3\n";
+  for (int i = 0; i < 2500; ++i) junk += char((i * 7919) % 251);
+  const Outcome j = read_text("junk.ply", junk);
+  EXPECT_TRUE(says(j, "PLY header")) << j.message;
+  EXPECT_LT(j.seconds, 1.0);
+}
+
+TEST(MeshFile, PlyDeclaringMoreVerticesThanItHoldsNamesTheCount) {
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 1000000000\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n";
+  const Outcome o = read_text("huge.ply", header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_TRUE(says(o, "declares 1000000000 vertex entries")) << o.message;  // was std::bad_alloc
+  const Outcome b = read_text("huge_binary.ply",
+                              "ply\nformat binary_little_endian 1.0\nelement vertex 5000\n"
+                              "property float x\nproperty float y\nproperty float z\n"
+                              "end_header\n" +
+                                  std::string(120, '\0'));
+  EXPECT_TRUE(says(b, "declares 5000 vertex entries, more than the 120 bytes")) << b.message;
+}
+
+TEST(MeshFile, PlyHeaderLinesPlyDoesNotHaveAreNamed) {
+  EXPECT_TRUE(
+      says(read_text("t.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float16 x\nend_header\n"),
+           "unknown property type 'float16'"));
+  EXPECT_TRUE(says(read_text("f.ply", "ply\nformat ebcdic 1.0\nend_header\n"), "unknown format 'ebcdic'"));
+  EXPECT_TRUE(says(read_text("k.ply", "ply\nformat ascii 1.0\nvertices 3\nend_header\n"),
+                   "line 3 is not a PLY header line"));
+}
+
+// OpenMesh read 1e300 as a float and reported "Face contains invalid vertex index".
+TEST(MeshFile, ObjCoordinateBeyondTheBoundIsNamed) {
+  const Outcome o = read_text("far.obj", "v 0 0 0\nv 1e300 0 0\nv 0 1 0\nf 1 2 3\n");
+  EXPECT_TRUE(says(o, "line 2: vertex coordinate 1e+300 is beyond ±1e11")) << o.message;
+  EXPECT_TRUE(
+      says(read_text("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), "line 2 has a non-finite"));
+}
+
+// Files that are fine still read: an ASCII PLY and a binary one with their header's CRLF line ends.
+TEST(MeshFile, WellFormedPlyStillReads) {
+  const Outcome a = read_text("ok.ply",
+                              "ply\r\nformat ascii 1.0\r\ncomment made by hand\r\nelement vertex 3\r\n"
+                              "property float x\r\nproperty float y\r\nproperty float z\r\n"
+                              "element face 1\r\nproperty list uchar int vertex_indices\r\n"
+                              "end_header\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n");
+  EXPECT_EQ(a.message, "(read)");
+  std::string binary =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n";
+  const float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  binary.append(reinterpret_cast<const char*>(v), sizeof v);
+  const unsigned char n = 3;
+  const int f[3] = {0, 1, 2};
+  binary.append(reinterpret_cast<const char*>(&n), 1);
+  binary.append(reinterpret_cast<const char*>(f), sizeof f);
+  EXPECT_EQ(read_text("ok_binary.ply", binary).message, "(read)");
+}
+
+}  // namespace vg
