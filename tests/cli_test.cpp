@@ -1,4 +1,4 @@
-// The command-line contract (DESIGN.md): outputs on success, and on bad input a one-line error naming what is
+// The command-line contract (docs/design.md § Command line and outputs, README § Command line): outputs on success, and on bad input a one-line error naming what is
 // wrong, a non-zero exit, and no output written.
 #include <gtest/gtest.h>
 #include <unistd.h>

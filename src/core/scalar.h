@@ -1,6 +1,6 @@
 #pragma once
 // The scalar type T that scene evaluation is templated on: double for the primal and for finite differences,
-// ceres::Jet<double, N> for forward-mode derivatives (DESIGN.md, "the one idea to keep visible").
+// ceres::Jet<double, N> for forward-mode derivatives (docs/design.md § The scalar type).
 #include <ceres/jet.h>
 
 #include <cmath>

@@ -1,5 +1,5 @@
 #pragma once
-// The path tracer, written once and templated on the scalar type T (DESIGN.md). Next-event estimation and
+// The path tracer, written once and templated on the scalar type T (docs/design.md § Three path loops). Next-event estimation and
 // BSDF sampling combined with multiple importance sampling (power heuristic); every pdf and MIS weight is
 // computed in T on the same path so the weights sum to one at every θ, not only at θ₀.
 //

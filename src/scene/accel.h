@@ -1,6 +1,6 @@
 #pragma once
 // Embree 3 acceleration structure (float, robust build). It only answers "which triangle, roughly where";
-// the hit is then recomputed in the scalar type T by reintersect() (DESIGN.md).
+// the hit is then recomputed in the scalar type T by reintersect() (docs/design.md § The scalar type).
 #include <embree3/rtcore.h>
 
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// Differentiable scene parameters (DESIGN.md § Parameters). A parameter is a curve θ ↦ scene with θ₀ = 0:
+// Differentiable scene parameters (docs/design.md § Parameters). A parameter is a curve θ ↦ scene with θ₀ = 0:
 // apply_parameter() moves a SceneState<T> to θ. With T = double it is exact (finite differences); with
 // T = Jet and θ seeded as a dual variable, the same code yields the tangent at θ₀ (vertex velocities,
 // light velocity, material derivative), so apply and tangent cannot disagree.

@@ -1,7 +1,7 @@
 #pragma once
 // Differentiable re-intersection: the triangle Embree found is intersected again in the scalar type T from
 // the (parameter-dependent) vertices of SceneState<T>, so that the hit's distance, position, normals and uv
-// carry derivatives (paper §6; DESIGN.md).
+// carry derivatives (paper §6; docs/design.md § The scalar type).
 #include "scene/scene_state.h"
 
 namespace vg {

@@ -1,0 +1,144 @@
+#pragma once
+// The pixel integral (paper §4.1, Fig. 5): n camera rays from the filter's footprint, ray 0 the path's own,
+// rotated to follow the occluder that the other rays and a fixed grid of probe rays found, weighted by
+// Eq. 15 with the filter as the kernel.
+#include <atomic>
+
+#include "estimators/reparam/reparam_context.h"
+#include "render/camera.h"
+
+namespace vg {
+
+template <class T>
+class PixelIntegral {
+ public:
+  explicit PixelIntegral(const ReparamContext<T>& ctx) : ctx_(ctx) {}
+
+  /// The first segment of a path of pixel (px, py): its ray (s.origin, s.dir), the filter's importance
+  /// weight as throughput and the rotation's weight W, and what the ray hit.
+  void sample(int px, int py, const SampleRng& shared, const SampleRng& own, PathState<T>& s, RayHit& first,
+              uint64_t& rays) const {
+    // Pixel integral: n camera rays from the filter's footprint; ray 0 is the path's own (Fig. 5). Without
+    // pixel reparameterization only ray 0 is traced.
+    const int n = ctx_.opt.pixel ? ctx_.opt.aux_rays : 1;
+    const Vec3<T> origin = ctx_.state.camera.origin;
+    Scratch<AuxHit<T>> aux(n);
+    Scratch<AuxRay> batch;
+    Vec3d dir0;
+    double fis_weight = 0;
+    for (int k = 0; k < n; ++k) {
+      // Reparameterized, the camera samples are the pair's own (§5.4); left alone (hybrid), the camera ray
+      // is an ordinary sample, which the pair shares like every other one (and as naive and edge draw it).
+      // Only ray 0's filter weight is used: the others are drawn without it.
+      const double u1 = ctx_.opt.pixel ? own.get(reparam_dims::kPixel + 2 * k) : shared.get(dims::kFilterX);
+      const double u2 =
+          ctx_.opt.pixel ? own.get(reparam_dims::kPixel + 2 * k + 1) : shared.get(dims::kFilterY);
+      PixelFilter::Sample fs;
+      if (k == 0)
+        fs = ctx_.filter.sample(u1, u2), fis_weight = fs.weight;
+      else
+        ctx_.filter.sample_offset(u1, u2, fs.dx, fs.dy);
+      const Vec3d d =
+          camera_direction(ctx_.state.camera, ctx_.scene.camera, px + 0.5 + fs.dx, py + 0.5 + fs.dy);
+      batch.push_back({Ray{value(origin), d}, k});
+      if (k == 0) dir0 = d;
+    }
+    Scratch<RayHit> hits(n);
+    ctx_.trace_aux_rays(batch, aux, hits, rays);
+    first = hits[0];
+    s.origin = origin;
+    s.beta = Vec3<T>(T(fis_weight));
+    if (!ctx_.opt.pixel) {
+      s.dir = Vec3<T>(dir0), s.W = T(1.0);
+      return;
+    }
+    // What chooses the occluder: the other camera rays, and the pixel's fixed probes.
+    const PixelProbes& probes = probes_of(px, py, rays);
+    const size_t others = n > 1 ? 1 : 0;  // the camera rays but ray 0
+    if (ctx_.only_geometry_moves && ctx_.found_only_still(hits) && ctx_.found_only_still(probes.hits)) {
+      // Constant in θ (the camera does not move either): the finders in double, the probes' kept per pixel
+      // (so that a pixel's samples do not convert the same probes again, the fork of evaluate_where_constant
+      // is written out here).
+      Scratch<AuxHit<double>> finders0 = values_of(view(aux).subspan(others));
+      finders0.insert(finders0.end(), probes.aux0.begin(), probes.aux0.end());
+      Vec3d d;
+      double w;
+      rotate_camera_ray<double>(value(origin), dir0, view(finders0), px, py, d, w);
+      s.dir = Vec3<T>(d), s.W = T(w);
+    } else {
+      Scratch<AuxHit<T>> finders(aux.begin() + others, aux.end());
+      finders.insert(finders.end(), probes.aux.begin(), probes.aux.end());
+      rotate_camera_ray<T>(origin, dir0, view(finders), px, py, s.dir, s.W);
+    }
+  }
+
+ private:
+  // Density of the pixel integral over solid angle, up to a constant: normalised filter × film/solid-angle
+  // Jacobian (1 / cos³ for a pinhole).
+  template <class U>
+  U pixel_density(const Vec3<U>& dir, int px, int py) const {
+    U fx, fy, c;
+    if (!film_position(ctx_.template state_of<U>().camera, ctx_.scene.camera, dir, fx, fy, c)) return U(0.0);
+    return ctx_.filter.eval_normalized(fx - U(px + 0.5), fy - U(py + 0.5)) / (c * c * c);
+  }
+
+  // The camera ray dir0 rotated to follow the occluder that `finders` (the other camera rays and the
+  // pixel's probes) found, and its weight: Eq. 15 with the filter as kernel, W = density(Rω, θ) /
+  // density(ω, θ₀).
+  template <class U>
+  void rotate_camera_ray(const Vec3<U>& origin, const Vec3d& dir0, std::span<const AuxHit<U>> finders, int px,
+                         int py, Vec3<U>& dir, U& W) const {
+    // A pixel whose rays and probes all met one plane of one object holds no edge of it: nothing to follow.
+    dir = on_one_plane(finders) ? Vec3<U>(dir0)
+                                : follow(origin, choose_occluder(origin, finders)).apply(Vec3<U>(dir0));
+    const U density0 = pixel_density(Vec3<U>(dir0), px, py);
+    W = value(density0) > 0 ? pixel_density(dir, px, py) / detach(density0) : U(1.0);
+  }
+
+  // A fixed 4 × 4 grid of camera rays over a pixel's filter footprint, traced once per pixel, that help the
+  // other camera rays find what the pixel's kernel holds. The leave-one-out choice sees only n − 1 rays: a
+  // silhouette whose side covers a fraction q of the footprint goes unseen with probability (1 − q)^(n−1),
+  // and ray 0, if it crossed, then loses the boundary term (shown on a receiver sliding under a still
+  // occluder, its border: 16 % of the term lost with the 3 other rays alone). The probes do not depend on any
+  // sample, so the rotation still does not depend on the ray it turns.
+  static constexpr int kProbesPerSide = 4;
+  struct PixelProbes {
+    uint64_t tracer = 0;  ///< which pixel integral filled it (its id_)
+    int px = -1, py = -1;
+    Scratch<AuxHit<T>> aux;
+    Scratch<AuxHit<double>> aux0;  ///< aux's values, for the pixels whose camera rays see nothing move
+    Scratch<RayHit> hits;
+  };
+  const PixelProbes& probes_of(int px, int py, uint64_t& rays) const {
+    // One pixel's samples are traced one after another by one thread: a per-thread cache of its probes.
+    static thread_local PixelProbes cache;
+    if (cache.tracer == id_ && cache.px == px && cache.py == py) return cache;
+    cache.tracer = id_, cache.px = px, cache.py = py;
+    constexpr int m = kProbesPerSide * kProbesPerSide;
+    cache.aux.assign(m, AuxHit<T>{});
+    cache.hits.assign(m, RayHit{});
+    Scratch<AuxRay> batch;
+    const double reach = 0.9 * ctx_.filter.radius();
+    for (int j = 0; j < kProbesPerSide; ++j)
+      for (int i = 0; i < kProbesPerSide; ++i) {
+        const double dx = ((i + 0.5) / kProbesPerSide * 2 - 1) * reach,
+                     dy = ((j + 0.5) / kProbesPerSide * 2 - 1) * reach;
+        batch.push_back(
+            {Ray{value(ctx_.state.camera.origin),
+                 camera_direction(ctx_.state.camera, ctx_.scene.camera, px + 0.5 + dx, py + 0.5 + dy)},
+             j * kProbesPerSide + i});
+      }
+    ctx_.trace_aux_rays(batch, cache.aux, cache.hits, rays);
+    cache.aux0 = values_of(view(cache.aux));
+    return cache;
+  }
+
+  const ReparamContext<T>& ctx_;
+  uint64_t id_ = next_id();  ///< tells this integral's cached pixel probes from another's
+  static uint64_t next_id() {
+    static std::atomic<uint64_t> counter{0};
+    return ++counter;
+  }
+};
+
+}  // namespace vg
