@@ -17,6 +17,7 @@
 #include "optimize/optimize_spec.h"
 #include "optimize/scene_at.h"
 #include "optimize/surface_stages.h"
+#include "scene/camera_reader.h"
 #include "scene/scene_loader.h"
 
 namespace vg::cli {

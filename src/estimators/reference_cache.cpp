@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
+#include "core/hash.h"
 #include "scene/scene_loader.h"
 
 namespace vg {

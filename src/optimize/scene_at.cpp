@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "core/hash.h"
 #include "scene/scene_loader.h"
 
 namespace vg {

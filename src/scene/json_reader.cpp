@@ -148,4 +148,11 @@ nlohmann::json with_variant_settings(const nlohmann::json& spec, const std::stri
   return effective;
 }
 
+std::pair<int, int> integer_pair(const JsonObject& o, const std::string& key, const nlohmann::json& v, int lo,
+                                 int hi, const char* message) {
+  if (!v.is_array() || v.size() != 2 || !integer_in(v[0], lo, hi) || !integer_in(v[1], lo, hi))
+    o.fail(key, message);
+  return {v[0].get<int>(), v[1].get<int>()};
+}
+
 }  // namespace vg

@@ -52,6 +52,9 @@ class JsonObject {
 /// Whether v is an integer in [lo, hi] (JSON integers beyond int64, read as unsigned, included: no
 /// wrap-around on the way).
 bool integer_in(const nlohmann::json& v, long long lo, long long hi);
+/// v (o's key): [a, b], two integers each in [lo, hi]; otherwise fails naming the key with message.
+std::pair<int, int> integer_pair(const JsonObject& o, const std::string& key, const nlohmann::json& v, int lo,
+                                 int hi, const char* message);
 
 /// The JSON object in file `path`; throws "<path>: not valid JSON (…)" or "<path>: expected a JSON object".
 nlohmann::json read_json_object(const std::string& path);
