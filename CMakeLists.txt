@@ -72,7 +72,37 @@ target_compile_definitions(visgrad_tests PRIVATE
   VISGRAD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(visgrad_tests visgrad)
 include(GoogleTest)
-gtest_discover_tests(visgrad_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60)
+# Two labels: `ctest -L fast` (well under two minutes on 2 cores) and `slow` (the statistical checks against
+# fd references and the experiment runs, each over 5 s). A new test is fast unless it is named here.
+set(VISGRAD_SLOW_TESTS
+  Experiment.EveryShippedSpecRunsQuick
+  ReparamIntegration.MeetsTheBarOnShadowJsonWithTheEmitterConvolution
+  ReparamIntegration.MeetsTheBarOnTheFig3ScenesAt512Spp
+  ReparamIntegration.ShadowOnly
+  ReparamIntegration.PrimarySilhouettesOfASharpObject
+  ReparamIntegration.ControlVariatesReduceVariance
+  ReparamIntegration.ScaleOfAnObjectAndItsShadow
+  ReparamIntegration.EmitterConvolutionAndItsSearchRaysRemoveTheWideLightsBias
+  PixelFilters.EveryEstimatorAgainstFdUnderEachFilter
+  EdgeSampling.SharpObjectAndShadowSceneMatchFd
+  EdgeSampling.PrimaryTermMatchesFdWhereNaiveFails
+  EdgeSampling.ShadowOnlySceneMatchesFd
+  EdgeSampling.SecondaryErrorFallsWithMoreSamples
+  EdgeSampling.ErrorFallsWithMoreSamples
+  EdgeSampling.SplitNormalCreaseOfACylinderMatchesFd
+  EdgeMovingLight.UniformSphereLightMatchesFd
+  Multiview.ReparamRecoversTheShapeNaiveDoesNot
+  Hybrid.MatchesFdOnPrimaryAndSecondaryDiscontinuities
+  NaiveVsFd.NaiveMissesTheBoundaryTermOfTheShadow
+  NaiveVsFd.AgreeForContinuousParameters
+  Robustness.MutatedScenesExitCleanly
+  SamplingBsdf.BeckmannDielectricMatchesPdf
+  Regression.EstimatorsStayWithinTheirRecordedError)
+list(JOIN VISGRAD_SLOW_TESTS ":" VISGRAD_SLOW_FILTER)
+gtest_discover_tests(visgrad_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60
+                     TEST_FILTER "-${VISGRAD_SLOW_FILTER}" PROPERTIES LABELS fast)
+gtest_discover_tests(visgrad_tests WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60
+                     TEST_FILTER "${VISGRAD_SLOW_FILTER}" PROPERTIES LABELS slow)
 
 file(GLOB VISGRAD_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
 add_executable(visgrad_bench ${VISGRAD_BENCH_SOURCES})
@@ -107,4 +137,4 @@ install(TARGETS visgrad_python LIBRARY DESTINATION ${VISGRAD_PYTHON_INSTALL_DIR}
 install(TARGETS visgrad RUNTIME DESTINATION bin)
 add_test(NAME python_tests COMMAND ${Python_EXECUTABLE} -m pytest -q ${CMAKE_SOURCE_DIR}/tests/python)
 set_tests_properties(python_tests PROPERTIES ENVIRONMENT "VISGRAD_BUILD=${CMAKE_BINARY_DIR}"
-                     WORKING_DIRECTORY ${CMAKE_BINARY_DIR} TIMEOUT 600)
+                     WORKING_DIRECTORY ${CMAKE_BINARY_DIR} TIMEOUT 600 LABELS fast)

@@ -80,10 +80,14 @@ TEST(Regression, MarginSeparatesBoundaryMethodsFromNaive) {
   ASSERT_FALSE(recorded.empty());
   for (const char* scene : {"fig3_sharp", "fig3_shadow", "shadow"}) {
     SCOPED_TRACE(scene);
-    ASSERT_TRUE(recorded[scene].count("naive"));
-    EXPECT_LT(allowed(recorded[scene]["edge"]), recorded[scene]["naive"]);
-    EXPECT_LT(allowed(recorded[scene]["reparam"]), recorded[scene]["naive"]);
-    EXPECT_LT(allowed(recorded[scene]["hybrid"]), recorded[scene]["naive"]);
+    // A missing row is a failure, not a recorded error of 0 (what map::operator[] would read).
+    ASSERT_TRUE(recorded.count(scene));
+    const std::map<std::string, double>& row = recorded.at(scene);
+    ASSERT_TRUE(row.count("naive"));
+    for (const char* estimator : {"edge", "reparam", "hybrid"}) {
+      ASSERT_TRUE(row.count(estimator)) << estimator << " has no recorded error";
+      EXPECT_LT(allowed(row.at(estimator)), row.at("naive")) << estimator;
+    }
   }
 }
 

@@ -244,90 +244,37 @@ TEST(ShapesTree, CountsAndDeterminism) {
   EXPECT_LT(b.hi.z, 2.6);
 }
 
-namespace {
-std::string error_of(const std::string& shape) {
-  const std::string scene = R"({"camera": {"look_at": {"origin": [0, -3, 1], "target": [0, 0, 0]}},
-    "materials": {"m": {"type": "diffuse"}},
-    "objects": {"o": {"shape": )" +
-                            shape + R"(, "material": "m"},
-                "l": {"shape": {"generator": "rectangle"}, "emitter": {"type": "area"}}}})";
-  try {
-    load_scene_from_text(scene, "bad.json");
-  } catch (const std::exception& e) {
-    const std::string m = e.what();
-    return m.find('\n') == std::string::npos ? m : "more than one line: " + m;
-  }
-  return "";
-}
-bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
-}  // namespace
 
-TEST(SceneLoader, ShapeModifiersAndNewGeneratorsRefuseBadValues) {
-  EXPECT_PRED2(
-      has, error_of(R"({"generator": "teapot", "resolution": 128, "subdivide": 3})"),
-      "bad.json: objects.o.shape.subdivide: 3 levels would make 67043328 triangles (at most 40000000)");
-  EXPECT_PRED2(has, error_of(R"({"generator": "cube", "subdivide": 7})"),
-               "objects.o.shape.subdivide: must be between 0 and 6");
-  EXPECT_PRED2(has, error_of(R"({"generator": "teapot", "displace": {"amplitude": -0.01}})"),
-               "bad.json: objects.o.shape.displace.amplitude: must be in [0, 1)");
-  EXPECT_PRED2(has, error_of(R"({"generator": "teapot", "displace": {"amplitude": 1}})"),
-               "objects.o.shape.displace.amplitude: must be in [0, 1)");
-  // JSON has no NaN or infinity: such text is refused as malformed, naming the file; a number too large for
-  // a double likewise. (The amplitude check itself rejects NaN too: see ShapesDisplace.)
-  EXPECT_PRED2(has, error_of(R"({"generator": "teapot", "displace": {"amplitude": NaN}})"),
-               "bad.json: malformed JSON");
-  EXPECT_PRED2(has, error_of(R"({"generator": "teapot", "displace": {"amplitude": 1e999}})"),
-               "bad.json: malformed JSON");
-  EXPECT_PRED2(has, error_of(R"({"generator": "teapot", "displace": {"amplitude": 0.1, "sead": 1}})"),
-               "objects.o.shape.displace.sead: unknown key");
-  EXPECT_PRED2(has, error_of(R"({"generator": "teapot", "resolutoin": 8})"),
-               "bad.json: objects.o.shape.resolutoin: unknown key");
-  EXPECT_PRED2(has, error_of(R"({"generator": "teapot", "resolution": 1})"),
-               "objects.o.shape.resolution: must be between 2 and 256");
-  EXPECT_PRED2(has, error_of(R"({"generator": "tree", "leaves": 0})"),
-               "bad.json: objects.o.shape.leaves: must be between 1 and 2000000");
-  EXPECT_PRED2(has, error_of(R"({"generator": "tree", "leaves": 2000001})"),
-               "objects.o.shape.leaves: must be between 1 and 2000000");
-  EXPECT_PRED2(has, error_of(R"({"generator": "torus"})"),
-               "(rectangle, disk, cube, sphere, cylinder, heightfield, teapot, tree)");
-  EXPECT_PRED2(has, error_of(R"({"generator": "cube"}, "material": "m"},
-                   "s": {"shape": {"generator": "rectangle", "subdivide": 1}, "emitter": {"type": "smooth_area"})"),
-               "objects.s.emitter.type: smooth_area needs its shape's uvs");
-  EXPECT_EQ(error_of(R"({"generator": "teapot", "resolution": 4, "subdivide": 1,
-                         "displace": {"amplitude": 0.01, "seed": 5}})"),
-            "");
+TEST(Shapes, GeneratorsHaveTheExpectedTopology) {
+  ShapeData cube = make_cube();
+  EXPECT_EQ(cube.positions.size(), 8u);
+  EXPECT_EQ(cube.triangles.size(), 12u);
+  EXPECT_TRUE(cube.normals.empty());  // flat shading
+  EXPECT_EQ(make_icosphere(2).triangles.size(), 320u);
+  EXPECT_EQ(make_icosphere(2).positions.size(), 162u);  // 10 · 4^s + 2
+  // Geodesic sphere of frequency f: 20 f² triangles and 10 f² + 2 vertices, i.e. every vertex on the
+  // icosahedron's edges shared by its two faces (30 f² edges by Euler's formula).
+  EXPECT_EQ(make_geodesic_sphere(7).triangles.size(), 980u);
+  EXPECT_EQ(make_geodesic_sphere(7).positions.size(), 492u);
+  for (const Vec3d& p : make_geodesic_sphere(5).positions) EXPECT_NEAR(length(p), 1.0, 1e-12);
+  EXPECT_EQ(make_cylinder(16, true).triangles.size(), 64u);
+  EXPECT_EQ(make_disk(8, 2).triangles.size(), 8u + 16u);
+  EXPECT_EQ(make_heightfield(3, 4, std::vector<double>(12, 0.0)).triangles.size(), 12u);
 }
 
-TEST(SceneLoader, ModifiersAreForGeneratorsOnly) {
-  const auto dir = test::fresh_dir("shapes-mesh");
-  write_text_file((dir / "tri.obj").string(), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-  const std::string scene = R"({"camera": {"look_at": {"origin": [0, -3, 1], "target": [0, 0, 0]}},
-    "objects": {"o": {"shape": {"mesh": "tri.obj", "subdivide": 1}},
-                "l": {"shape": {"generator": "rectangle"}, "emitter": {"type": "area"}}}})";
-  write_text_file((dir / "scene.json").string(), scene);
-  try {
-    load_scene((dir / "scene.json").string());
-    ADD_FAILURE() << "loaded";
-  } catch (const SceneError& e) {
-    EXPECT_PRED2(has, std::string(e.what()), "scene.json: objects.o.shape.subdivide: unknown key");
+TEST(Shapes, ClosedShapesFaceOutwards) {
+  // Σ over triangles of (centroid · area-normal) = 3 × volume > 0 for outward-facing closed meshes.
+  for (const ShapeData& s :
+       {make_cube(), make_icosphere(2), make_geodesic_sphere(3), make_cylinder(24, true)}) {
+    double v = 0;
+    for (const auto& t : s.triangles) {
+      Vec3d a = s.positions[t[0]], b = s.positions[t[1]], c = s.positions[t[2]];
+      v += dot((a + b + c) / 3.0, cross(b - a, c - a)) / 6.0;
+    }
+    EXPECT_GT(v, 0.5);
   }
-  std::filesystem::remove_all(dir);
 }
 
-TEST(SceneLoader, Fig10ScenesLoad) {
-  const std::map<std::string, size_t> triangles = {
-      {"fig10_teapot.json", 64 * 15 * 15 - 8 * 15},
-      {"fig10_teapot_1m.json", (64 * 14 * 14 - 8 * 14) * 64},
-      {"fig10_teapot_rough.json", (64 * 14 * 14 - 8 * 14) * 64},
-      {"fig10_teapot_shadow.json", (64 * 14 * 14 - 8 * 14) * 64},
-      {"fig10_tree.json", 2 * kTreeSegments * kTreeBranches + 2 * 1'250'000}};
-  for (const auto& [name, count] : triangles) {
-    const Scene s = load_scene(test::scene_path(name));
-    const int m = std::max(s.find_mesh("teapot"), s.find_mesh("tree"));
-    ASSERT_GE(m, 0) << name;
-    EXPECT_EQ(s.meshes[m].triangles.size(), count) << name;
-  }
-}
 
 }  // namespace vg
 

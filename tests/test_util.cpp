@@ -41,8 +41,13 @@ void expect_finite_on_shipped_scenes(const std::string& estimator) {
     const Parameter p = find_parameter(
         scene, std::string(name) == "shadow.json" ? "occluder.translate.x" : "object.rotate.y");
     Estimate e = estimate(scene, estimator, &p, 2, 3);
+    // Non-finite samples are dropped and counted, so the count is the check; the images must still hold a
+    // render (a run that dropped everything would leave a finite, all-zero gradient).
     EXPECT_EQ(e.nonfinite_total(), 0u) << estimator << " on " << name;
-    for (double v : e.gradient().values()) ASSERT_TRUE(std::isfinite(v)) << estimator << " on " << name;
+    double largest = 0;
+    for (double v : e.primal.values()) ASSERT_TRUE(std::isfinite(v)) << estimator << " on " << name;
+    for (double v : e.gradient().values()) largest = std::max(largest, std::abs(v));
+    EXPECT_GT(largest, 0) << estimator << " on " << name << ": an all-zero gradient";
   }
 }
 
