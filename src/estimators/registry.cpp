@@ -10,6 +10,7 @@
 #include "estimators/naive.h"
 #include "estimators/primal_only.h"
 #include "estimators/reparam/reparam.h"
+#include "render/camera.h"
 
 namespace vg {
 
@@ -46,16 +47,43 @@ void refuse_point_lights(const Scene& scene, const std::string& estimator, const
     if (e.is_delta()) throw Unsupported(estimator + ": emitter '" + e.name + "' is a point light; " + why);
 }
 
+namespace {
+
+// Whether any vertex of mesh m lies in front of the camera and inside the frame (occlusion aside).
+bool in_view(const Scene& scene, const CameraState<double>& camera, int m) {
+  for (const Vec3d& p : scene.meshes[m].positions) {
+    double fx, fy, cos_theta;
+    if (film_position(camera, scene.camera, p - camera.origin, fx, fy, cos_theta) && fx >= 0 &&
+        fx <= scene.camera.width && fy >= 0 && fy <= scene.camera.height)
+      return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 std::vector<std::string> uniform_area_light_warnings(const Scene& scene, const std::string& estimator) {
   std::vector<std::string> out;
-  for (const auto& e : scene.emitters)
-    if (e.type == EmitterType::kArea)
-      out.push_back(
-          estimator + ": emitter '" + e.name +
-          "' is a uniform area light: reparameterization assumes emitters that fade to zero at their "
-          "border (paper §6); an extra term for the border (--no-light-border drops it) recovers "
-          "planar lights' shadows but not all of a sphere light's (results/README.md § stability); "
-          "smooth_area, or the edge estimator, avoids it");
+  bool reflects = false;  // a surface that can show a light's shadow
+  for (const Mesh& m : scene.meshes) reflects |= m.material >= 0;
+  const CameraState<double> camera = lift<double>(scene).camera;
+  for (const auto& e : scene.emitters) {
+    if (e.type != EmitterType::kArea) continue;
+    const std::string light = estimator + ": emitter '" + e.name + "' is a uniform area light";
+    // What goes wrong depends on where its hard border shows: in the shadows it casts, or seen directly.
+    if (reflects)
+      out.push_back(light +
+                    ": reparameterization assumes emitters that fade to zero at their border (paper §6); an "
+                    "extra term for the border (--no-light-border drops it) recovers planar lights' shadows "
+                    "but not all of a sphere light's (results/README.md § stability); smooth_area, or the "
+                    "edge estimator, avoids it");
+    if (estimator == "reparam" && in_view(scene, camera, e.mesh))
+      out.push_back(light +
+                    " in view: where its outline is seen directly, reparam's pixel integral puts spurious "
+                    "gradient on outline edges that slide along themselves and recovers only part of a "
+                    "moving outline (results/README.md § stability); hybrid (primary edge sampling) or edge "
+                    "avoid it");
+  }
   return out;
 }
 
