@@ -7,6 +7,7 @@
 #include <chrono>
 #include <fstream>
 
+#include "core/atomic_file.h"
 #include "test_util.h"
 
 namespace vg {
@@ -106,6 +107,24 @@ TEST(MeshFile, WellFormedPlyStillReads) {
   binary.append(reinterpret_cast<const char*>(&n), 1);
   binary.append(reinterpret_cast<const char*>(f), sizeof f);
   EXPECT_EQ(read_text("ok_binary.ply", binary).message, "(read)");
+}
+
+// Found by fuzz/mesh_reader_fuzz.cpp: an OFF file whose vertex count was cut to 14 of its 29 vertices, so
+// that vertex lines read as faces and a face line ends in binary junk. OpenMesh's reader ran for minutes
+// appending vertex handles; the check names the first line that is not a face.
+TEST(MeshFile, OffWhoseLinesAreNotWhatItsCountsSayIsAnErrorAtOnce) {
+  const std::string path =
+      std::string(VISGRAD_SOURCE_DIR) + "/tests/data/meshes/off_face_count_beyond_vertices.off";
+  const Outcome o = read_text("cut.off", read_text_file(path));
+  EXPECT_TRUE(says(o, "line 17: a face is 'n i1 … in'")) << o.message;
+  EXPECT_LT(o.seconds, 1.0);
+  EXPECT_TRUE(says(read_text("few.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
+                   "vertex index 7 is not one of the 3 vertices"));
+  EXPECT_TRUE(says(read_text("huge.off", "OFF\n1000000000 1 0\n0 0 0\n"), "declares 1000000000 vertices"));
+  EXPECT_EQ(read_text("ok.off", "OFF\n3 1 0\n\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").message, "(read)");
+  // OpenMesh reads no comment after the keyword (it spent 3.6 s on this one and found no faces).
+  EXPECT_TRUE(says(read_text("comment.off", "OFF\n# a comment\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),
+                   "line 2: expected the vertex and face counts"));
 }
 
 }  // namespace vg

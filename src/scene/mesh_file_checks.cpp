@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -155,6 +156,79 @@ void check_numbers(const std::string& path, std::ifstream& in, int first_line, b
   }
 }
 
+// An ASCII OFF file's structure: the counts after the "OFF" keyword (on its line or the next), nV vertex
+// lines of at least three numbers, nF face lines "n i1 … in" with 3 ≤ n and every index below nV. OpenMesh's
+// reader went on after a token it could not parse, without end (a face line ending in junk kept it appending
+// vertex handles for minutes). Binary OFF: the counts against the file's size.
+void check_off(const std::string& path, std::ifstream& in, const std::string& keyword_line) {
+  const std::uintmax_t size = std::filesystem::file_size(path);
+  std::string line;
+  int n = 1;
+  std::vector<std::string> words;
+  // The next line with tokens (blank lines skipped; OpenMesh's reader takes no comments after the keyword, so
+  // a '#' is a token that is not a number here): false at the end of the file.
+  auto next = [&](std::vector<std::string>& out) {
+    out.clear();
+    while (std::getline(in, line)) {
+      ++n;
+      std::istringstream tokens(line);
+      for (std::string t; tokens >> t;) out.push_back(t);
+      if (!out.empty()) return true;
+    }
+    return false;
+  };
+  std::istringstream first(keyword_line);
+  std::string keyword;
+  first >> keyword;
+  for (std::string t; first >> t;) words.push_back(t);
+  const bool binary = !words.empty() && lower(words[0]) == "binary";
+  if (binary) words.erase(words.begin());
+  if (words.empty() && !next(words)) fail(path, "OFF file has no vertex and face counts");
+  double counts[2];
+  for (int i = 0; i < 2; ++i)
+    if (words.size() < 2 || !parse_number(words[i], counts[i]) || !(counts[i] >= 0) ||
+        counts[i] != std::floor(counts[i]))
+      fail(path, "line " + std::to_string(n) + ": expected the vertex and face counts of an OFF file");
+  const std::uintmax_t nv = std::uintmax_t(counts[0]), nf = std::uintmax_t(counts[1]);
+  // Each vertex takes at least three numbers and each face four (binary: 12 and 16 bytes; text: a digit and a
+  // separator each).
+  const std::uintmax_t per_vertex = binary ? 12 : 6, per_face = binary ? 16 : 8;
+  if (nv > size / per_vertex || nf > size / per_face)
+    fail(path, "OFF file declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
+                   " faces, more than its " + std::to_string(size) + " bytes can hold");
+  if (binary) return;
+  auto numbers = [&](size_t from) {
+    for (size_t i = from; i < words.size(); ++i) {
+      double x;
+      if (non_finite_token(words[i])) fail(path, "line " + std::to_string(n) + " has a non-finite number");
+      if (!parse_number(words[i], x))
+        fail(path, "line " + std::to_string(n) + ": '" + words[i].substr(0, 40) + "' is not a number");
+    }
+  };
+  for (std::uintmax_t v = 0; v < nv; ++v) {
+    if (!next(words))
+      fail(path, "OFF file ends after " + std::to_string(v) + " of its " + std::to_string(nv) + " vertices");
+    numbers(0);
+    if (words.size() < 3) fail(path, "line " + std::to_string(n) + ": a vertex needs three coordinates");
+  }
+  for (std::uintmax_t f = 0; f < nf; ++f) {
+    if (!next(words))
+      fail(path, "OFF file ends after " + std::to_string(f) + " of its " + std::to_string(nf) + " faces");
+    numbers(0);
+    double k;
+    parse_number(words[0], k);
+    if (!(k >= 3) || k != std::floor(k) || k + 1 > double(words.size()))
+      fail(path, "line " + std::to_string(n) + ": a face is 'n i1 … in' with n ≥ 3 indices on its line");
+    for (size_t i = 1; i <= size_t(k); ++i) {
+      double index;
+      parse_number(words[i], index);
+      if (!(index >= 0) || index != std::floor(index) || index >= double(nv))
+        fail(path, "line " + std::to_string(n) + ": vertex index " + words[i] + " is not one of the " +
+                       std::to_string(nv) + " vertices");
+    }
+  }
+}
+
 }  // namespace
 
 void check_mesh_file_text(const std::string& path) {
@@ -169,6 +243,11 @@ void check_mesh_file_text(const std::string& path) {
     int header_lines = 0;
     if (check_ply_header(path, in, header_lines)) check_numbers(path, in, header_lines + 1, false);
     return;  // a binary body is not text
+  }
+  if (first.size() >= 3 && first.find("OFF") != std::string::npos && first.find("OFF") <= 3) {
+    check_off(path, in,
+              first);  // "OFF", "COFF", "NOFF", "STOFF", "4OFF", "OFF BINARY", counts maybe after it
+    return;
   }
   in.seekg(0);
   check_numbers(path, in, 1, ext == ".obj");
