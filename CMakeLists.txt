@@ -127,9 +127,9 @@ endif()
 set(PYBIND11_FINDPYTHON ON)
 find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
-pybind11_add_module(visgrad_python NO_EXTRAS src/python/visgrad_module.cpp src/cli/cli_common.cpp)
+pybind11_add_module(visgrad_python NO_EXTRAS src/python/visgrad_module.cpp)
 set_target_properties(visgrad_python PROPERTIES OUTPUT_NAME visgrad)
-target_link_libraries(visgrad_python PRIVATE visgrad_core CLI11::CLI11)
+target_link_libraries(visgrad_python PRIVATE visgrad_core)
 # `cmake --install build` puts it where Debian's python3 looks under the prefix (/usr/local by default).
 set(VISGRAD_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
     CACHE STRING "where cmake --install puts the Python module, relative to the prefix")

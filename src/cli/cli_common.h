@@ -1,6 +1,7 @@
 #pragma once
 // What the subcommands share: the options every render takes, and how a scene is prepared from them.
 #include <CLI/CLI.hpp>
+#include <map>
 #include <string>
 
 #include "estimators/estimator.h"
@@ -14,10 +15,9 @@ struct CommonOptions {
   uint64_t seed = 0;
   int threads = 0;
   double fd_eps = 1e-3;
-  ReparamOptions reparam;
-  bool no_cv = false, no_light_border = false, no_convolution = false;
-  EdgeOptions edge;
-  bool no_primary_edges = false, no_secondary_edges = false, edge_linear_scan = false;
+  /// The estimator options given (option_table.h), by name: numbers as given ("": not given), and flags.
+  std::map<std::string, std::string> numbers;
+  std::map<std::string, bool> flags;
   bool quiet = false;
   std::string out;
 };
@@ -27,18 +27,11 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
 
 /// Loads the scene and applies --size; throws with a one-line message on any problem.
 Scene prepare_scene(const CommonOptions& o);
-/// Sets the camera's size from "WxH" (empty: unchanged); throws "--size: …" on anything else.
-void apply_size(Scene& scene, const std::string& size);
 int effective_spp(const CommonOptions& o, const Scene& scene);
-/// The estimator options the command line set.
+/// The estimator options the command line set; throws std::invalid_argument ("--aux-rays: 9 is not in
+/// [1, 8]") for a value out of its option's range.
 EstimatorOptions estimator_options(const CommonOptions& o);
 TileOptions tile_options(const CommonOptions& o);
-
-/// The estimator a render uses: `name`, or (empty) naive with parameters and none without. Throws when a
-/// gradient estimator gets no parameters or `none` gets some, naming the option (`param_word`) and where to
-/// list them (`list_hint`).
-const Estimator& render_estimator(const std::string& name, bool has_params, const std::string& param_word,
-                                  const std::string& list_hint);
 
 /// Creates the output folder (after every input was checked, so failures leave nothing behind).
 void make_output_dir(const std::string& dir);

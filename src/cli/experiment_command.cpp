@@ -42,7 +42,10 @@ void check_cells(const ExperimentSpec& spec) {
     args.push_back("scene.json");
     try {
       parser.parse(args);
+      estimator_options(ignored);  // the values' ranges
     } catch (const CLI::ParseError& e) {
+      throw std::runtime_error(spec.file + ": estimators: '" + v.label + "': " + e.what());
+    } catch (const std::invalid_argument& e) {
       throw std::runtime_error(spec.file + ": estimators: '" + v.label + "': " + e.what());
     }
   }

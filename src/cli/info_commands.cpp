@@ -1,7 +1,8 @@
-// visgrad params SCENE, visgrad estimators.
+// visgrad params SCENE, visgrad estimators [--options-markdown].
 #include <cstdio>
 
 #include "cli/cli_common.h"
+#include "estimators/option_table.h"
 #include "scene/scene_loader.h"
 
 namespace vg::cli {
@@ -18,7 +19,14 @@ void add_info_commands(CLI::App& app) {
   });
 
   auto* est = app.add_subcommand("estimators", "list the gradient estimators");
+  static bool markdown = false;
+  est->add_flag("--options-markdown", markdown,
+                "print the estimator options' table (docs/cli.md) instead, as Markdown");
   est->callback([] {
+    if (markdown) {
+      std::fputs(estimator_options_markdown().c_str(), stdout);
+      return;
+    }
     for (const auto& e : estimator_registry())
       std::printf("%-8s %s\n", e->name().c_str(), e->description().c_str());
   });

@@ -92,6 +92,12 @@ const Estimator& find_estimator(const std::string& name);
 /// The estimator's warnings about this scene on stderr, "visgrad: warning: …", one line each (even when
 /// progress is off: they say what a result will not mean).
 void print_warnings(const Estimator& estimator, const Scene& scene);
+
+/// The estimator a render uses: `name`, or (empty) naive with parameters and none without. Throws when a
+/// gradient estimator gets no parameters or `none` gets some, naming the option (`param_word`) and where to
+/// list them (`list_hint`).
+const Estimator& render_estimator(const std::string& name, bool has_params, const std::string& param_word,
+                                  const std::string& list_hint);
 /// check_supported, then run, timing the call.
 Estimate run_estimator(const Estimator& estimator, const EstimateRequest& request);
 

@@ -42,6 +42,18 @@ const Estimator& find_estimator(const std::string& name) {
   throw std::runtime_error("unknown estimator '" + name + "' (known: " + known + ")");
 }
 
+const Estimator& render_estimator(const std::string& name, bool has_params, const std::string& param_word,
+                                  const std::string& list_hint) {
+  const std::string chosen = !name.empty() ? name : (has_params ? "naive" : "none");
+  const Estimator& est = find_estimator(chosen);
+  if (est.differentiates() && !has_params)
+    throw std::runtime_error("estimator '" + chosen + "' needs " + param_word + " (see " + list_hint + ")");
+  if (!est.differentiates() && has_params)
+    throw std::runtime_error("estimator 'none' renders no gradient: drop " + param_word +
+                             " or choose an estimator");
+  return est;
+}
+
 void refuse_point_lights(const Scene& scene, const std::string& estimator, const std::string& why) {
   for (const auto& e : scene.emitters)
     if (e.is_delta()) throw Unsupported(estimator + ": emitter '" + e.name + "' is a point light; " + why);

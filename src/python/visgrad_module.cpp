@@ -1,6 +1,6 @@
 // The Python module `visgrad`: scenes, parameters, estimators, renders and comparisons as numpy arrays and
-// dicts, through the same code as the command line (options are parsed by the CLI's own parser, so the
-// same values are accepted and refused with the same messages).
+// dicts, through the library the command line uses (options through the same option table, so the same
+// values are accepted and refused with the same messages).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -12,9 +12,10 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 
-#include "cli/cli_common.h"
 #include "core/parallel_tiles.h"
+#include "estimators/option_table.h"
 #include "experiment/compare_run.h"
 #include "optimize/scene_at.h"
 #include "scene/scene_loader.h"
@@ -74,54 +75,77 @@ auto interruptible(F&& render) {
 }
 
 // ---- options --------------------------------------------------------------------------------------------
-// A render's settings as the command line would have them: {"aux_rays": 4, "no_cv": True} becomes
-// "--aux-rays 4 --no-cv", parsed by the CLI's parser.
-cli::CommonOptions parse_options(const py::dict& options, std::optional<int> spp, uint64_t seed, int threads,
-                                 std::optional<double> fd_eps) {
-  CLI::App parser;
-  cli::CommonOptions common;
-  cli::add_common_options(parser, common, "");
-  std::vector<std::string> args = {"<scene>"};
-  auto known = [&](const std::string& flag) -> const CLI::Option* {
-    for (const CLI::Option* opt : parser.get_options())
-      if (opt->check_lname(flag.substr(2))) return opt;
-    return nullptr;
-  };
+// A render's settings from keyword arguments and the options dict, checked by the library's option table
+// (estimators/option_table.h) as the command line checks them: {"aux_rays": 4, "no_cv": True}.
+// The option keys, for messages.
+std::string option_keys() {
+  std::string keys = "fd_eps";
+  for (const OptionSpec& spec : estimator_options_table()) keys += ", " + spec.key();
+  return keys;
+}
+
+// The option keys as the docstrings list them, one per line.
+std::string options_doc() {
+  std::string doc =
+      "      fd_eps (float > 0, default 1e-3; fd): the finite-difference step, in the parameter's unit\n";
+  for (const OptionSpec& spec : estimator_options_table()) {
+    std::string kind = spec.kind == OptionSpec::Kind::kFlag  ? "bool"
+                       : spec.kind == OptionSpec::Kind::kInt ? "int"
+                                                             : "float";
+    std::ostringstream range;
+    if (spec.kind != OptionSpec::Kind::kFlag) range << ", " << spec.lo << "–" << spec.hi;
+    doc += "      " + spec.key() + " (" + kind + range.str() + ", default " + spec.default_text + "; " +
+           spec.estimators + "): " + spec.help + "\n";
+  }
+  return doc;
+}
+
+struct Settings {
+  EstimatorOptions options;
+  int spp = 0;
+  TileOptions tiles;
+};
+
+Settings settings_of(const Scene& scene, const py::dict& options, std::optional<int> spp, int threads,
+                     std::optional<double> fd_eps, bool progress) {
+  Settings s;
+  s.spp = spp.value_or(scene.render.spp);
+  if (s.spp < 1 || s.spp > (1 << 20)) throw py::value_error("spp: must be between 1 and 1048576");
+  if (threads < 0 || threads > 1024) throw py::value_error("threads: must be between 0 (all cores) and 1024");
+  s.tiles.threads = threads;
+  s.tiles.progress = progress;
+  if (fd_eps) s.options.fd_eps = *fd_eps;
   for (const auto& [key, value] : options) {
     const std::string name = py::str(key);
-    std::string flag = "--" + name;
-    std::replace(flag.begin(), flag.end(), '_', '-');
-    const CLI::Option* opt = known(flag);
-    if (!opt || flag == "--out" || flag == "--size" || flag == "--spp" || flag == "--seed" ||
-        flag == "--threads" || flag == "--quiet")
-      throw py::value_error("options: unknown key '" + name +
-                            "' (keys are compare's options without '--', '-' as '_', e.g. aux_rays, no_cv; "
-                            "spp, size, seed and threads are arguments of their own)");
-    if (opt->get_expected_min() == 0) {  // a flag
-      if (!py::isinstance<py::bool_>(value))
-        throw py::value_error("options: '" + name + "' is a flag: True or False");
-      if (value.cast<bool>()) args.push_back(flag);
-    } else {
-      args.push_back(flag);
-      args.push_back(py::str(value));
+    if (name == "fd_eps") {  // render's fd step (compare has its own argument)
+      if (!py::isinstance<py::float_>(value) && !py::isinstance<py::int_>(value))
+        throw py::value_error("options: 'fd_eps' is a number");
+      s.options.fd_eps = value.cast<double>();
+      if (!(s.options.fd_eps > 0)) throw py::value_error("--fd-eps: must be positive");
+      continue;
+    }
+    const OptionSpec* spec = find_estimator_option(name);
+    if (!spec || name.find('-') != std::string::npos)
+      throw py::value_error("options: unknown key '" + name + "' (keys: " + option_keys() +
+                            "; spp, size, seed and threads are arguments of their own)");
+    const bool is_bool = py::isinstance<py::bool_>(value);
+    if (spec->kind == OptionSpec::Kind::kFlag && !is_bool)
+      throw py::value_error("options: '" + name + "' is a flag: True or False");
+    if (spec->kind != OptionSpec::Kind::kFlag &&
+        (is_bool || (!py::isinstance<py::float_>(value) && !py::isinstance<py::int_>(value))))
+      throw py::value_error("options: '" + name + "' is a number");
+    try {
+      set_estimator_option(s.options, *spec, value.cast<double>());
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(std::string("options: ") + e.what());
     }
   }
-  if (spp) args.insert(args.end(), {"--spp", std::to_string(*spp)});
-  if (threads > 0) args.insert(args.end(), {"--threads", std::to_string(threads)});
-  if (fd_eps) args.insert(args.end(), {"--fd-eps", py::str(py::float_(*fd_eps))});
-  args.insert(args.end(), {"--seed", std::to_string(seed)});
-  std::reverse(args.begin(), args.end());  // CLI11 takes the arguments last to first
-  try {
-    parser.parse(args);
-  } catch (const CLI::ParseError& e) {
-    throw py::value_error(std::string("options: ") + e.what());
-  }
-  return common;
+  return s;
 }
 
 Scene sized(const Scene& scene, const std::optional<std::pair<int, int>>& size) {
   Scene s = scene;
-  if (size) cli::apply_size(s, std::to_string(size->first) + "x" + std::to_string(size->second));
+  if (size) apply_size(s, std::to_string(size->first) + "x" + std::to_string(size->second));
   return s;
 }
 
@@ -174,20 +198,19 @@ RenderResult render(const Scene& base, const std::optional<std::string>& estimat
                     const std::vector<std::string>& param_names, std::optional<int> spp,
                     std::optional<std::pair<int, int>> size, uint64_t seed, int threads,
                     const py::dict& options, bool progress) {
-  const cli::CommonOptions common = parse_options(options, spp, seed, threads, std::nullopt);
   const Scene scene = sized(base, size);
+  const Settings settings = settings_of(scene, options, spp, threads, std::nullopt, progress);
   const std::vector<Parameter> params = parameters_named(scene, param_names);
   const Estimator& est =
-      cli::render_estimator(estimator.value_or(""), !params.empty(), "params", "visgrad.params(scene)");
+      render_estimator(estimator.value_or(""), !params.empty(), "params", "visgrad.params(scene)");
   est.check_supported(scene, params);
   EstimateRequest req;
   req.scene = &scene;
   req.params = params;
-  req.spp = cli::effective_spp(common, scene);
+  req.spp = settings.spp;
   req.seed = seed;
-  req.tiles = cli::tile_options(common);
-  req.tiles.progress = progress;
-  req.options = cli::estimator_options(common);
+  req.tiles = settings.tiles;
+  req.options = settings.options;
   const Estimate e = interruptible([&] { return run_estimator(est, req); });
   RenderResult r;
   r.primal = to_array(e.primal);
@@ -205,25 +228,24 @@ py::object compare(const Scene& base, const std::vector<std::string>& param_name
                    const std::vector<std::string>& estimators, std::optional<int> spp, int runs,
                    int reference_spp, std::optional<std::string> reference, bool reference_richardson,
                    bool reference_error, std::optional<std::pair<int, int>> size, uint64_t seed, int threads,
-                   std::optional<double> fd_eps, const py::dict& options, const std::string& cache,
-                   bool record_refusals, bool progress) {
-  const cli::CommonOptions common = parse_options(options, spp, seed, threads, fd_eps);
+                   std::optional<double> fd_eps, const py::dict& options,
+                   const std::optional<std::string>& cache, bool record_refusals, bool progress) {
   const Scene scene = sized(base, size);
+  const Settings settings = settings_of(scene, options, spp, threads, fd_eps, progress);
   if (param_names.empty()) throw py::value_error("compare: params is empty");
   if (runs < 1) throw py::value_error("compare: runs must be at least 1");
   if (reference_spp < 1) throw py::value_error("compare: reference_spp must be at least 1");
   CompareSettings s;
   s.params = parameters_named(scene, param_names);
   s.estimators = estimators;
-  s.spp = cli::effective_spp(common, scene);
+  s.spp = settings.spp;
   s.seed = seed;
   s.runs = runs;
-  s.options = cli::estimator_options(common);
-  s.tiles = cli::tile_options(common);
-  s.tiles.progress = progress;
+  s.options = settings.options;
+  s.tiles = settings.tiles;
   s.reference_file = reference.value_or("");
   s.reference_spp = reference_spp;
-  s.cache_dir = cache;
+  s.cache_dir = cache.value_or("");  // references are cached only where asked
   s.richardson = reference_richardson;
   s.reference_error = reference_error && !reference;
   s.record_refusals = record_refusals;
@@ -278,14 +300,22 @@ PYBIND11_MODULE(visgrad, m) {
   m.def("load_scene", &load, py::arg("scene"), py::arg("base_dir") = py::none(),
         "Loads a scene file (a path) or a dict in the scene JSON schema; a dict's mesh paths are relative to "
         "base_dir (default: the current folder). Errors raise RuntimeError with the CLI's message.");
+  const py::object param_tuple =
+      py::module_::import("collections")
+          .attr("namedtuple")("Param", py::make_tuple("name", "moves_edges", "unit"));
+  m.attr("Param") = param_tuple;
   m.def(
       "params",
-      [](const Scene& s) {
-        std::vector<std::tuple<std::string, bool, std::string>> out;
-        for (const auto& p : list_parameters(s)) out.emplace_back(p.name, p.moves_discontinuity, p.unit);
+      [param_tuple](const Scene& s) {
+        py::list out;
+        for (const auto& p : list_parameters(s))
+          out.append(param_tuple(p.name, p.moves_discontinuity, p.unit));
         return out;
       },
-      py::arg("scene"), "[(name, moves_edges, unit), ...], as 'visgrad params'");
+      py::arg("scene"),
+      "The scene's parameters, as 'visgrad params' lists them.\n\n"
+      "Returns: a list of Param(name, moves_edges, unit) named tuples: the parameter's name (for params=),\n"
+      "whether it moves a visibility discontinuity, and its unit.");
   m.def(
       "estimators",
       [] {
@@ -294,21 +324,50 @@ PYBIND11_MODULE(visgrad, m) {
         return out;
       },
       "[(name, description), ...], as 'visgrad estimators'");
-  m.def("render", &render, py::arg("scene"), py::arg("estimator") = py::none(),
-        py::arg("params") = std::vector<std::string>{}, py::arg("spp") = py::none(),
-        py::arg("size") = py::none(), py::arg("seed") = 0, py::arg("threads") = 0,
-        py::arg("options") = py::dict(), py::arg("progress") = false,
-        "Renders the primal image and one gradient per parameter, as 'visgrad render' (same arrays as its "
-        "EXRs). estimator: default naive with params, else none; options: compare's options without '--' "
-        "('-' as '_'), e.g. {'aux_rays': 4, 'no_cv': True}. The GIL is released; Ctrl-C raises "
-        "KeyboardInterrupt.");
-  m.def("compare", &compare, py::arg("scene"), py::arg("params"), py::arg("estimators"),
-        py::arg("spp") = py::none(), py::arg("runs") = 1, py::arg("reference_spp") = 1024,
-        py::arg("reference") = py::none(), py::arg("reference_richardson") = false,
-        py::arg("reference_error") = true, py::arg("size") = py::none(), py::arg("seed") = 0,
-        py::arg("threads") = 0, py::arg("fd_eps") = py::none(), py::arg("options") = py::dict(),
-        py::arg("cache") = "results/cache", py::arg("record_refusals") = false, py::arg("progress") = false,
-        "Errors of estimators against an fd reference: the dict 'visgrad compare --json' prints.");
+  const std::string options_keys = options_doc();
+  m.def(
+      "render", &render, py::arg("scene"), py::arg("estimator") = py::none(),
+      py::arg("params") = std::vector<std::string>{}, py::arg("spp") = py::none(),
+      py::arg("size") = py::none(), py::arg("seed") = 0, py::arg("threads") = 0,
+      py::arg("options") = py::dict(), py::arg("progress") = false,
+      ("Renders the primal image and one gradient image per parameter, as 'visgrad render' (the same\n"
+       "arrays as its EXRs). The GIL is released while it renders; Ctrl-C raises KeyboardInterrupt.\n\n"
+       "Parameters:\n"
+       "  scene: a Scene (load_scene)\n"
+       "  estimator: a name from estimators(); default naive with params, none without\n"
+       "  params: parameter names or shell-style globs (params(scene) lists them)\n"
+       "  spp: samples per pixel, 1–1048576 (default the scene's render.spp)\n"
+       "  size: (width, height), each 1–8192 (default the scene's camera.size)\n"
+       "  seed: random seed; threads: 0 for all cores; progress: a progress line on stderr\n"
+       "  options: a dict of estimator options, the command line's without '--' and with '_' for '-':\n" +
+       options_keys +
+       "\nReturns: a RenderResult: primal (float32 H×W×3), gradients {param: float32 H×W×3}, time_s, rays,\n"
+       "nonfinite, nonfinite_per_param.\n\n"
+       "Raises: RuntimeError with the command line's message (unknown parameter or estimator, bad size),\n"
+       "ValueError for an unknown option key or a value out of its range, visgrad.Unsupported when the\n"
+       "estimator refuses the scene.")
+          .c_str());
+  m.def(
+      "compare", &compare, py::arg("scene"), py::arg("params"), py::arg("estimators"),
+      py::arg("spp") = py::none(), py::arg("runs") = 1, py::arg("reference_spp") = 1024,
+      py::arg("reference") = py::none(), py::arg("reference_richardson") = false,
+      py::arg("reference_error") = true, py::arg("size") = py::none(), py::arg("seed") = 0,
+      py::arg("threads") = 0, py::arg("fd_eps") = py::none(), py::arg("options") = py::dict(),
+      py::arg("cache") = py::none(), py::arg("record_refusals") = false, py::arg("progress") = false,
+      "Errors of estimators against an fd reference, as 'visgrad compare --json'.\n\n"
+      "Parameters:\n"
+      "  scene, params, estimators: a Scene, parameter names or globs, estimator names\n"
+      "  spp, size, seed, threads, options, progress: as render(); runs: runs per estimator (seeds seed,\n"
+      "    seed + 1, ...)\n"
+      "  reference_spp: the fd reference's samples per pixel; reference: an EXR file to use instead (one\n"
+      "    parameter); reference_richardson: the Richardson extrapolation of steps fd_eps and fd_eps / 2;\n"
+      "    reference_error: also render a second reference and report the two's MAE_rel\n"
+      "  fd_eps: the fd step of the estimator fd and of the references (default 1e-3)\n"
+      "  cache: a folder to cache references in (default None: no cache)\n"
+      "  record_refusals: an estimator that refuses the scene becomes a result with runs 0\n\n"
+      "Returns: the dict 'visgrad compare --json' prints: scene, params, size, reference(s) and one result\n"
+      "per (estimator, parameter) with mae_rel, bias_rel, std_rel, max_rel, proj, time_s, nonfinite.\n\n"
+      "Raises: as render().");
   m.def(
       "read_exr", [](const std::string& path) { return to_array(read_exr(path)); }, py::arg("path"),
       "An RGB EXR (the CLI's primal.exr, grad*.exr, reference*.exr) as a float32 (H, W, 3) array.");

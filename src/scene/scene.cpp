@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <regex>
 #include <stdexcept>
 
 namespace vg {
@@ -109,6 +110,17 @@ void prepare_emitters(Scene& scene) {
     for (double& v : e.triangle_cdf) v /= sum;
     e.total_area = sum;
   }
+}
+
+void apply_size(Scene& scene, const std::string& size) {
+  if (size.empty()) return;
+  std::smatch m;
+  if (!std::regex_match(size, m, std::regex(R"((\d{1,5})x(\d{1,5}))")))
+    throw std::runtime_error("--size: expected WxH, e.g. 64x64, got '" + size + "'");
+  int w = std::stoi(m[1]), h = std::stoi(m[2]);
+  if (w < 1 || h < 1 || w > 8192 || h > 8192)
+    throw std::runtime_error("--size: width and height must be between 1 and 8192, got '" + size + "'");
+  scene.camera.width = w, scene.camera.height = h;
 }
 
 }  // namespace vg

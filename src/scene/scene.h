@@ -150,4 +150,8 @@ std::vector<uint32_t> weld_coincident_vertices(const std::vector<Vec3d>& positio
 /// Fills triangle_cdf / total_area of every area emitter from the mesh positions.
 void prepare_emitters(Scene& scene);
 
+/// Sets the image size from "WxH" (empty: unchanged); throws std::runtime_error("--size: …", the command
+/// line's spelling, which the Python module shares) on anything else or a side outside 1–8192.
+void apply_size(Scene& scene, const std::string& size);
+
 }  // namespace vg

@@ -196,3 +196,30 @@ def test_example_fit_reparam_ends_closer_than_naive():
     final = dict((e, float(v)) for e, v in (item.split() for item in last.split(": ")[1].split(", ")))
     assert final["naive"] > 0.9  # no gradient from the shadow: it stays where it started
     assert final["reparam"] < 0.3 * final["naive"]
+
+
+def test_docstrings_list_every_option_and_params_are_named_tuples():
+    keys = [line.split("|")[1].strip().strip("`").split()[0][2:].replace("-", "_")
+            for line in cli("estimators", "--options-markdown").stdout.splitlines()[2:]]
+    assert "aux_rays" in keys and "no_cv" in keys
+    for key in keys + ["fd_eps"]:
+        assert key + " (" in visgrad.render.__doc__, key
+    assert "Returns:" in visgrad.render.__doc__ and "Raises:" in visgrad.compare.__doc__
+    p = visgrad.params(visgrad.load_scene(SHADOW))[0]
+    assert (p.name, p.moves_edges, p.unit) == tuple(p)
+    # Every key the docstring names is taken, and a number out of range is refused with the CLI's words.
+    s = visgrad.load_scene(SHADOW)
+    with pytest.raises(ValueError, match="--kappa: 0.5 is not in"):
+        visgrad.render(s, estimator="reparam", params=[PARAM], options={"kappa": 0.5})
+    with pytest.raises(ValueError, match="is a flag"):
+        visgrad.render(s, estimator="reparam", params=[PARAM], options={"no_cv": 1})
+
+
+def test_compare_caches_references_only_where_asked(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    visgrad.compare(visgrad.load_scene(SHADOW), params=[PARAM], estimators=["naive"], spp=1, size=(4, 4),
+                    reference_spp=4, reference_error=False, threads=1)
+    assert not (tmp_path / "results").exists()
+    visgrad.compare(visgrad.load_scene(SHADOW), params=[PARAM], estimators=["naive"], spp=1, size=(4, 4),
+                    reference_spp=4, reference_error=False, threads=1, cache=str(tmp_path / "c"))
+    assert any((tmp_path / "c").iterdir())

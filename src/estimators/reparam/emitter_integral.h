@@ -19,8 +19,7 @@ class EmitterIntegral {
  public:
   explicit EmitterIntegral(const ReparamContext<T>& ctx) : ctx_(ctx), convolved_(ctx), border_(ctx) {}
 
-  // Next-event estimation with n light samples, reparameterized by the mean of the occluders they hit (or the
-  // most grazing of them).
+  // Next-event estimation with n light samples, reparameterized by the mean of the occluders they hit.
   void operator()(const Vertex<T>& v, const PathState<T>& s, PathContributions<T>& out,
                   uint64_t& rays) const {
     const SurfaceHit<T>& hit = v.hit;
@@ -47,9 +46,6 @@ class EmitterIntegral {
     Scratch<RayHit> hits(n);
     ctx_.trace_aux_rays(batch, occluders, hits, rays);
     for (const AuxRay& r : batch) visible[r.slot] = !hits[r.slot].hit();
-    Scratch<Vec3d> directions;  // only the grazing choice looks at them
-    if (ctx_.opt.grazing_emitter_occluder)
-      for (int k = 0; k < n; ++k) directions.push_back(samples[k].wi);
     // Constant in θ when nothing it looks at moves: evaluated in double.
     bool constant = ctx_.constant_vertex(hit, sf, s.beta, s.W) && ctx_.found_only_still(hits);
     for (size_t k = 0; k < samples.size() && constant; ++k) {
@@ -61,8 +57,8 @@ class EmitterIntegral {
       // The light-border term needs each sample's rotation, and carries only a derivative: in T alone.
       const bool border = std::is_same_v<U, T> && !ctx_.borders.empty();
       Scratch<Rotation<U>> rotations(border ? n : 0, Rotation<U>::identity());
-      light_samples<U>(p, in_scalar<U>(s.beta), in_scalar<U>(s.W), aux, samples, visible, view(directions),
-                       depth, out, border ? &rotations : nullptr);
+      light_samples<U>(p, in_scalar<U>(s.beta), in_scalar<U>(s.W), aux, samples, visible, depth, out,
+                       border ? &rotations : nullptr);
       if constexpr (std::is_same_v<U, T>)
         if (border) border_(v, s.beta, rotations, out, rays);
     });
@@ -74,8 +70,8 @@ class EmitterIntegral {
   template <class U>
   void light_samples(const ShadingPoint<U>& at, const Vec3<U>& beta, const U& W,
                      std::span<const AuxHit<U>> occluders, const Scratch<EmitterSample<double>>& samples,
-                     const Scratch<char>& visible, std::span<const Vec3d> directions, int depth,
-                     PathContributions<T>& out, Scratch<Rotation<U>>* rotations = nullptr) const {
+                     const Scratch<char>& visible, int depth, PathContributions<T>& out,
+                     Scratch<Rotation<U>>* rotations = nullptr) const {
     const SurfaceHit<U>& hit = at.hit;
     const ShadingFrame<U>& sf = at.sf;
     const Bsdf<U>& bsdf = at.bsdf;
@@ -88,8 +84,7 @@ class EmitterIntegral {
       // Leave-one-out: sample k is rotated by the occluders the other samples found, so its rotation does not
       // depend on where it landed and E[∂W_k/∂θ] = 0 holds. Occluded samples contribute nothing but keep
       // their weight, which the other path's control variate needs.
-      const auto p = ctx_.opt.grazing_emitter_occluder ? most_grazing_occluder<U>(occluders, directions, k)
-                                                       : mean_of_occluders<U>(occluders, k);
+      const auto p = mean_of_occluders<U>(occluders, k);
       const Rotation<U> R = p ? rotation_following(hit.p, *p) : Rotation<U>::identity();
       if (rotations) (*rotations)[k] = R;
       if (!es.valid) continue;

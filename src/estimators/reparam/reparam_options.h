@@ -12,10 +12,6 @@ struct ReparamOptions {
   /// Reparameterize the pixel integral (§4.1). Off in `hybrid`, where primary edge sampling supplies the
   /// pixel integral's boundary term instead: the camera ray is then a plain detached ray, weight 1.
   bool pixel = true;
-  /// Emitter integrals follow the occluder hit most nearly tangent to its shadow ray (the sampled point
-  /// nearest the occluder's silhouette) instead of the mean of the hits, which the public implementation
-  /// used; see most_grazing_occluder (occluder.h).
-  bool grazing_emitter_occluder = false;
   /// Convolve emitter integrals over the emitter's uv square (emitter_kernel.h; §4.2 as §6 suggests for
   /// emitters of large solid angle), kernel width 1/√κ radians at the emitter's centre; applies when every
   /// emitter is a rectangle. Off by default: it removes the bias of a wide light's shadow but its kernel
