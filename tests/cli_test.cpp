@@ -1,5 +1,5 @@
-// The command-line contract (docs/design.md § Command line and outputs, README § Command line): outputs on success, and on bad input a one-line error naming what is
-// wrong, a non-zero exit, and no output written.
+// The command-line contract (docs/design.md § Command line and outputs, docs/cli.md): outputs on success, and
+// on bad input a one-line error naming what is wrong, a non-zero exit, and no output written.
 #include <gtest/gtest.h>
 #include <unistd.h>
 

@@ -1,5 +1,5 @@
 #pragma once
-// JSON scene files (README § Scenes). Strict: unknown keys, wrong types, missing or broken meshes are
+// JSON scene files (docs/scenes.md). Strict: unknown keys, wrong types, missing or broken meshes are
 // SceneErrors whose message names the file and the key. The top level and the objects are read here; each
 // part by its own reader: camera_reader.h, material_reader.h, shape_reader.h (and transform.h),
 // emitter_reader.h.
