@@ -25,7 +25,7 @@ std::vector<double> refined_start(const Scene& coarse_at, const Scene& fine, con
   const int coarse_nodes = cd.nx * cd.ny;
   for (int j = 0; j < fd.ny; ++j)
     for (int i = 0; i < fd.nx; ++i) {
-      const Vec2d uv(double(i) / (fd.wrap_u ? fd.nx : fd.nx - 1), double(j) / (fd.ny - 1));
+      const Vec2d uv{double(i) / (fd.wrap_u ? fd.nx : fd.nx - 1), double(j) / (fd.ny - 1)};
       double v = 0;
       for (int k = 0; k < coarse_nodes; ++k) v += coarse_x[size_t(k)] * control_weight(cd, k, uv);
       x.push_back(v);
