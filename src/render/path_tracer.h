@@ -72,19 +72,11 @@ class PathTracer {
     return out;
   }
 
-  /// Radiance arriving at origin from direction -dir (dir unit). first_depth is the number of path segments
-  /// already used before this ray (0 for camera rays): it counts against max_depth, and the emission found by
-  /// this first ray is taken whole (no MIS), as for a camera ray.
-  Vec3<T> radiance(const Vec3<T>& origin, const Vec3<T>& dir, const SampleRng& rng, uint64_t& rays,
-                   int first_depth = 0) const {
-    Vec3<T> out;
-    radiance(&origin, &dir, &rng, 1, &out, rays, first_depth);
-    return out;
-  }
-
-  /// radiance() of count ≤ kBatch paths at once, path k from origins[k] along dirs[k] with rngs[k]. With
-  /// first_hits, what each path's first ray met goes to first_hits[k] (edge sampling's side rays weigh the
-  /// emission they find there).
+  /// Radiance arriving at origins[k] from direction −dirs[k] (unit) for count ≤ kBatch paths at once, path k
+  /// with rngs[k]. first_depth is the number of path segments already used before these rays (0 for camera
+  /// rays): it counts against max_depth, and the emission found by the first ray is taken whole (no MIS), as
+  /// for a camera ray. With first_hits, what each path's first ray met goes to first_hits[k] (edge
+  /// sampling's side rays weigh the emission they find there).
   void radiance(const Vec3<T>* origins, const Vec3<T>* dirs, const SampleRng* rngs, int count, Vec3<T>* L,
                 uint64_t& rays, int first_depth = 0, RayHit* first_hits = nullptr) const {
     if (count > kBatch) throw std::logic_error("PathTracer::radiance: more paths than one batch holds");
