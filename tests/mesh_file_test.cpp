@@ -88,6 +88,18 @@ TEST(MeshFile, ObjCoordinateBeyondTheBoundIsNamed) {
       says(read_text("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), "line 2 has a non-finite"));
 }
 
+// Found by fuzz/mesh_reader_fuzz.cpp: "f /1 2 3" made OpenMesh's OBJ reader fail an assertion, which aborted
+// the process (exit 134); "f !!!" was skipped without a word.
+TEST(MeshFile, ObjFaceCornersWithoutAVertexIndexAreNamed) {
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  EXPECT_TRUE(
+      says(read_text("slash.obj", tri + "f /1 2 3\n"), "line 4: face corner '/1' has no vertex index"));
+  EXPECT_TRUE(says(read_text("bang.obj", tri + "f !!!\n"), "line 4: face corner '!!!'"));
+  EXPECT_TRUE(says(read_text("two.obj", tri + "f 1 2\n"), "line 4: a face needs at least three corners"));
+  EXPECT_EQ(read_text("forms.obj", tri + "v 1 1 0\nvt 0 0\nvn 0 0 1\nf 1/1 2/1 3/1\nf 2//1 4//1 -2//1\n").message,
+            "(read)");
+}
+
 // Files that are fine still read: an ASCII PLY and a binary one with their header's CRLF line ends.
 TEST(MeshFile, WellFormedPlyStillReads) {
   const Outcome a = read_text("ok.ply",

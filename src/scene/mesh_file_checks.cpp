@@ -144,15 +144,30 @@ void check_numbers(const std::string& path, std::ifstream& in, int first_line, b
   for (int n = first_line; std::getline(in, line); ++n) {
     std::istringstream tokens(line);
     std::string t;
-    bool vertex = false;
+    bool vertex = false, face = false;
+    int corners = 0;
     for (int i = 0; tokens >> t; ++i) {
       if (t[0] == '#') break;
-      if (i == 0 && obj) vertex = t == "v";
+      if (i == 0 && obj) vertex = t == "v", face = t == "f";
+      if (face && i > 0) {
+        // v, v/vt, v//vn or v/vt/vn with v a non-zero integer (negative: counted from the end): OpenMesh's
+        // reader aborted the process on "f /1 2 3" (an assertion) and skipped "f !!!" without a word.
+        const std::string v = t.substr(0, t.find('/'));
+        char* end = nullptr;
+        const long index = std::strtol(v.c_str(), &end, 10);
+        if (v.empty() || *end != '\0' || index == 0)
+          fail(path, "line " + std::to_string(n) + ": face corner '" + t.substr(0, 40) +
+                         "' has no vertex index (v, v/vt, v//vn or v/vt/vn)");
+        ++corners;
+        continue;
+      }
       if (non_finite_token(t)) fail(path, "line " + std::to_string(n) + " has a non-finite number");
       double x;
       if (vertex && i > 0 && parse_number(t, x) && !traceable(x))
         fail(path, "line " + std::to_string(n) + ": vertex coordinate " + untraceable_message(x));
     }
+    if (face && corners < 3)
+      fail(path, "line " + std::to_string(n) + ": a face needs at least three corners");
   }
 }
 
