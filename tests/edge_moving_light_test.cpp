@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <numeric>
+#include <string>
 
 #include "metrics/error_metrics.h"
 #include "scene/parameters.h"
@@ -27,18 +28,26 @@ Agreement agreement(const char* what, const Image& g, const Image& ref) {
   return a;
 }
 
+// edge and naive at 256 spp against an fd reference of 4096 spp with step eps.
+struct EdgeAndNaive {
+  Agreement edge, naive;
+};
+EdgeAndNaive edge_and_naive(const std::string& what, const Scene& scene, const Parameter& p, double eps) {
+  const Image ref = test::fd_reference_image(scene, p, 4096, eps);
+  const Agreement edge =
+      agreement((what + ", edge 256 spp").c_str(), test::estimate(scene, "edge", &p, 256, 1).gradient(), ref);
+  return {edge, agreement((what + ", naive 256 spp").c_str(),
+                          test::estimate(scene, "naive", &p, 256, 1).gradient(), ref)};
+}
+
 }  // namespace
 
 // The scene: a diffuse floor lit by a uniform rectangle light outside the frame, the light moving
 // along x, nothing in the way. naive lacks only the BSDF-sampled share of the light's outline (~7 %).
 TEST(EdgeMovingLight, UniformLightOverAFloorMatchesFd) {
   const Scene scene = test::small_scene("stab_moving_uniform_light.json", 32);
-  const Parameter p = find_parameter(scene, "lamp.translate.x");
-  const Image ref = test::fd_reference_image(scene, p, 4096, 0.01);
-  const Agreement edge = agreement("floor, lamp.translate.x, edge 256 spp",
-                                   test::estimate(scene, "edge", &p, 256, 1).gradient(), ref);
-  const Agreement naive = agreement("floor, lamp.translate.x, naive 256 spp",
-                                    test::estimate(scene, "naive", &p, 256, 1).gradient(), ref);
+  const auto [edge, naive] =
+      edge_and_naive("floor, lamp.translate.x", scene, find_parameter(scene, "lamp.translate.x"), 0.01);
   EXPECT_NEAR(edge.sum_ratio, 1.0, 0.03);
   EXPECT_NEAR(edge.proj, 1.0, 0.03);
   EXPECT_LT(naive.sum_ratio, 0.96);  // the missing share, larger than edge's tolerance
@@ -123,12 +132,8 @@ TEST(EdgeMovingLight, UniformSphereLightMatchesFd) {
 // outline jumps for both strategies and is counted whole.
 TEST(EdgeMovingLight, StillLightThroughAMovingOccluderStillMatchesFd) {
   const Scene scene = test::small_scene("stab_uniform_light.json", 32);
-  const Parameter p = find_parameter(scene, "object.translate.x");
-  const Image ref = test::fd_reference_image(scene, p, 4096, 0.03);
-  const Agreement edge = agreement("still light, object.translate.x, edge 256 spp",
-                                   test::estimate(scene, "edge", &p, 256, 1).gradient(), ref);
-  const Agreement naive = agreement("still light, object.translate.x, naive 256 spp",
-                                    test::estimate(scene, "naive", &p, 256, 1).gradient(), ref);
+  const auto [edge, naive] = edge_and_naive("still light, object.translate.x", scene,
+                                            find_parameter(scene, "object.translate.x"), 0.03);
   EXPECT_NEAR(edge.proj, 1.0, 0.05);
   EXPECT_LT(naive.proj, 0.3);
 }

@@ -76,6 +76,11 @@ TEST(MeshFile, PlyHeaderLinesPlyDoesNotHaveAreNamed) {
       says(read_text("t.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float16 x\nend_header\n"),
            "unknown property type 'float16'"));
   EXPECT_TRUE(says(read_text("f.ply", "ply\nformat ebcdic 1.0\nend_header\n"), "unknown format 'ebcdic'"));
+  // Found by fuzzing: junk for the version made OpenMesh's reader log "Unsupported keyword" without end.
+  const Outcome v = read_text("v.ply", "ply\nformat binary_little_endian " + std::string(80, '\xb9') +
+                                           "1.0\nelement vertex 3\nend_header\n");
+  EXPECT_TRUE(says(v, "line 2: expected 'format binary_little_endian 1.0'")) << v.message;
+  EXPECT_LT(v.seconds, 1.0);
   EXPECT_TRUE(says(read_text("k.ply", "ply\nformat ascii 1.0\nvertices 3\nend_header\n"),
                    "line 3 is not a PLY header line"));
 }
@@ -96,8 +101,9 @@ TEST(MeshFile, ObjFaceCornersWithoutAVertexIndexAreNamed) {
       says(read_text("slash.obj", tri + "f /1 2 3\n"), "line 4: face corner '/1' has no vertex index"));
   EXPECT_TRUE(says(read_text("bang.obj", tri + "f !!!\n"), "line 4: face corner '!!!'"));
   EXPECT_TRUE(says(read_text("two.obj", tri + "f 1 2\n"), "line 4: a face needs at least three corners"));
-  EXPECT_EQ(read_text("forms.obj", tri + "v 1 1 0\nvt 0 0\nvn 0 0 1\nf 1/1 2/1 3/1\nf 2//1 4//1 -2//1\n").message,
-            "(read)");
+  EXPECT_EQ(
+      read_text("forms.obj", tri + "v 1 1 0\nvt 0 0\nvn 0 0 1\nf 1/1 2/1 3/1\nf 2//1 4//1 -2//1\n").message,
+      "(read)");
 }
 
 // Files that are fine still read: an ASCII PLY and a binary one with their header's CRLF line ends.

@@ -68,6 +68,12 @@ TEST(OpenMeshMessages, AFloodIsCapped) {
   EXPECT_GT(shown.size(), 1000u);
   EXPECT_LT(shown.size(), 70000u) << "10 MB written";
   EXPECT_NE(shown.find("further OpenMesh messages not shown"), std::string::npos);
+  // The log and output streams too (never collected).
+  testing::internal::CaptureStderr();
+  for (int k = 0; k < 100000; ++k) omlog() << "Unsupported keyword : format " << line << "\n";
+  omlog().flush();
+  const std::string logged = testing::internal::GetCapturedStderr();
+  EXPECT_LT(logged.size(), 70000u) << "10 MB logged";
 }
 
 }  // namespace vg

@@ -87,10 +87,12 @@ bool check_ply_header(const std::string& path, std::ifstream& in, int& lines) {
     }
     if (key.empty() || key == "comment" || key == "obj_info") continue;
     if (key == "format") {
-      std::string format;
-      words >> format;
+      std::string format, version, extra;
+      words >> format >> version >> extra;
       if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian")
-        fail(path, at + ": unknown format '" + format + "'");
+        fail(path, at + ": unknown format '" + format.substr(0, 40) + "'");
+      // OpenMesh's reader logged "Unsupported keyword" on a format line it could not read, without end.
+      if (version != "1.0" || !extra.empty()) fail(path, at + ": expected 'format " + format + " 1.0'");
       ascii = format == "ascii", has_format = true;
     } else if (key == "element") {
       PlyElement e;

@@ -30,7 +30,8 @@ class Sink : public std::streambuf {
     // Capped either way: a reader that complains on every turn of a loop (OpenMesh's PLY reader on a bad
     // header printed "Unsupported entry type" at 75 MB/s) must not fill a disk or the memory.
     if (collecting_) {
-      text_.append(s, size_t(std::min<std::streamsize>(n, std::streamsize(kMaxCollected - text_.size()))));
+      const size_t room = text_.size() < kMaxCollected ? kMaxCollected - text_.size() : 0;
+      if (room > 0) text_.append(s, std::min(size_t(n), room));
     } else if (forwarded_ < kMaxForwarded) {
       const std::streamsize k = std::min<std::streamsize>(n, std::streamsize(kMaxForwarded - forwarded_));
       std::cerr.write(s, k);
@@ -58,11 +59,19 @@ class Sink : public std::streambuf {
 std::atomic<int> redirection_count{0};
 
 Sink& sink() {
-  // Never destroyed: OpenMesh's stream is a static of its own library and may outlive any of ours.
+  // Never destroyed: OpenMesh's streams are statics of its own library and may outlive any of ours.
   static Sink* const installed = [] {
     Sink* s = new Sink;
     ::omerr().flush();
     ::omerr().rdbuf(s);
+    // OpenMesh's log and output streams are forwarded under a cap of their own, never collected (they
+    // also carry its readers' informational lines): its PLY reader's can_u_read printed "Unsupported
+    // keyword" on omlog without end on a bad format line (3.8M lines in 10 s, found by fuzzing).
+    static Sink* const log = new Sink;
+    ::omlog().flush();
+    ::omlog().rdbuf(log);
+    ::omout().flush();
+    ::omout().rdbuf(log);
     ++redirection_count;
     return s;
   }();
