@@ -4,6 +4,8 @@
 // note).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "estimators/reference_cache.h"
 #include "estimators/reparam/reparam.h"
 #include "estimators/reparam/reparam_tracer.h"
@@ -159,9 +161,10 @@ TEST(ReparamIntegration, ControlVariatesReduceVariance) {
   EXPECT_LT(stdev[1], 0.92 * stdev[0]);  // measured 0.84 and 0.82 for two seed sets
 }
 
-// Integrals that are constant in θ are evaluated in double (ReparamOptions::double_where_constant): the
-// images must be those of the all-Jet tracer, up to the rounding of Jet division (a · (1/b), not a / b),
-// for parameters that move the occluder, the receiver, the light or the camera.
+// Integrals that are constant in θ are evaluated in double where θ moves geometry only: the images must be
+// those of the all-Jet tracer, up to the rounding of Jet division (a · (1/b), not a / b), for parameters that
+// move the occluder, the receiver, the light or the camera. The all-Jet images are the same parameter's in a
+// request that also asks for a material's albedo, which turns the double evaluation off (a material moves).
 TEST(ReparamIntegration, IntegralsEvaluatedInDoubleChangeNothing) {
   const std::pair<const char*, const char*> cases[] = {{"shadow.json", "occluder.translate.x"},
                                                        {"shadow.json", "floor.rotate.x"},
@@ -172,9 +175,10 @@ TEST(ReparamIntegration, IntegralsEvaluatedInDoubleChangeNothing) {
     SCOPED_TRACE(std::string(scene_name) + " " + param_name);
     Scene scene = test::small_scene(scene_name, 24);
     const Parameter p = find_parameter(scene, param_name);
-    EstimatorOptions all_jet;
-    all_jet.reparam.double_where_constant = false;
-    const Estimate a = test::estimate(scene, "reparam", &p, 4, 3, all_jet);
+    const auto diffuse = std::find_if(scene.materials.begin(), scene.materials.end(),
+                                      [](const Material& m) { return m.type == MaterialType::kDiffuse; });
+    const Parameter albedo = find_parameter(scene, diffuse->name + ".albedo");
+    const Estimate a = test::estimate(scene, "reparam", std::vector<Parameter>{p, albedo}, 4, 3);
     const Estimate b = test::estimate(scene, "reparam", &p, 4, 3, EstimatorOptions{});
     const test::RenderAgreement d = test::render_agreement(a.primal, a.gradient(), b.primal, b.gradient());
     EXPECT_GT(d.gradient_peak, 0.01);  // a gradient to compare

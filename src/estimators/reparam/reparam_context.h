@@ -97,7 +97,7 @@ struct ReparamContext {
         opt(options),
         correction(correction),
         moves(moving_meshes(state)),
-        only_geometry_moves(options.double_where_constant && vg::only_geometry_moves(state)) {
+        only_geometry_moves(vg::only_geometry_moves(state)) {
     // Uniform area lights: their outline is a discontinuity of the emitter integral that the rotations do
     // not follow (light_border.h).
     if (opt.light_border)
@@ -187,7 +187,7 @@ struct ReparamContext {
   const ReparamOptions& opt;
   const HemisphereCorrection& correction;
   std::vector<char> moves;            ///< per mesh: whether the parameter moves it (moving_meshes)
-  bool only_geometry_moves;           ///< θ moves mesh vertices only, and double_where_constant
+  bool only_geometry_moves;           ///< θ moves mesh vertices only: integrals constant in θ go in double
   std::vector<EmitterPlane> planes;   ///< per emitter when emitter integrals are convolved, else empty
   std::vector<LightOutline> borders;  ///< the uniform area lights (with light_border)
 };

@@ -22,10 +22,6 @@ struct ReparamOptions {
   bool light_border = true;
   /// With emitter_convolution: shadow rays on a ring around the outer sample that only look for occluders.
   int emitter_search_rays = 6;
-  /// Evaluate in double the integrals that are constant in θ (their inputs carry no derivative and their
-  /// auxiliary rays met only meshes θ does not move): the same values without the Jet's derivative half. Off
-  /// only in the test that checks it changes nothing.
-  bool double_where_constant = true;
 };
 
 }  // namespace vg
