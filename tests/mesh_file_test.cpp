@@ -93,6 +93,23 @@ TEST(MeshFile, ObjCoordinateBeyondTheBoundIsNamed) {
       says(read_text("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), "line 2 has a non-finite"));
 }
 
+// Found by fuzz/mesh_reader_fuzz.cpp: an ASCII PLY whose face list count reads -1, on which OpenMesh's
+// reader ran for minutes appending vertex handles.
+TEST(MeshFile, PlyBodyThatDisagreesWithItsHeaderIsAnErrorAtOnce) {
+  const std::string path = std::string(VISGRAD_SOURCE_DIR) + "/tests/data/meshes/ply_list_count_negative.ply";
+  const Outcome o = read_text("count.ply", read_text_file(path));
+  EXPECT_TRUE(says(o, "line 24: a list count must be an integer in [0, 65536], not -1")) << o.message;
+  EXPECT_LT(o.seconds, 1.0);
+  const std::string header =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+      "end_header\n";
+  EXPECT_TRUE(says(read_text("short.ply", header + "0 0 0\n1 0 0\n0 1 0\n3 0 1\n"),
+                   "PLY body ends in face entry 0 of its 1"));
+  EXPECT_TRUE(says(read_text("word.ply", header + "0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n"),
+                   "line 11: 'zero' is not a number"));
+}
+
 // Found by fuzz/mesh_reader_fuzz.cpp: "f /1 2 3" made OpenMesh's OBJ reader fail an assertion, which aborted
 // the process (exit 134); "f !!!" was skipped without a word.
 TEST(MeshFile, ObjFaceCornersWithoutAVertexIndexAreNamed) {

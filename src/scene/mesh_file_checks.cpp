@@ -41,6 +41,12 @@ bool parse_number(const std::string& token, double& x) {
   return end != token.c_str() && *end == '\0';
 }
 
+std::string number_text(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
 // Bytes a PLY scalar type takes in a binary file; 0 for a name PLY does not define.
 int ply_type_size(const std::string& type) {
   static const std::map<std::string, int> sizes = {
@@ -58,15 +64,16 @@ struct PlyElement {
   std::string name;
   std::uintmax_t count = 0;
   std::uintmax_t min_bytes = 0;  // the fewest bytes one entry takes (binary), or properties (ASCII)
+  std::vector<bool> lists;       // per property: a list (a count, then that many values)
 };
 
 // Reads the header up to end_header; returns whether the body is ASCII, with the header's line count in
 // `lines`.
-bool check_ply_header(const std::string& path, std::ifstream& in, int& lines) {
+bool check_ply_header(const std::string& path, std::ifstream& in, int& lines,
+                      std::vector<PlyElement>& elements) {
   const std::uintmax_t size = std::filesystem::file_size(path);
   std::string line;
   bool ascii = false, has_format = false;
-  std::vector<PlyElement> elements;
   for (int n = 1;; ++n) {
     if (!std::getline(in, line)) fail(path, "PLY header has no end_header line (a truncated file?)");
     if (std::uintmax_t(in.tellg()) > kMaxPlyHeader)
@@ -121,6 +128,7 @@ bool check_ply_header(const std::string& path, std::ifstream& in, int& lines) {
       words >> name;
       if (name.empty()) fail(path, at + ": a property without a name");
       elements.back().min_bytes += ascii ? 1 : std::uintmax_t(bytes);
+      elements.back().lists.push_back(type == "list");
     } else {
       fail(path, at + " is not a PLY header line ('" + key.substr(0, 40) + "')");
     }
@@ -137,6 +145,53 @@ bool check_ply_header(const std::string& path, std::ifstream& in, int& lines) {
                      " entries, more than the " + std::to_string(body) + " bytes after its header can hold");
   }
   return ascii;
+}
+
+// An ASCII PLY body against its header: each element's entries, each property one number or a list (a
+// count, then that many numbers), every token a finite number. OpenMesh's reader went on after a count it
+// could not use, appending vertex handles for minutes (found by fuzzing).
+void check_ply_ascii_body(const std::string& path, std::ifstream& in, int first_line,
+                          const std::vector<PlyElement>& elements) {
+  std::string line;
+  std::vector<std::string> tokens;
+  size_t next_token = 0;
+  int n = first_line - 1;
+  // The next token and its line; false at the end of the file.
+  auto next = [&](std::string& t) {
+    while (next_token == tokens.size()) {
+      if (!std::getline(in, line)) return false;
+      ++n;
+      tokens.clear(), next_token = 0;
+      std::istringstream words(line);
+      for (std::string w; words >> w;) tokens.push_back(w);
+    }
+    t = tokens[next_token++];
+    return true;
+  };
+  auto number = [&](const std::string& what, std::uintmax_t entry, const PlyElement& e) {
+    std::string t;
+    if (!next(t))
+      fail(path, "PLY body ends in " + e.name + " entry " + std::to_string(entry) + " of its " +
+                     std::to_string(e.count) + " (" + what + " missing)");
+    double x;
+    if (non_finite_token(t)) fail(path, "line " + std::to_string(n) + " has a non-finite number");
+    if (!parse_number(t, x))
+      fail(path, "line " + std::to_string(n) + ": '" + t.substr(0, 40) + "' is not a number");
+    return x;
+  };
+  for (const PlyElement& e : elements)
+    for (std::uintmax_t entry = 0; entry < e.count; ++entry)
+      for (bool list : e.lists) {
+        if (!list) {
+          number("a value", entry, e);
+          continue;
+        }
+        const double count = number("a list's count", entry, e);
+        if (!(count >= 0) || count != std::floor(count) || count > 1 << 16)
+          fail(path, "line " + std::to_string(n) + ": a list count must be an integer in [0, 65536], not " +
+                         number_text(count));
+        for (int k = 0; k < int(count); ++k) number("a list's values", entry, e);
+      }
 }
 
 // The text of an OBJ or OFF file or of an ASCII PLY body: the first non-finite number, and (OBJ) the first
@@ -258,7 +313,9 @@ void check_mesh_file_text(const std::string& path) {
   if (first == "ply" || ext == ".ply") {
     in.seekg(0);
     int header_lines = 0;
-    if (check_ply_header(path, in, header_lines)) check_numbers(path, in, header_lines + 1, false);
+    std::vector<PlyElement> elements;
+    if (check_ply_header(path, in, header_lines, elements))
+      check_ply_ascii_body(path, in, header_lines + 1, elements);
     return;  // a binary body is not text
   }
   if (first.size() >= 3 && first.find("OFF") != std::string::npos && first.find("OFF") <= 3) {
