@@ -83,6 +83,14 @@ TEST(MeshFile, PlyHeaderLinesPlyDoesNotHaveAreNamed) {
   EXPECT_LT(v.seconds, 1.0);
   EXPECT_TRUE(says(read_text("k.ply", "ply\nformat ascii 1.0\nvertices 3\nend_header\n"),
                    "line 3 is not a PLY header line"));
+  // Found by fuzzing: on these OpenMesh's PLY reader looped for ever.
+  EXPECT_TRUE(says(read_text("o.ply",
+                             "ply\nformat ascii 1.0\nelement vertex 3\nobj_info \\loat property floa\x01\n"
+                             "end_header\n0 0 0\n"),
+                   "line 4 has a byte that is not text (1)"));
+  EXPECT_TRUE(
+      says(read_text("p.ply", "ply\nformat ascii 1.0\nelement vertex 3\nobj_info property x\nend_header\n"),
+           "line 4: obj_info holds the header keyword 'property'"));
 }
 
 // OpenMesh read 1e300 as a float and reported "Face contains invalid vertex index".

@@ -88,11 +88,26 @@ bool check_ply_header(const std::string& path, std::ifstream& in, int& lines,
       if (key != "ply") fail(path, at + " is not 'ply'");
       continue;
     }
+    // A header is text: OpenMesh's reader, meeting bytes it could not read, logged "Unsupported keyword"
+    // without end (found by fuzzing).
+    for (unsigned char c : line)
+      if (c < 0x20 && c != '\t')
+        fail(path, at + " has a byte that is not text (" + std::to_string(int(c)) + ")");
     if (key == "end_header") {
       lines = n;
       break;
     }
-    if (key.empty() || key == "comment" || key == "obj_info") continue;
+    if (key.empty() || key == "comment") continue;
+    if (key == "obj_info") {
+      // OpenMesh reads obj_info's words as header keywords: one of them there makes it read a property or an
+      // element that is not one (fuzzing found "obj_info \loat property floa…" looping for ever).
+      for (std::string w; words >> w;)
+        if (w == "ply" || w == "format" || w == "element" || w == "property" || w == "end_header" ||
+            w == "comment" || w == "obj_info")
+          fail(path,
+               at + ": obj_info holds the header keyword '" + w + "', which the reader would take as one");
+      continue;
+    }
     if (key == "format") {
       std::string format, version, extra;
       words >> format >> version >> extra;
