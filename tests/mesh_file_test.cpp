@@ -164,6 +164,11 @@ TEST(MeshFile, OffWhoseLinesAreNotWhatItsCountsSayIsAnErrorAtOnce) {
   EXPECT_TRUE(says(read_text("few.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
                    "vertex index 7 is not one of the 3 vertices"));
   EXPECT_TRUE(says(read_text("huge.off", "OFF\n1000000000 1 0\n0 0 0\n"), "declares 1000000000 vertices"));
+  // Found by fuzzing: OpenMesh read "OFF\x7f0 -0 0." its own way and reserved 49 GB.
+  EXPECT_TRUE(says(read_text("glued.off", std::string("OFF\x7f"
+                                                      "0 -0 0.\n") +
+                                              std::string(64, '\0')),
+                   "is not an OFF keyword"));
   EXPECT_EQ(read_text("ok.off", "OFF\n3 1 0\n\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").message, "(read)");
   // OpenMesh reads no comment after the keyword (it spent 3.6 s on this one and found no faces).
   EXPECT_TRUE(says(read_text("comment.off", "OFF\n# a comment\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"),

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -267,6 +268,10 @@ void check_off(const std::string& path, std::ifstream& in, const std::string& ke
   std::istringstream first(keyword_line);
   std::string keyword;
   first >> keyword;
+  // [ST][C][N][4][n]OFF, the keywords OpenMesh's reader knows; anything glued to them it reads its own way
+  // (fuzzing found "OFF\x7f0 …", on which it reserved 49 GB).
+  if (!std::regex_match(keyword, std::regex("(ST)?C?N?4?n?OFF")))
+    fail(path, "line 1: '" + keyword.substr(0, 40) + "' is not an OFF keyword ([ST][C][N][4][n]OFF)");
   for (std::string t; first >> t;) words.push_back(t);
   const bool binary = !words.empty() && lower(words[0]) == "binary";
   if (binary) words.erase(words.begin());
@@ -333,7 +338,7 @@ void check_mesh_file_text(const std::string& path) {
       check_ply_ascii_body(path, in, header_lines + 1, elements);
     return;  // a binary body is not text
   }
-  if (first.size() >= 3 && first.find("OFF") != std::string::npos && first.find("OFF") <= 3) {
+  if (ext == ".off" || (first.find("OFF") != std::string::npos && first.find("OFF") <= 3)) {
     check_off(path, in,
               first);  // "OFF", "COFF", "NOFF", "STOFF", "4OFF", "OFF BINARY", counts maybe after it
     return;
