@@ -91,6 +91,11 @@ TEST(MeshFile, PlyHeaderLinesPlyDoesNotHaveAreNamed) {
   EXPECT_TRUE(
       says(read_text("p.ply", "ply\nformat ascii 1.0\nelement vertex 3\nobj_info property x\nend_header\n"),
            "line 4: obj_info holds the header keyword 'property'"));
+  EXPECT_TRUE(says(read_text("c.ply", "ply\nformat ascii 1.0\nelement vertex .0\nend_header\n"),
+                   "line 3: expected 'element NAME COUNT', COUNT in digits"));
+  EXPECT_TRUE(
+      says(read_text("x.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x y\nend_header\n"),
+           "line 4: a property line ends after its name"));
 }
 
 // OpenMesh read 1e300 as a float and reported "Face contains invalid vertex index".

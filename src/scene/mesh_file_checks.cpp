@@ -119,12 +119,13 @@ bool check_ply_header(const std::string& path, std::ifstream& in, int& lines,
       ascii = format == "ascii", has_format = true;
     } else if (key == "element") {
       PlyElement e;
-      std::string count;
-      words >> e.name >> count;
-      double c;
-      if (e.name.empty() || !parse_number(count, c) || !(c >= 0) || c != double(std::uintmax_t(c)))
-        fail(path, at + ": 'element' needs a name and a count");
-      e.count = std::uintmax_t(c);
+      std::string count, extra;
+      words >> e.name >> count >> extra;
+      // Digits only: OpenMesh's reader looped on a count of ".0" (found by fuzzing).
+      if (e.name.empty() || count.empty() || count.size() > 18 || !extra.empty() ||
+          count.find_first_not_of("0123456789") != std::string::npos)
+        fail(path, at + ": expected 'element NAME COUNT', COUNT in digits");
+      e.count = std::stoull(count);
       elements.push_back(e);
     } else if (key == "property") {
       if (elements.empty()) fail(path, at + ": a property before any element");
@@ -141,8 +142,10 @@ bool check_ply_header(const std::string& path, std::ifstream& in, int& lines,
         bytes = ply_type_size(type);
         if (!bytes) fail(path, at + ": unknown property type '" + type + "'");
       }
-      words >> name;
+      std::string extra;
+      words >> name >> extra;
       if (name.empty()) fail(path, at + ": a property without a name");
+      if (!extra.empty()) fail(path, at + ": a property line ends after its name");
       elements.back().min_bytes += ascii ? 1 : std::uintmax_t(bytes);
       elements.back().lists.push_back(type == "list");
     } else {
