@@ -42,9 +42,13 @@ bool parse_number(const std::string& token, double& x) {
   return end != token.c_str() && *end == '\0';
 }
 
+// Integers as integers (1000000000, not 1e+09), others as the shortest %g.
 std::string number_text(double x) {
   std::ostringstream s;
-  s << x;
+  if (x == std::floor(x) && std::abs(x) < 1e15)
+    s << (long long)x;
+  else
+    s << x;
   return s.str();
 }
 
@@ -284,13 +288,14 @@ void check_off(const std::string& path, std::ifstream& in, const std::string& ke
     if (words.size() < 2 || !parse_number(words[i], counts[i]) || !(counts[i] >= 0) ||
         counts[i] != std::floor(counts[i]))
       fail(path, "line " + std::to_string(n) + ": expected the vertex and face counts of an OFF file");
-  const std::uintmax_t nv = std::uintmax_t(counts[0]), nf = std::uintmax_t(counts[1]);
   // Each vertex takes at least three numbers and each face four (binary: 12 and 16 bytes; text: a digit and a
-  // separator each).
-  const std::uintmax_t per_vertex = binary ? 12 : 6, per_face = binary ? 16 : 8;
-  if (nv > size / per_vertex || nf > size / per_face)
-    fail(path, "OFF file declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
+  // separator each). Compared as numbers first: a count beyond any integer type is a count the file cannot
+  // hold.
+  const double per_vertex = binary ? 12 : 6, per_face = binary ? 16 : 8;
+  if (counts[0] * per_vertex > double(size) || counts[1] * per_face > double(size))
+    fail(path, "OFF file declares " + number_text(counts[0]) + " vertices and " + number_text(counts[1]) +
                    " faces, more than its " + std::to_string(size) + " bytes can hold");
+  const std::uintmax_t nv = std::uintmax_t(counts[0]), nf = std::uintmax_t(counts[1]);
   if (binary) return;
   auto numbers = [&](size_t from) {
     for (size_t i = from; i < words.size(); ++i) {
