@@ -169,6 +169,9 @@ TEST(MeshFile, OffWhoseLinesAreNotWhatItsCountsSayIsAnErrorAtOnce) {
   EXPECT_TRUE(says(read_text("few.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n"),
                    "vertex index 7 is not one of the 3 vertices"));
   EXPECT_TRUE(says(read_text("huge.off", "OFF\n1000000000 1 0\n0 0 0\n"), "declares 1000000000 vertices"));
+  // Found by fuzzing: OpenMesh took the counts from the line after "OFF\r28 9 38 0" (the first vertex: −1).
+  EXPECT_TRUE(
+      says(read_text("cr.off", "OFF\r28 9 38 0\n-1 -1 0\n"), "the OFF keyword stands alone on its line"));
   // Found by fuzzing (UBSan): a count beyond any integer type was converted to one.
   EXPECT_TRUE(says(read_text("vast.off", "OFF\n29 44444444444444444444438 0\n0 0 0\n"),
                    "declares 29 vertices and 4.44444e+22"));

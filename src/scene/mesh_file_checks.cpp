@@ -282,7 +282,12 @@ void check_off(const std::string& path, std::ifstream& in, const std::string& ke
   for (std::string t; first >> t;) words.push_back(t);
   const bool binary = !words.empty() && lower(words[0]) == "binary";
   if (binary) words.erase(words.begin());
-  if (words.empty() && !next(words)) fail(path, "OFF file has no vertex and face counts");
+  // OpenMesh's reader takes the counts from the next line only: on "OFF\r28 9 38 0" it read the first vertex
+  // as counts and reserved memory for −1 vertices (found by fuzzing); "OFF 3 1 0" gave it no faces.
+  if (!words.empty())
+    fail(path, "line 1: the OFF keyword stands alone on its line (the counts go on the next), not '" +
+                   keyword_line.substr(0, 40) + "'");
+  if (!next(words)) fail(path, "OFF file has no vertex and face counts");
   double counts[2];
   for (int i = 0; i < 2; ++i)
     if (words.size() < 2 || !parse_number(words[i], counts[i]) || !(counts[i] >= 0) ||
