@@ -114,7 +114,10 @@ Settings settings_of(const Scene& scene, const py::dict& options, std::optional<
   if (threads < 0 || threads > 1024) throw py::value_error("threads: must be between 0 (all cores) and 1024");
   s.tiles.threads = threads;
   s.tiles.progress = progress;
-  if (fd_eps) s.options.fd_eps = *fd_eps;
+  if (fd_eps) {
+    if (!(*fd_eps > 0)) throw py::value_error("fd_eps: must be positive");
+    s.options.fd_eps = *fd_eps;
+  }
   for (const auto& [key, value] : options) {
     const std::string name = py::str(key);
     if (name == "fd_eps") {  // render's fd step (compare has its own argument)

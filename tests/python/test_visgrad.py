@@ -213,6 +213,10 @@ def test_docstrings_list_every_option_and_params_are_named_tuples():
         visgrad.render(s, estimator="reparam", params=[PARAM], options={"kappa": 0.5})
     with pytest.raises(ValueError, match="is a flag"):
         visgrad.render(s, estimator="reparam", params=[PARAM], options={"no_cv": 1})
+    with pytest.raises(ValueError, match="fd_eps: must be positive"):
+        visgrad.compare(s, params=[PARAM], estimators=["fd"], fd_eps=-0.1)
+    with pytest.raises(ValueError, match="spp: must be between"):
+        visgrad.render(s, params=[PARAM], spp=0)
 
 
 def test_compare_caches_references_only_where_asked(tmp_path, monkeypatch):
