@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/number_text.h"
+
 namespace vg {
 
 namespace {
@@ -60,16 +62,6 @@ std::vector<OptionSpec> make_table() {
        "hierarchy",
        [](EstimatorOptions& o) { o.edge.hierarchy = false; });
   return t;
-}
-
-// Integers as integers (1048576, not 1.04858e+06), others as the shortest %g.
-std::string number_text(double v) {
-  std::ostringstream s;
-  if (v == std::floor(v) && std::abs(v) < 1e15)
-    s << (long long)v;
-  else
-    s << v;
-  return s.str();
 }
 
 }  // namespace

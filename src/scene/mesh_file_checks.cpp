@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/number_text.h"
 #include "scene/coordinate_bound.h"
 
 namespace vg {
@@ -40,16 +41,6 @@ bool parse_number(const std::string& token, double& x) {
   char* end = nullptr;
   x = std::strtod(token.c_str(), &end);
   return end != token.c_str() && *end == '\0';
-}
-
-// Integers as integers (1000000000, not 1e+09), others as the shortest %g.
-std::string number_text(double x) {
-  std::ostringstream s;
-  if (x == std::floor(x) && std::abs(x) < 1e15)
-    s << (long long)x;
-  else
-    s << x;
-  return s.str();
 }
 
 // Bytes a PLY scalar type takes in a binary file; 0 for a name PLY does not define.
