@@ -1,9 +1,9 @@
 #include "cli/cli_common.h"
 
-#include <cstdlib>
 #include <filesystem>
 #include <stdexcept>
 
+#include "core/number_text.h"
 #include "estimators/option_table.h"
 #include "scene/scene_loader.h"
 
@@ -48,9 +48,8 @@ EstimatorOptions estimator_options(const CommonOptions& o) {
   e.fd_eps = o.fd_eps;
   for (const auto& [name, text] : o.numbers) {
     if (text.empty()) continue;  // not given
-    char* end = nullptr;
-    const double value = std::strtod(text.c_str(), &end);
-    if (end == text.c_str() || *end != '\0')
+    double value;
+    if (!parse_number(text, value))
       throw std::invalid_argument("--" + name + ": '" + text + "' is not a number");
     set_estimator_option(e, *find_estimator_option(name), value);
   }

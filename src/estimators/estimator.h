@@ -1,6 +1,7 @@
 #pragma once
 // The estimator interface: one call renders the primal image and (for differentiating estimators) the
-// gradient image of one parameter. Runtime polymorphism here, templates in the hot loop (docs/design.md § Estimators).
+// gradient image of one parameter. Runtime polymorphism here, templates in the hot loop (docs/design.md §
+// Estimators).
 #include <memory>
 #include <span>
 #include <stdexcept>
@@ -71,10 +72,10 @@ class Estimator {
 /// Throws Unsupported("<estimator>: emitter 'X' is a point light; <why>") for the scene's first point light.
 void refuse_point_lights(const Scene& scene, const std::string& estimator, const std::string& why);
 
-/// "<estimator>: emitter 'X' is a uniform area light…" for what goes wrong with each uniform area light: where
-/// the scene has a surface to shadow, the reparameterized emitter integrals follow occluders and the light's
-/// hard border breaks their smooth-emitter assumption; for reparam, where a vertex of the light is in the
-/// frame, the pixel integral's faults on an outline seen directly.
+/// "<estimator>: emitter 'X' is a uniform area light…" for what goes wrong with each uniform area light:
+/// where the scene has a surface to shadow, the reparameterized emitter integrals follow occluders and the
+/// light's hard border breaks their smooth-emitter assumption; for reparam, where a vertex of the light is in
+/// the frame, the pixel integral's faults on an outline seen directly.
 std::vector<std::string> uniform_area_light_warnings(const Scene& scene, const std::string& estimator);
 
 /// The Estimate of params[first, first + count) from one pass that carried their derivatives as components

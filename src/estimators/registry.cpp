@@ -78,7 +78,7 @@ std::vector<std::string> uniform_area_light_warnings(const Scene& scene, const s
   std::vector<std::string> out;
   bool reflects = false;  // a surface that can show a light's shadow
   for (const Mesh& m : scene.meshes) reflects |= m.material >= 0;
-  const CameraState<double> camera = lift<double>(scene).camera;
+  const CameraState<double> camera = camera_basis(scene.camera);
   for (const auto& e : scene.emitters) {
     if (e.type != EmitterType::kArea) continue;
     const std::string light = estimator + ": emitter '" + e.name + "' is a uniform area light";

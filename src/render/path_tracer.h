@@ -1,7 +1,7 @@
 #pragma once
-// The path tracer, written once and templated on the scalar type T (docs/design.md § Three path loops). Next-event estimation and
-// BSDF sampling combined with multiple importance sampling (power heuristic); every pdf and MIS weight is
-// computed in T on the same path so the weights sum to one at every θ, not only at θ₀.
+// The path tracer, written once and templated on the scalar type T (docs/design.md § Three path loops).
+// Next-event estimation and BSDF sampling combined with multiple importance sampling (power heuristic); every
+// pdf and MIS weight is computed in T on the same path so the weights sum to one at every θ, not only at θ₀.
 //
 // Up to kBatch paths (samples of one pixel) advance together, one segment at a time, so that each segment's
 // rays and shadow rays are one Embree packet (Accel::intersect / occluded on arrays): four incoherent rays

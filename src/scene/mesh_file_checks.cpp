@@ -36,13 +36,6 @@ bool non_finite_token(const std::string& token) {
   return t.compare(start, 3, "nan") == 0 || t.compare(start, 3, "inf") == 0;
 }
 
-// The whole token as a number, or false.
-bool parse_number(const std::string& token, double& x) {
-  char* end = nullptr;
-  x = std::strtod(token.c_str(), &end);
-  return end != token.c_str() && *end == '\0';
-}
-
 // Bytes a PLY scalar type takes in a binary file; 0 for a name PLY does not define.
 int ply_type_size(const std::string& type) {
   static const std::map<std::string, int> sizes = {
