@@ -12,8 +12,8 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <sstream>
 
+#include "core/number_text.h"
 #include "core/parallel_tiles.h"
 #include "estimators/option_table.h"
 #include "experiment/compare_run.h"
@@ -92,9 +92,9 @@ std::string options_doc() {
     std::string kind = spec.kind == OptionSpec::Kind::kFlag  ? "bool"
                        : spec.kind == OptionSpec::Kind::kInt ? "int"
                                                              : "float";
-    std::ostringstream range;
-    if (spec.kind != OptionSpec::Kind::kFlag) range << ", " << spec.lo << "–" << spec.hi;
-    doc += "      " + spec.key() + " (" + kind + range.str() + ", default " + spec.default_text + "; " +
+    const std::string range =
+        spec.kind == OptionSpec::Kind::kFlag ? "" : ", " + number_text(spec.lo) + "–" + number_text(spec.hi);
+    doc += "      " + spec.key() + " (" + kind + range + ", default " + spec.default_text + "; " +
            spec.estimators + "): " + spec.help + "\n";
   }
   return doc;
@@ -114,17 +114,18 @@ Settings settings_of(const Scene& scene, const py::dict& options, std::optional<
   if (threads < 0 || threads > 1024) throw py::value_error("threads: must be between 0 (all cores) and 1024");
   s.tiles.threads = threads;
   s.tiles.progress = progress;
-  if (fd_eps) {
-    if (!(*fd_eps > 0)) throw py::value_error("fd_eps: must be positive");
-    s.options.fd_eps = *fd_eps;
-  }
+  // compare's fd_eps argument, or render's fd_eps option: one check.
+  auto set_fd_eps = [&](double h) {
+    if (!(h > 0)) throw py::value_error("fd_eps: must be positive");
+    s.options.fd_eps = h;
+  };
+  if (fd_eps) set_fd_eps(*fd_eps);
   for (const auto& [key, value] : options) {
     const std::string name = py::str(key);
     if (name == "fd_eps") {  // render's fd step (compare has its own argument)
       if (!py::isinstance<py::float_>(value) && !py::isinstance<py::int_>(value))
         throw py::value_error("options: 'fd_eps' is a number");
-      s.options.fd_eps = value.cast<double>();
-      if (!(s.options.fd_eps > 0)) throw py::value_error("--fd-eps: must be positive");
+      set_fd_eps(value.cast<double>());
       continue;
     }
     const OptionSpec* spec = find_estimator_option(name);
