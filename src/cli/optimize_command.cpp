@@ -166,8 +166,9 @@ void run_optimize(const OptimizeOptions& o) {
                                  render_for_fit(problem, at_x));
     };
     const Solver solve = [&](const FitProblem& p, int iterations, const FitObserver& obs) {
-      return spec.solver == "adam" ? fit_adam(p, iterations, spec.learning_rate, obs)
-                                   : fit_levenberg_marquardt(p, iterations, obs);
+      if (spec.solver == "adam") return fit_adam(p, iterations, spec.learning_rate, obs);
+      if (spec.solver == "lbfgs") return fit_lbfgs(p, iterations, obs);
+      return fit_levenberg_marquardt(p, iterations, obs);
     };
     Outcome oc{name, {}, {}, {}, {}, {}, {}};
     if (surface) {

@@ -1,11 +1,17 @@
 // visgrad render SCENE [--estimator NAME] [--param P,...] ...: primal image and a gradient image per
-// parameter.
+// parameter; with --adjoint A.exr or --target T.exr, the gradient of one loss for every parameter
+// (gradient.csv) from one adjoint pass.
+#include <algorithm>
 #include <cstdio>
+#include <map>
+#include <optional>
+#include <stdexcept>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "cli/cli_common.h"
 #include "core/atomic_file.h"
+#include "core/image.h"
 #include "scene/parameters.h"
 
 namespace vg::cli {
@@ -16,7 +22,35 @@ struct RenderOptions {
   CommonOptions common;
   std::string estimator;
   std::string param;
+  std::string adjoint, target;  ///< the adjoint request: ∂L/∂I, or the target of the L2 loss
 };
+
+// An image given on the command line, with the option's name in any error.
+Image read_input_image(const std::string& option, const std::string& path) {
+  try {
+    return read_exr(path);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(option + " " + path + ": not an image visgrad can read (" + e.what() + ")");
+  }
+}
+
+// gradient.csv: param,value in `visgrad params` order.
+void write_gradient_csv(const Scene& scene, const std::vector<Parameter>& params, const std::vector<double>& g,
+                        const std::string& path) {
+  std::map<std::string, size_t> order;
+  for (const Parameter& p : list_parameters(scene)) order.emplace(p.name, order.size());
+  std::vector<size_t> rows(params.size());
+  for (size_t k = 0; k < rows.size(); ++k) rows[k] = k;
+  std::sort(rows.begin(), rows.end(),
+            [&](size_t a, size_t b) { return order.at(params[a].name) < order.at(params[b].name); });
+  std::string text = "param,value\n";
+  char value[64];
+  for (size_t k : rows) {
+    std::snprintf(value, sizeof value, "%.17g", g[k]);
+    text += params[k].name + "," + value + "\n";
+  }
+  write_text_file(path, text);
+}
 
 void run_render(const RenderOptions& o) {
   // Check every input before anything is written.
@@ -37,16 +71,52 @@ void run_render(const RenderOptions& o) {
   req.seed = o.common.seed;
   req.tiles = tile_options(o.common);
   req.options = estimator_options(o.common);
-  Estimate e = run_estimator(est, req);
+  const bool adjoint = !o.adjoint.empty() || !o.target.empty();
+  if (adjoint && params.empty()) throw std::runtime_error("--adjoint and --target need --param");
+  Image adjoint_image, target;
+  if (!o.adjoint.empty()) {
+    adjoint_image = read_input_image("--adjoint", o.adjoint);
+    try {
+      check_adjoint(scene, adjoint_image);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("--adjoint " + o.adjoint + ": " + e.what());
+    }
+    req.adjoint = &adjoint_image;
+  }
+  std::optional<double> loss;
+  Estimate e;
+  if (!o.target.empty()) {
+    target = read_input_image("--target", o.target);
+    loss.emplace();
+    try {
+      e = run_loss_gradient(est, req, target, *loss);
+    } catch (const Unsupported&) {
+      throw;
+    } catch (const std::runtime_error& err) {
+      const std::string what = err.what();
+      if (what.rfind("the target", 0) == 0) throw std::runtime_error("--target " + o.target + ": " + what);
+      throw;
+    }
+  } else {
+    e = run_estimator(est, req);
+  }
 
   make_output_dir(o.common.out);
   namespace fs = std::filesystem;
   const fs::path dir(o.common.out);
   write_exr(e.primal, (dir / "primal.exr").string());
   write_png_radiance(e.primal, (dir / "primal.png").string());
-  // One parameter: grad.exr / grad.png; several: grad_<param>.exr / .png each.
+  // One parameter: grad.exr / grad.png; several: grad_<param>.exr / .png each; an adjoint request: no
+  // images, gradient.csv.
   nlohmann::json names = nlohmann::json::array(), per_param = nlohmann::json::object();
-  for (size_t k = 0; k < params.size(); ++k) {
+  if (adjoint) {
+    write_gradient_csv(scene, params, e.adjoint_gradient, (dir / "gradient.csv").string());
+    for (size_t k = 0; k < params.size(); ++k) {
+      names.push_back(params[k].name);
+      per_param[params[k].name] = e.nonfinite[k];
+    }
+  }
+  for (size_t k = 0; k < params.size() && !adjoint; ++k) {
     const std::string stem = params.size() == 1 ? "grad" : "grad_" + params[k].name;
     write_exr(e.gradients[k], (dir / (stem + ".exr")).string());
     write_png_gradient(e.gradients[k], (dir / (stem + ".png")).string());
@@ -70,6 +140,9 @@ void run_render(const RenderOptions& o) {
       {"peak_rss_mb", peak_rss_mb()},
       {"nonfinite", e.nonfinite_total()},
       {"nonfinite_per_param", per_param}};
+  if (adjoint) run["adjoint"] = o.adjoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.adjoint);
+  if (adjoint) run["target"] = o.target.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.target);
+  if (loss) run["loss"] = *loss;
   write_text_file((dir / "run.json").string(), run.dump(2) + "\n");
   if (!o.common.quiet)
     std::fprintf(stderr, "%s: %.3f s, %.3g rays/s, %llu non-finite, wrote %s\n", est_name.c_str(), e.time_s,
@@ -89,6 +162,12 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--param", o.param,
                   "parameters to differentiate, comma-separated, each a name or a shell-style glob such as "
                   "'*.translate.*' (see 'visgrad params SCENE')");
+  auto* adjoint = cmd->add_option("--adjoint", o.adjoint,
+                                  "EXR of dL/dI (the image's size, RGB): write gradient.csv, the gradient of L for "
+                                  "every --param, from one adjoint pass, instead of gradient images");
+  cmd->add_option("--target", o.target,
+                  "EXR target T: as --adjoint for the L2 loss |I - T|^2 / (W H 3) (run.json gives the loss)")
+      ->excludes(adjoint);
   cmd->callback([] { run_render(o); });
 }
 

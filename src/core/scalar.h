@@ -3,10 +3,14 @@
 // ceres::Jet<double, N> for forward-mode derivatives (docs/design.md § The scalar type).
 #include <ceres/jet.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+
+#include "core/sparse_scalar.h"
 
 namespace vg {
 
@@ -40,7 +44,11 @@ struct is_jet<ceres::Jet<double, N>> : std::true_type {};
 template <class T>
 inline constexpr bool is_jet_v = is_jet<T>::value;
 
-// Number of derivative components carried by T (0 for double).
+/// Whether T is the adjoint pass's sparse dual (core/sparse_scalar.h).
+template <class T>
+inline constexpr bool is_sparse_v = std::is_same_v<T, Sparse>;
+
+// Number of derivative components carried by T (0 for double; Sparse has no fixed number: see its partials).
 template <class T>
 struct derivative_count : std::integral_constant<int, 0> {};
 template <int N>
@@ -53,8 +61,15 @@ inline double value(const ceres::Jet<double, N>& x) {
   return x.a;
 }
 
+inline double value(const Sparse& x) { return x.a; }
+
 /// Derivative component k (0 for double).
 inline double derivative(double, int) { return 0.0; }
+inline double derivative(const Sparse& x, int k) {
+  auto it = std::lower_bound(x.v.begin(), x.v.end(), uint32_t(k),
+                             [](const Partial& p, uint32_t i) { return p.index < i; });
+  return it != x.v.end() && it->index == uint32_t(k) ? it->d : 0.0;
+}
 template <int N>
 inline double derivative(const ceres::Jet<double, N>& x, int k) {
   return x.v[k];
@@ -69,7 +84,7 @@ inline T detach(const T& x) {
 /// A scalar that is θ itself in derivative slot k (for T = double: just the value).
 template <class T>
 inline T seed_variable(double v, int k) {
-  if constexpr (is_jet_v<T>)
+  if constexpr (is_jet_v<T> || is_sparse_v<T>)
     return T(v, k);
   else
     return T(v);
@@ -84,8 +99,26 @@ inline bool has_derivative(const ceres::Jet<double, N>& x) {
   return false;
 }
 
+inline bool has_derivative(const Sparse& x) {
+  for (const Partial& p : x.v)
+    if (p.d != 0) return true;
+  return false;
+}
+
+/// x's derivative with value zero: what θ adds to x to first order.
+template <class T>
+inline T tangent(const T& x) {
+  return x - value(x);
+}
+
 /// True when the value and every derivative are finite.
 inline bool all_finite(double x) { return std::isfinite(x); }
+inline bool all_finite(const Sparse& x) {
+  if (!std::isfinite(x.a)) return false;
+  for (const Partial& p : x.v)
+    if (!std::isfinite(p.d)) return false;
+  return true;
+}
 template <int N>
 inline bool all_finite(const ceres::Jet<double, N>& x) {
   if (!std::isfinite(x.a)) return false;

@@ -31,11 +31,17 @@ struct EstimateRequest {
   uint64_t seed = 0;
   TileOptions tiles;
   EstimatorOptions options;
+  /// The adjoint request (docs/design.md § Adjoint gradients): with A = ∂L/∂I (the camera's size, RGB) given,
+  /// run returns g_k = Σ_pixels A · ∂I/∂θ_k for every parameter (Estimate::adjoint_gradient) from one pass,
+  /// and no gradient images.
+  const Image* adjoint = nullptr;
 };
 
 struct Estimate {
   Image primal;
-  std::vector<Image> gradients;  ///< d(pixel)/dθ_k, RGB, one per requested parameter
+  std::vector<Image> gradients;  ///< d(pixel)/dθ_k, RGB, one per requested parameter (none for an adjoint)
+  /// An adjoint request's Σ_pixels A · d(pixel)/dθ_k, one per requested parameter.
+  std::vector<double> adjoint_gradient;
   uint64_t rays = 0;
   /// Samples dropped from parameter k's gradient as non-finite (samples whose value was not finite count
   /// for every parameter); without parameters, one entry: the primal's.
@@ -85,6 +91,14 @@ std::vector<std::string> uniform_area_light_warnings(const Scene& scene, const s
 void add_pass(Estimate& e, RenderOutput&& out, size_t first, size_t count);
 /// An empty Estimate for k parameters: k gradient slots, k non-finite counts (one without parameters).
 Estimate estimate_for(size_t k);
+/// The Estimate of an adjoint pass over k parameters (render_image's output with T = Sparse): the primal,
+/// the gradient, the non-finite counts, the rays.
+Estimate estimate_from_adjoint(RenderOutput&& out, size_t k);
+/// Adds an adjoint pass's gradient, non-finite counts and rays into e (a boundary term onto an interior one).
+void add_adjoint(Estimate& e, const RenderOutput& out);
+/// Throws std::runtime_error naming what is wrong when `adjoint` cannot be the adjoint of scene's image
+/// (its size, its values).
+void check_adjoint(const Scene& scene, const Image& adjoint);
 
 /// Every estimator, in a fixed order (the explicit registry).
 const std::vector<std::unique_ptr<Estimator>>& estimator_registry();
@@ -99,6 +113,11 @@ void print_warnings(const Estimator& estimator, const Scene& scene);
 /// list them (`list_hint`).
 const Estimator& render_estimator(const std::string& name, bool has_params, const std::string& param_word,
                                   const std::string& list_hint);
+/// The gradient of the L2 loss against `target` (the camera's size; std::runtime_error naming what is wrong
+/// otherwise) for request's parameters: renders the primal with the path tracer (request's spp and seed),
+/// forms the loss's adjoint, and runs the estimator's adjoint pass with it. time_s covers both.
+Estimate run_loss_gradient(const Estimator& estimator, EstimateRequest request, const Image& target,
+                           double& loss);
 /// check_supported, then run, timing the call.
 Estimate run_estimator(const Estimator& estimator, const EstimateRequest& request);
 

@@ -37,11 +37,23 @@ Estimate HybridEstimator::run(const EstimateRequest& r) const {
                        });
   // The pixel integral's boundary term, exactly as the edge estimator computes it (same samples for a seed).
   if (!opt.primary) return e;
+  const int primary_spp = opt.primary_spp > 0 ? opt.primary_spp : r.spp;
+  if (r.adjoint) {
+    with_adjoint_pass(scene, r.params, *r.adjoint, r.tiles, "hybrid primary edges ",
+                      [&](const auto& state, const AdjointTarget& target, const TileOptions& tiles) {
+                        RenderOutput edges;
+                        edges.gradient.assign(r.params.size(), 0.0);
+                        const AdjointSink sink{target, &edges.gradient};
+                        add_primary_boundary(scene, *set, state, *state0, accel, primary_spp, r.seed, tiles, {},
+                                             edges.stats, &sink);
+                        add_adjoint(e, edges);
+                      });
+    return e;
+  }
   for_each_seeded_pass(scene, r.params, r.tiles, "hybrid primary edges ",
                        [&](const auto& state, const ParamPass& pass, const TileOptions& tiles) {
                          RenderStats stats;
-                         add_primary_boundary(scene, *set, state, *state0, accel,
-                                              opt.primary_spp > 0 ? opt.primary_spp : r.spp, r.seed, tiles,
+                         add_primary_boundary(scene, *set, state, *state0, accel, primary_spp, r.seed, tiles,
                                               std::span<Image>(e.gradients).subspan(pass.first, pass.count),
                                               stats);
                          e.rays += stats.rays;

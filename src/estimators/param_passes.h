@@ -10,6 +10,7 @@
 
 #include "core/parallel_tiles.h"
 #include "core/scalar.h"
+#include "render/adjoint.h"
 #include "scene/parameters.h"
 
 namespace vg {
@@ -64,6 +65,19 @@ void for_each_seeded_pass(const Scene& scene, std::span<const Parameter> params,
     labelled.label = label + params_label(in_pass);
     f(state, pass, labelled);
   });
+}
+
+/// The adjoint request's one pass (docs/design.md § Adjoint gradients): f(state, target, tiles) with the θ₀
+/// scene carrying every parameter of `params` in its own slot (a SceneState<Sparse>), what the pass contracts
+/// its samples with, and the tile options labelled.
+template <class F>
+decltype(auto) with_adjoint_pass(const Scene& scene, std::span<const Parameter> params, const Image& adjoint,
+                                 const TileOptions& tiles, const std::string& label, F&& f) {
+  const SceneState<Sparse> state = scene_state_seeded<Sparse>(scene, params);
+  const AdjointTarget target{&adjoint, params.size()};
+  TileOptions labelled = tiles;
+  labelled.label = label + "adjoint of " + std::to_string(params.size()) + " parameters";
+  return f(state, target, labelled);
 }
 
 }  // namespace vg

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -10,6 +11,7 @@
 #include "estimators/naive.h"
 #include "estimators/primal_only.h"
 #include "estimators/reparam/reparam.h"
+#include "render/adjoint.h"
 #include "render/camera.h"
 
 namespace vg {
@@ -112,6 +114,37 @@ Estimate estimate_for(size_t k) {
   return e;
 }
 
+Estimate estimate_from_adjoint(RenderOutput&& out, size_t k) {
+  Estimate e = estimate_for(0);
+  e.nonfinite.assign(std::max<size_t>(k, 1), 0);
+  e.adjoint_gradient.assign(k, 0.0);
+  e.primal = std::move(out.primal);
+  if (k == 0) e.nonfinite[0] = out.stats.nonfinite;
+  add_adjoint(e, out);
+  return e;
+}
+
+void add_adjoint(Estimate& e, const RenderOutput& out) {
+  for (size_t k = 0; k < e.adjoint_gradient.size(); ++k) {
+    if (k < out.gradient.size()) e.adjoint_gradient[k] += out.gradient[k];
+    e.nonfinite[k] += out.stats.nonfinite_of(int(k));
+  }
+  e.rays += out.stats.rays;
+}
+
+void check_adjoint(const Scene& scene, const Image& adjoint) {
+  if (adjoint.width() != scene.camera.width || adjoint.height() != scene.camera.height)
+    throw std::runtime_error("the adjoint is " + std::to_string(adjoint.width()) + "x" +
+                             std::to_string(adjoint.height()) + " but the scene's image is " +
+                             std::to_string(scene.camera.width) + "x" + std::to_string(scene.camera.height));
+  const std::vector<double>& v = adjoint.values();
+  for (size_t i = 0; i < v.size(); ++i)
+    if (!std::isfinite(v[i]))
+      throw std::runtime_error("the adjoint has a non-finite value at pixel (" +
+                               std::to_string(i / 3 % adjoint.width()) + ", " +
+                               std::to_string(i / 3 / adjoint.width()) + ")");
+}
+
 void add_pass(Estimate& e, RenderOutput&& out, size_t first, size_t count) {
   if (e.primal.empty()) e.primal = std::move(out.primal);
   for (size_t k = 0; k < count; ++k) {
@@ -126,10 +159,34 @@ Estimate run_estimator(const Estimator& estimator, const EstimateRequest& reques
   if (estimator.differentiates() && request.params.empty())
     throw std::runtime_error("estimator '" + estimator.name() + "' needs --param");
   estimator.check_supported(*request.scene, request.params);
+  if (request.adjoint) check_adjoint(*request.scene, *request.adjoint);
   auto start = std::chrono::steady_clock::now();
   Estimate e;
   with_thread_limit(request.tiles.threads, [&] { e = estimator.run(request); });
   e.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return e;
+}
+
+Estimate run_loss_gradient(const Estimator& estimator, EstimateRequest request, const Image& target,
+                           double& loss) {
+  const Scene& scene = *request.scene;
+  if (target.width() != scene.camera.width || target.height() != scene.camera.height)
+    throw std::runtime_error("the target is " + std::to_string(target.width()) + "x" +
+                             std::to_string(target.height()) + " but the scene's image is " +
+                             std::to_string(scene.camera.width) + "x" + std::to_string(scene.camera.height));
+  for (double v : target.values())
+    if (!std::isfinite(v)) throw std::runtime_error("the target has a non-finite value");
+  estimator.check_supported(scene, request.params);
+  EstimateRequest primal = request;
+  primal.params.clear();
+  primal.adjoint = nullptr;
+  primal.tiles.label = "primal";
+  const Estimate image = run_estimator(find_estimator("none"), primal);
+  const L2Loss l2 = l2_loss(image.primal, target);
+  loss = l2.loss;
+  request.adjoint = &l2.adjoint;
+  Estimate e = run_estimator(estimator, request);
+  e.time_s += image.time_s;
   return e;
 }
 

@@ -53,6 +53,43 @@ std::vector<Image> jacobian_images(const FitProblem& p, const Scene& at_x, const
   return columns;
 }
 
+// ∂(½‖r‖²)/∂x_i = Σ_r r ∂r/∂x_i for every parameter from one adjoint pass per view, the residual image r
+// (views stacked as the target) being the adjoint: the same sums as Jacobian columns contracted with r,
+// without K gradient images (docs/design.md § Adjoint gradients). Scale parameters as jacobian_images.
+std::vector<double> loss_gradient(const FitProblem& p, const Scene& at_x, const std::vector<double>& x,
+                                  const Image& residual) {
+  const size_t views = std::max<size_t>(1, p.views.size());
+  std::vector<double> g(p.params.size(), 0.0);
+  for (size_t k = 0; k < views; ++k) {
+    const Scene in_view = scene_in_view(p, at_x, k);
+    const int w = in_view.camera.width, h = in_view.camera.height;
+    Image adjoint(w, h);
+    const size_t at = k * adjoint.values().size();
+    std::copy(residual.values().begin() + at, residual.values().begin() + at + adjoint.values().size(),
+              adjoint.values().begin());
+    EstimateRequest req;
+    req.scene = &in_view;
+    for (const Parameter& base_param : p.params) req.params.push_back(find_parameter(in_view, base_param.name));
+    req.spp = p.spp;
+    req.seed = p.seed + k;
+    req.tiles = p.tiles;
+    req.options = p.options;
+    req.adjoint = &adjoint;
+    const std::vector<double> view_g = run_estimator(find_estimator(p.estimator), req).adjoint_gradient;
+    for (size_t i = 0; i < g.size(); ++i) g[i] += view_g[i];
+  }
+  for (size_t i = 0; i < p.params.size(); ++i)
+    if (p.params[i].kind == ParamKind::kObjectScale) g[i] /= 1 + x[i];
+  return g;
+}
+
+// The residual image at_x's render less the target.
+Image residual_of(const Image& img, const Image& target) {
+  Image r = img;
+  for (size_t i = 0; i < r.values().size(); ++i) r.values()[i] -= target.values()[i];
+  return r;
+}
+
 class RenderCost : public ceres::CostFunction {
  public:
   explicit RenderCost(const FitProblem& p) : p_(p) {
@@ -249,15 +286,13 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
     result.iterations.push_back(it);
     if (observe) observe(it, at_x);
     if (k == iterations) break;
-    const std::vector<Image> J = jacobian_images(p, at_x, x);
+    const std::vector<double> image_gradient = loss_gradient(p, at_x, x, residual_of(img, p.target));
     Eigen::VectorXd prior_gradient = Eigen::VectorXd::Zero(Eigen::Index(n));  // Pᵀ P x
     if (p.prior.size() > 0)
       prior_gradient =
           p.prior.transpose() * (p.prior * Eigen::Map<const Eigen::VectorXd>(x.data(), Eigen::Index(n)));
     for (size_t i = 0; i < n; ++i) {
-      double g = prior_gradient[Eigen::Index(i)];  // ∂(½‖r‖²)/∂x_i = Σ_r r ∂r/∂x_i
-      for (size_t r = 0; r < img.values().size(); ++r)
-        g += (img.values()[r] - p.target.values()[r]) * J[i].values()[r];
+      const double g = prior_gradient[Eigen::Index(i)] + image_gradient[i];
       m[i] = b1 * m[i] + (1 - b1) * g;
       v[i] = b2 * v[i] + (1 - b2) * g * g;
       const double mh = m[i] / (1 - std::pow(b1, k + 1)), vh = v[i] / (1 - std::pow(b2, k + 1));
@@ -267,6 +302,58 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
   }
   result.report =
       "Adam, " + std::to_string(iterations) + " iterations, learning rate " + std::to_string(learning_rate);
+  return result;
+}
+
+namespace {
+
+// ½‖r‖² (+ ½‖P x‖²) and its gradient from the adjoint pass, for Ceres' gradient-only solvers.
+class LossFunction : public ceres::FirstOrderFunction {
+ public:
+  LossFunction(const FitProblem& p, std::vector<double>& last_x) : p_(p), last_x_(last_x) {}
+  int NumParameters() const override { return int(p_.params.size()); }
+  bool Evaluate(const double* parameters, double* cost, double* gradient) const override {
+    const std::vector<double> x(parameters, parameters + p_.params.size());
+    const Scene at_x = scene_at(*p_.base, p_.params, x);
+    const Image r = residual_of(render_for_fit(p_, at_x), p_.target);
+    double c = 0;
+    for (double v : r.values()) c += 0.5 * v * v;
+    const Eigen::Map<const Eigen::VectorXd> xv(parameters, Eigen::Index(x.size()));
+    if (p_.prior.size() > 0) c += 0.5 * (p_.prior * xv).squaredNorm();
+    *cost = c;
+    if (gradient) {
+      const std::vector<double> g = loss_gradient(p_, at_x, x, r);
+      Eigen::VectorXd prior_gradient = Eigen::VectorXd::Zero(Eigen::Index(x.size()));
+      if (p_.prior.size() > 0) prior_gradient = p_.prior.transpose() * (p_.prior * xv);
+      for (size_t i = 0; i < x.size(); ++i) gradient[i] = g[i] + prior_gradient[Eigen::Index(i)];
+    }
+    last_x_ = x;
+    return true;
+  }
+
+ private:
+  const FitProblem& p_;
+  std::vector<double>& last_x_;
+};
+
+}  // namespace
+
+FitResult fit_lbfgs(const FitProblem& p, int iterations, const FitObserver& observe) {
+  if (p.prior.size() > 0 && p.prior.cols() != Eigen::Index(p.params.size()))
+    throw std::invalid_argument("fit: prior needs one column per parameter");
+  std::vector<double> x = p.start, last_x;
+  FitResult result;
+  Recorder recorder(p, x.data(), observe, result);
+  ceres::GradientProblem problem(new LossFunction(p, last_x));
+  ceres::GradientProblemSolver::Options options;
+  options.line_search_direction_type = ceres::LBFGS;
+  options.max_num_iterations = iterations;
+  options.update_state_every_iteration = true;  // the recorder reads x after every iteration
+  options.callbacks.push_back(&recorder);
+  options.logging_type = ceres::SILENT;
+  ceres::GradientProblemSolver::Summary summary;
+  ceres::Solve(options, problem, x.data(), &summary);
+  result.report = summary.BriefReport();
   return result;
 }
 

@@ -56,9 +56,14 @@ using Solver = std::function<FitResult(const FitProblem&, int iterations, const 
 
 /// Ceres Levenberg–Marquardt (dense QR) for at most `iterations` iterations.
 FitResult fit_levenberg_marquardt(const FitProblem& problem, int iterations, const FitObserver& observe);
-/// Adam on ½‖r‖² with per-parameter steps scaled by FitProblem::scale (so that mixed units share one rate).
+/// Adam on ½‖r‖² with per-parameter steps scaled by FitProblem::scale (so that mixed units share one rate);
+/// its gradient from the adjoint pass (one per view, whatever the number of parameters).
 FitResult fit_adam(const FitProblem& problem, int iterations, double learning_rate,
                    const FitObserver& observe);
+
+/// Ceres' L-BFGS (GradientProblemSolver) on ½‖r‖² (+ the prior), with gradients from the adjoint pass:
+/// no Jacobian, so for fits of more parameters than one suits.
+FitResult fit_lbfgs(const FitProblem& problem, int iterations, const FitObserver& observe);
 
 /// One stage of a coarse-to-fine fit (heightfield_stages.h, surface_stages.h): solves `stage` and appends its
 /// iterations to `all`, numbered and timed on from the last one there; a later stage's iteration 0 (the

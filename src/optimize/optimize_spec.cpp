@@ -174,8 +174,8 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
   }
   s.seed = uint64_t(o.integer("seed", 0, 0, 1 << 30));
   s.solver = o.string("solver", "levenberg_marquardt");
-  if (s.solver != "levenberg_marquardt" && s.solver != "adam")
-    o.fail("solver", "expected \"levenberg_marquardt\" or \"adam\"");
+  if (s.solver != "levenberg_marquardt" && s.solver != "adam" && s.solver != "lbfgs")
+    o.fail("solver", "expected \"levenberg_marquardt\", \"adam\" or \"lbfgs\"");
   s.learning_rate = o.number("learning_rate", 0.05);
   if (!(s.learning_rate > 0 && s.learning_rate < 10)) o.fail("learning_rate", "expected a number in (0, 10)");
   each_element(o, "estimators", "estimator names", [&](const json& e) {

@@ -39,7 +39,7 @@ struct OptimizeSpec {
   int width = 32, height = 32, spp = 16, target_spp = 256;
   int iterations = 15;  ///< at most; a heightfield problem: the sum over its stages
   uint64_t seed = 0;
-  std::string solver = "levenberg_marquardt";  ///< or "adam"
+  std::string solver = "levenberg_marquardt";  ///< or "adam", "lbfgs" (both on the adjoint's gradient)
   double learning_rate = 0.05;                 ///< adam: step as a fraction of |start_i|
   std::vector<std::string> estimators;
   std::vector<int> snapshots;  ///< iterations whose image is written

@@ -2,10 +2,12 @@
 // Renders a whole image with the path tracer in T: the primal and, for T = Jet<N>, N derivative images.
 #include <algorithm>
 #include <atomic>
+#include <stdexcept>
 #include <vector>
 
 #include "core/image.h"
 #include "core/parallel_tiles.h"
+#include "render/adjoint.h"
 #include "scene/accel.h"
 #include "scene/scene_state.h"
 
@@ -34,6 +36,8 @@ struct RenderStats {
 struct RenderOutput {
   Image primal;
   std::vector<Image> derivatives;  ///< one per derivative component of T
+  /// T = Sparse (the adjoint pass): g_k = Σ_pixels A · ∂I/∂θ_k for each of the request's parameters.
+  std::vector<double> gradient;
   RenderStats stats;
 };
 
@@ -41,16 +45,76 @@ struct RenderOutput {
 /// numbers from `seed` (the plain path tracer, through render_samples). With T a Jet and
 /// double_where_constant, paths that carry no derivative are shaded in double (PathTracer): the same image
 /// up to rounding, faster where the parameter moves little of what the camera sees.
+/// With T = Sparse, `adjoint` says what to contract the samples' derivatives with (RenderOutput::gradient).
 template <class T>
 RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const Accel& accel, int spp,
-                          uint64_t seed, const TileOptions& tiles, bool double_where_constant = true);
+                          uint64_t seed, const TileOptions& tiles, bool double_where_constant = true,
+                          const AdjointTarget* adjoint = nullptr);
 
 /// render_samples (below) for integrators that compute up to Batch samples of a pixel at once:
 /// sample(x, y, pixel_index, first_sample, count, out, rays) fills out[0 … count) with samples
 /// first_sample … first_sample + count − 1.
 template <class T, int Batch, class BatchFn>
-RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOptions& tiles,
-                                   const BatchFn& sample) {
+RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOptions& tiles, const BatchFn& sample,
+                                   const AdjointTarget* adjoint = nullptr);
+
+/// The adjoint pass's pixel loop: as below, but each sample's partials, weighted by the adjoint of its pixel,
+/// go to the gradient of the parameters they belong to (render/adjoint.h) instead of to images.
+template <int Batch, class BatchFn>
+RenderOutput render_adjoint_batches(const Scene& scene, int spp, const TileOptions& tiles, const BatchFn& sample,
+                                    const AdjointTarget& target) {
+  const int w = scene.camera.width, h = scene.camera.height;
+  if (!target.adjoint || target.adjoint->width() != w || target.adjoint->height() != h)
+    throw std::logic_error("render_adjoint_batches: the adjoint image must have the camera's size");
+  RenderOutput out;
+  out.primal = Image(w, h);
+  const int ts = tiles.tile_size, tiles_x = (w + ts - 1) / ts;
+  GradientParts parts(size_t(tiles_x) * ((h + ts - 1) / ts));
+  NonfiniteCounts nonfinite_partial(target.params);
+  std::atomic<uint64_t> rays{0}, nonfinite{0};
+  for_each_tile_parallel(w, h, tiles, [&](const Tile& tile) {
+    GradientScratch& scratch = GradientScratch::local();
+    uint64_t tile_rays = 0, tile_nonfinite = 0;
+    for (int y = tile.y0; y < tile.y1; ++y)
+      for (int x = tile.x0; x < tile.x1; ++x) {
+        const uint64_t pixel = uint64_t(y) * w + x;
+        const Color a = target.adjoint->get(x, y);
+        Vec3<Sparse> c[Batch];
+        Color sum;
+        for (int s0 = 0; s0 < spp; s0 += Batch) {
+          const int count = std::min(Batch, spp - s0);
+          sample(x, y, pixel, s0, count, c, tile_rays);
+          for (int k = 0; k < count; ++k) {
+            const Color v = value(c[k]);
+            if (!all_finite(v)) {
+              ++tile_nonfinite;
+              continue;
+            }
+            sum += v;
+            add_weighted_partials(c[k], a, 1.0, scratch, nonfinite_partial);
+          }
+        }
+        out.primal.set(x, y, sum * (1.0 / spp));
+      }
+    parts.set(size_t(tile.y0 / ts) * tiles_x + tile.x0 / ts, scratch.take());
+    rays += tile_rays;
+    nonfinite += tile_nonfinite;
+  });
+  out.gradient.assign(target.params, 0.0);
+  parts.add_to(out.gradient, 1.0 / spp);
+  out.stats.rays = rays;
+  out.stats.nonfinite = nonfinite;
+  out.stats.nonfinite_derivative = nonfinite_partial.counts();
+  return out;
+}
+
+template <class T, int Batch, class BatchFn>
+RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOptions& tiles, const BatchFn& sample,
+                                   const AdjointTarget* adjoint) {
+  if constexpr (is_sparse_v<T>) {
+    if (!adjoint) throw std::logic_error("render_sample_batches: a Sparse render needs an adjoint");
+    return render_adjoint_batches<Batch>(scene, spp, tiles, sample, *adjoint);
+  }
   constexpr int N = derivative_count<T>::value;
   const int w = scene.camera.width, h = scene.camera.height;
   RenderOutput out;
@@ -103,11 +167,14 @@ RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOption
 /// value is not finite is dropped here, and only here, and counted, and so is a non-finite derivative
 /// component (from its own image only).
 template <class T, class SampleFn>
-RenderOutput render_samples(const Scene& scene, int spp, const TileOptions& tiles, const SampleFn& sample) {
+RenderOutput render_samples(const Scene& scene, int spp, const TileOptions& tiles, const SampleFn& sample,
+                            const AdjointTarget* adjoint = nullptr) {
   return render_sample_batches<T, 1>(
-      scene, spp, tiles, [&](int x, int y, uint64_t pixel, int s, int, Vec3<T>* out, uint64_t& rays) {
+      scene, spp, tiles,
+      [&](int x, int y, uint64_t pixel, int s, int, Vec3<T>* out, uint64_t& rays) {
         out[0] = sample(x, y, pixel, s, rays);
-      });
+      },
+      adjoint);
 }
 
 }  // namespace vg

@@ -243,7 +243,7 @@ void apply_parameter(const Scene& scene, const Parameter& p, const T& theta, Sce
 
 template <class T>
 void seed_parameters(const Scene& scene, std::span<const Parameter> params, SceneState<T>& s) {
-  if (int(params.size()) > derivative_count<T>::value)
+  if (!is_sparse_v<T> && int(params.size()) > derivative_count<T>::value)
     throw std::logic_error("seed_parameters: more parameters than derivative components");
   std::vector<char> reshaped(scene.meshes.size(), 0);
   for (size_t k = 0; k < params.size(); ++k) {
@@ -265,6 +265,8 @@ template void apply_parameter<Jet<16>>(const Scene&, const Parameter&, const Jet
 
 template void seed_parameters<Jet<1>>(const Scene&, std::span<const Parameter>, SceneState<Jet<1>>&);
 template void seed_parameters<Jet<4>>(const Scene&, std::span<const Parameter>, SceneState<Jet<4>>&);
+template void apply_parameter<Sparse>(const Scene&, const Parameter&, const Sparse&, SceneState<Sparse>&);
+template void seed_parameters<Sparse>(const Scene&, std::span<const Parameter>, SceneState<Sparse>&);
 template void seed_parameters<Jet<16>>(const Scene&, std::span<const Parameter>, SceneState<Jet<16>>&);
 
 }  // namespace vg

@@ -27,6 +27,40 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
   std::optional<EdgeSet> set;
   SceneState<double> state0;
   std::unique_ptr<EdgeTree> tree;  // built once per run (the scene at θ₀), shared by every path vertex
+  auto set_up = [&] {
+    if (set) return;
+    set = extract_edges(scene);  // refuses non-manifold meshes by name
+    state0 = lift<double>(scene);
+    if (opt.secondary && opt.hierarchy) tree = std::make_unique<EdgeTree>(scene, *set);
+  };
+  const int primary_spp = opt.primary_spp > 0 ? opt.primary_spp : r.spp;
+  const int secondary_spp = opt.secondary_spp > 0 ? opt.secondary_spp : r.spp;
+  if (r.adjoint)  // the same three terms, each contracted with the adjoint as it is computed
+    return with_adjoint_pass(
+        scene, r.params, *r.adjoint, r.tiles, "edge ",
+        [&](const auto& state, const AdjointTarget& target, const TileOptions& tiles) {
+          RenderOutput interior;
+          RenderStats boundary;
+          std::vector<double> boundary_gradient(r.params.size(), 0.0);
+          const AdjointSink sink{target, &boundary_gradient};
+          tbb::parallel_invoke(
+              [&] { interior = render_image(scene, state, accel, r.spp, r.seed, tiles, true, &target); },
+              [&] {
+                set_up();
+                if (opt.primary)
+                  add_primary_boundary(scene, *set, state, state0, accel, primary_spp, r.seed, tiles, {},
+                                       boundary, &sink);
+              });
+          if (opt.secondary)
+            add_secondary_boundary(scene, *set, tree.get(), state, state0, accel, secondary_spp, r.seed, tiles,
+                                   {}, boundary, &sink);
+          Estimate e = estimate_from_adjoint(std::move(interior), r.params.size());
+          RenderOutput terms;
+          terms.gradient = std::move(boundary_gradient);
+          terms.stats = boundary;
+          add_adjoint(e, terms);
+          return e;
+        });
   Estimate e = estimate_for(r.params.size());
   for_each_seeded_pass(
       scene, r.params, r.tiles, "edge interior ",
@@ -42,21 +76,14 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
         RenderStats boundary;
         tbb::parallel_invoke([&] { interior = render_image(scene, state, accel, r.spp, r.seed, tiles); },
                              [&] {
-                               if (!set) {
-                                 set = extract_edges(scene);  // refuses non-manifold meshes by name
-                                 state0 = lift<double>(scene);
-                                 if (opt.secondary && opt.hierarchy)
-                                   tree = std::make_unique<EdgeTree>(scene, *set);
-                               }
+                               set_up();
                                if (opt.primary)
-                                 add_primary_boundary(scene, *set, state, state0, accel,
-                                                      opt.primary_spp > 0 ? opt.primary_spp : r.spp, r.seed,
+                                 add_primary_boundary(scene, *set, state, state0, accel, primary_spp, r.seed,
                                                       tiles, std::span<Image>(primary), boundary);
                              });
         for (size_t k = 0; k < pass.count; ++k) interior.derivatives[k] += primary[k];
         if (opt.secondary)
-          add_secondary_boundary(scene, *set, tree.get(), state, state0, accel,
-                                 opt.secondary_spp > 0 ? opt.secondary_spp : r.spp, r.seed, tiles,
+          add_secondary_boundary(scene, *set, tree.get(), state, state0, accel, secondary_spp, r.seed, tiles,
                                  std::span<Image>(interior.derivatives).first(pass.count), boundary);
         interior.stats.add(boundary);
         add_pass(e, std::move(interior), pass.first, pass.count);

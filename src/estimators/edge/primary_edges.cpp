@@ -7,6 +7,8 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <optional>
+#include <stdexcept>
 
 #include "core/rng.h"
 #include "render/camera.h"
@@ -100,8 +102,11 @@ template <class T>
 void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<T>& state,
                           const SceneState<double>& state0, const Accel& accel, int samples_per_pixel,
                           uint64_t seed, const TileOptions& tiles, std::span<Image> gradients,
-                          RenderStats& stats) {
+                          RenderStats& stats, const AdjointSink* adjoint) {
   constexpr int N = derivative_count<T>::value;
+  constexpr bool kAdjoint = is_sparse_v<T>;
+  if (kAdjoint != (adjoint != nullptr))
+    throw std::logic_error("add_primary_boundary: an adjoint sink goes with T = Sparse, and only with it");
   const int K = int(gradients.size());  // the components wanted, ≤ N
   const PrimaryEdgeSampler sampler(scene, set);
   if (sampler.empty() || samples_per_pixel <= 0) return;
@@ -126,6 +131,10 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
                                         std::vector<ChunkSplats>(wave, ChunkSplats(bands))};
   std::atomic<uint64_t> rays{0};
   std::vector<std::atomic<uint64_t>> nonfinite(N);
+  // The adjoint pass: each chunk's sums, added in chunk order (render/adjoint.h).
+  GradientParts parts(kAdjoint ? chunks : 0);
+  std::optional<NonfiniteCounts> nonfinite_partial;
+  if (kAdjoint) nonfinite_partial.emplace(adjoint->target.params);
   const double r = cam.filter.radius;
   const double weight = sampler.total_length / double(total);  // 1 / (pdf · N)
   // Adds a sample's jump times the filter to the pixels of rows row0 … row1 − 1 it reaches. The filter is
@@ -145,7 +154,8 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
     }
   };
   auto run_chunk = [&](uint64_t k, ChunkSplats& out) {
-    uint64_t local_rays = 0, local_nonfinite[N] = {};
+    uint64_t local_rays = 0, local_nonfinite[N > 0 ? N : 1] = {};
+    GradientScratch& scratch = GradientScratch::local();
     for (uint64_t s = k * chunk; s < std::min(total, (k + 1) * chunk); ++s) {
       const SampleRng rng(seed, s, 0, Stream::kEdge);
       const ProjectedEdge& pe = sampler.pick(rng.get(0));
@@ -162,8 +172,11 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
       const Vec3<T> X = P[e.v0] + (P[e.v1] - P[e.v0]) * T(alpha);
       T fx, fy, cos_theta;
       if (!film_position(state.camera, cam, X - state.camera.origin, fx, fy, cos_theta)) continue;
-      double vn[N];
+      double vn[N > 0 ? N : 1];
       bool moves = false;
+      // The adjoint pass: v_n for every parameter at once, as the partials of a T of value zero.
+      const T vn_partials = kAdjoint ? tangent(fx) * n.x + tangent(fy) * n.y : T(0.0);
+      if constexpr (kAdjoint) moves = has_derivative(vn_partials);
       for (int k = 0; k < K; ++k) moves |= (vn[k] = derivative(fx, k) * n.x + derivative(fy, k) * n.y) != 0;
       // An edge that does not move (a still mesh seen by a still camera) adds (L_A − L_B) · 0: its side
       // paths are not traced. Without this, the Fig. 6 scene's floor border, which takes half of the
@@ -182,6 +195,28 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
       Color L[2];
       tracer.radiance(origin, dir, path_rng, 2, L, local_rays);
       // dI/dθ = ∫ filter · (L_A − L_B) · v_n dℓ: moving towards +n, the edge turns B-side points into A.
+      if constexpr (kAdjoint) {
+        // Σ over the pixels the sample reaches of filter · ⟨A, L_A − L_B⟩, times each parameter's v_n.
+        const Color jump = (L[0] - L[1]) * weight;
+        const Image& a = *adjoint->target.adjoint;
+        const int px0 = std::max(0, int(std::floor(x.x - r))), px1 = std::min(cam.width - 1, int(x.x + r));
+        const int py0 = std::max(0, int(std::floor(x.y - r))), py1 = std::min(cam.height - 1, int(x.y + r));
+        double weighted = 0;
+        for (int py = py0; py <= py1; ++py) {
+          const double frow = filter.eval_1d(x.y - (py + 0.5));
+          for (int px = px0; px <= px1; ++px) {
+            const double f = frow * filter.eval_1d(x.x - (px + 0.5)) * filter.inv_integral2();
+            if (f > 0) weighted += f * dot(a.get(px, py), jump);
+          }
+        }
+        for (const Partial& p : vn_partials.v) {
+          if (std::isfinite(weighted * p.d))
+            scratch.add(p.index, weighted * p.d);
+          else
+            nonfinite_partial->add(p.index);
+        }
+        continue;
+      }
       Splat sp{x, {}};
       for (int k = 0; k < K; ++k) {
         sp.jump[k] = (L[0] - L[1]) * (vn[k] * weight);
@@ -193,6 +228,7 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
     }
     rays += local_rays;
     for (int k = 0; k < N; ++k) nonfinite[k] += local_nonfinite[k];
+    if constexpr (kAdjoint) parts.set(k, scratch.take());
   };
   // Wave w's chunks (w < waves) into buffer w % 2.
   const uint64_t waves = (chunks + wave - 1) / wave;
@@ -221,16 +257,25 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
   RenderStats pass;
   pass.rays = rays;
   for (int k = 0; k < K; ++k) pass.nonfinite_derivative.push_back(nonfinite[k]);
+  if constexpr (kAdjoint) {
+    parts.add_to(*adjoint->gradient, 1.0);
+    pass.nonfinite_derivative = nonfinite_partial->counts();
+  }
   stats.add(pass);
 }
 
 #define VG_PRIMARY_BOUNDARY(N)                                                                        \
   template void add_primary_boundary<Jet<N>>(const Scene&, const EdgeSet&, const SceneState<Jet<N>>&, \
                                              const SceneState<double>&, const Accel&, int, uint64_t,  \
-                                             const TileOptions&, std::span<Image>, RenderStats&);
+                                             const TileOptions&, std::span<Image>, RenderStats&,      \
+                                             const AdjointSink*);
 VG_PRIMARY_BOUNDARY(1)
 VG_PRIMARY_BOUNDARY(4)
 VG_PRIMARY_BOUNDARY(16)
 #undef VG_PRIMARY_BOUNDARY
+template void add_primary_boundary<Sparse>(const Scene&, const EdgeSet&, const SceneState<Sparse>&,
+                                           const SceneState<double>&, const Accel&, int, uint64_t,
+                                           const TileOptions&, std::span<Image>, RenderStats&,
+                                           const AdjointSink*);
 
 }  // namespace vg

@@ -9,6 +9,7 @@
 #include "core/image.h"
 #include "core/parallel_tiles.h"
 #include "estimators/edge/edge_set.h"
+#include "render/adjoint.h"
 #include "render/render_image.h"
 #include "scene/accel.h"
 #include "scene/scene_state.h"
@@ -40,11 +41,12 @@ struct PrimaryEdgeSampler {
 /// samples_per_pixel × W × H samples: every sample gives each component's term from one pair of side
 /// radiances. Deterministic for any thread count; component k's image is the same whatever else the state
 /// carries. A sample whose term for component k is not finite is dropped from that image and counted in
-/// stats.nonfinite_derivative[k].
+/// stats.nonfinite_derivative[k]. With T = Sparse (the adjoint pass) `gradients` is empty and each sample's
+/// term, times the filter and the adjoint of each pixel it reaches, goes to adjoint->gradient instead.
 template <class T>
 void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneState<T>& state,
                           const SceneState<double>& state0, const Accel& accel, int samples_per_pixel,
                           uint64_t seed, const TileOptions& tiles, std::span<Image> gradients,
-                          RenderStats& stats);
+                          RenderStats& stats, const AdjointSink* adjoint = nullptr);
 
 }  // namespace vg

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <stdexcept>
 
 #include "core/rng.h"
 #include "estimators/edge/edge_tree.h"
@@ -38,7 +39,7 @@ template <class T>
 void add_light_share(const Scene& scene, const SceneState<T>& state, const SceneState<double>& state0,
                      const RayHit& first, const Vec3d& origin, const Vec3d& w, const Vec3d& x0,
                      const Vec3<T>& x, const Vec3d& m, double bsdf_pdf, const Color& rho, double sign, int K,
-                     Color* share) {
+                     Color* share, Vec3<T>& share_partials) {
   if (!first.hit()) return;
   const int index = scene.meshes[first.mesh].emitter;
   if (index < 0 || !scene.emitters[index].is_area()) return;
@@ -53,6 +54,10 @@ void add_light_share(const Scene& scene, const SceneState<T>& state, const Scene
   const Vec3<T> y = surface_point(scene, state, first.mesh, first.triangle, T(y0.b1), T(y0.b2)).p;
   const Vec3<T> wy = normalize(y - x);
   const Color weighted = rho * E * (w_light * sign);
+  if constexpr (is_sparse_v<T>) {  // every parameter's v_y at once, as the partials of a T of value zero
+    const T v_y = tangent(wy.x) * m.x + tangent(wy.y) * m.y + tangent(wy.z) * m.z;
+    share_partials += Vec3<T>(v_y * weighted.x, v_y * weighted.y, v_y * weighted.z);
+  }
   for (int k = 0; k < K; ++k) {
     const double v_y = m.x * derivative(wy.x, k) + m.y * derivative(wy.y, k) + m.z * derivative(wy.z, k);
     share[k] += weighted * v_y;
@@ -87,8 +92,12 @@ template <class T>
 void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTree* tree,
                             const SceneState<T>& state, const SceneState<double>& state0, const Accel& accel,
                             int samples_per_pixel, uint64_t seed, const TileOptions& tiles,
-                            std::span<Image> gradients, RenderStats& stats) {
+                            std::span<Image> gradients, RenderStats& stats, const AdjointSink* adjoint) {
   constexpr int N = derivative_count<T>::value;
+  constexpr bool kAdjoint = is_sparse_v<T>;
+  static constexpr int kSlots = N > 0 ? N : 1;  // array sizes (T = Sparse has no fixed number)
+  if (kAdjoint != (adjoint != nullptr))
+    throw std::logic_error("add_secondary_boundary: an adjoint sink goes with T = Sparse, and only with it");
   const int K = int(gradients.size());
   if (set.edges.empty() || samples_per_pixel <= 0) return;
   const Camera& cam = scene.camera;
@@ -159,9 +168,13 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
             const auto& P = state.positions[e.mesh];
             const Vec3<T> m = normalize(cross(P[e.v0] - x, P[e.v1] - x));
             const Vec3d mv = value(m);
-            double vn[N] = {};
+            double vn[kSlots] = {};
             // The light-sampled share moves wherever x or a light does, even across a still circle.
             bool moves = light_moves || has_derivative(x);
+            // The adjoint pass: v_n for every parameter at once, as the partials of a T of value zero.
+            const T vn_partials =
+                kAdjoint ? -(tangent(m.x) * w.x + tangent(m.y) * w.y + tangent(m.z) * w.z) : T(0.0);
+            if constexpr (kAdjoint) moves |= has_derivative(vn_partials);
             for (int k = 0; k < K; ++k)
               moves |= (vn[k] = -(derivative(m.x, k) * w.x + derivative(m.y, k) * w.y +
                                   derivative(m.z, k) * w.z)) != 0;
@@ -191,23 +204,32 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
               Color L[2];
               RayHit first[2];
               if (count > 0) tracer.radiance(o, ws, rngs, count, L, rays, depth + 1, first);
-              Color share[N] = {};
+              Color share[kSlots] = {};
+              Vec3<T> share_partials;
               for (int i = 0; i < count; ++i) {
                 const int side = traced[i];
                 f[side] = rho[side] * L[i];
                 add_light_share(scene, state, state0, first[i], o[i], ws[i], hit.p, x, mv,
                                 bsdf.pdf(sf.wo, sf.frame.to_local(ws[i])), rho[side], side == 0 ? 1.0 : -1.0,
-                                K, share);
+                                K, share, share_partials);
               }
               // (f⁻ − f⁺) v_n / pdf, pdf per unit arc = P(edge) / arc, for every component, less the
               // light-sampled share's motion with the light.
               const Color jump = beta * (f[0] - f[1]);
               Vec3<T> term;
-              for (int k = 0; k < K; ++k) {
-                Color t = jump * (vn[k] * arc / edge_pdf);
-                if (share[k].x != 0 || share[k].y != 0 || share[k].z != 0)
-                  t -= beta * share[k] * (arc / edge_pdf);
-                term.x.v[k] = t.x, term.y.v[k] = t.y, term.z.v[k] = t.z;
+              if constexpr (kAdjoint) {
+                const double per_arc = arc / edge_pdf;
+                term = Vec3<T>(vn_partials * (jump.x * per_arc), vn_partials * (jump.y * per_arc),
+                               vn_partials * (jump.z * per_arc)) -
+                       Vec3<T>(share_partials.x * (beta.x * per_arc), share_partials.y * (beta.y * per_arc),
+                               share_partials.z * (beta.z * per_arc));
+              } else {
+                for (int k = 0; k < K; ++k) {
+                  Color t = jump * (vn[k] * arc / edge_pdf);
+                  if (share[k].x != 0 || share[k].y != 0 || share[k].z != 0)
+                    t -= beta * share[k] * (arc / edge_pdf);
+                  term.x.v[k] = t.x, term.y.v[k] = t.y, term.z.v[k] = t.z;
+                }
               }
               sum += term;
             }
@@ -223,19 +245,28 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
           dir = wi;
         }
         return sum;
-      });
-  for (int k = 0; k < K; ++k) gradients[k] += out.derivatives[k];
-  out.stats.nonfinite_derivative.resize(K);
+      },
+      adjoint ? &adjoint->target : nullptr);
+  if constexpr (kAdjoint) {
+    for (size_t k = 0; k < out.gradient.size(); ++k) (*adjoint->gradient)[k] += out.gradient[k];
+  } else {
+    for (int k = 0; k < K; ++k) gradients[k] += out.derivatives[k];
+    out.stats.nonfinite_derivative.resize(K);
+  }
   stats.add(out.stats);
 }
 
 #define VG_SECONDARY_BOUNDARY(N)                                                                           \
   template void add_secondary_boundary<Jet<N>>(                                                            \
       const Scene&, const EdgeSet&, const EdgeTree*, const SceneState<Jet<N>>&, const SceneState<double>&, \
-      const Accel&, int, uint64_t, const TileOptions&, std::span<Image>, RenderStats&);
+      const Accel&, int, uint64_t, const TileOptions&, std::span<Image>, RenderStats&, const AdjointSink*);
 VG_SECONDARY_BOUNDARY(1)
 VG_SECONDARY_BOUNDARY(4)
 VG_SECONDARY_BOUNDARY(16)
 #undef VG_SECONDARY_BOUNDARY
+template void add_secondary_boundary<Sparse>(const Scene&, const EdgeSet&, const EdgeTree*,
+                                             const SceneState<Sparse>&, const SceneState<double>&, const Accel&,
+                                             int, uint64_t, const TileOptions&, std::span<Image>, RenderStats&,
+                                             const AdjointSink*);
 
 }  // namespace vg

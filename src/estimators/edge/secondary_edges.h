@@ -26,7 +26,8 @@ template <class T>
 void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTree* tree,
                             const SceneState<T>& state, const SceneState<double>& state0, const Accel& accel,
                             int samples_per_pixel, uint64_t seed, const TileOptions& tiles,
-                            std::span<Image> gradients, RenderStats& stats);
+                            std::span<Image> gradients, RenderStats& stats,
+                            const AdjointSink* adjoint = nullptr);
 
 /// The arc-length distribution over the edges seen from x (exposed for tests): candidates and their CDF.
 struct EdgeArcs {

@@ -1,0 +1,228 @@
+#pragma once
+// Sparse: a forward-mode dual number whose derivative is a short list of (parameter index, ∂/∂θ_index) —
+// the scalar of the adjoint pass (docs/design.md § Adjoint gradients). A path meets few of a request's
+// parameters (the texels it looks up, the controls under the vertices it hits, its objects' poses), so one
+// pass carries every parameter of a request at a cost that grows with what a sample touches, not with K.
+// Each operation applies the same chain rule as ceres::Jet, component by component, so a sample's
+// derivative along θ_k is the one a Jet pass carrying θ_k computes (up to rounding): the adjoint inherits the
+// forward estimators' validation.
+#include <boost/container/small_vector.hpp>
+
+#include <cmath>
+#include <cstdint>
+
+namespace vg {
+
+struct Partial {
+  uint32_t index;  ///< the parameter's position in the request
+  double d;        ///< ∂ value / ∂θ_index
+};
+
+class Sparse {
+ public:
+  /// Inline room: more partials (a radiance that met many controls) go to the heap.
+  static constexpr int kInline = 6;
+  using Partials = boost::container::small_vector<Partial, kInline>;
+
+  double a = 0;  ///< the value (named as Jet's)
+  Partials v;    ///< partials in increasing index, none zero by construction of the seeds
+
+  Sparse() = default;
+  explicit Sparse(double value) : a(value) {}
+  /// θ itself in slot k.
+  Sparse(double value, int k) : a(value) { v.push_back({uint32_t(k), 1.0}); }
+  Sparse(double value, Partials partials) : a(value), v(std::move(partials)) {}
+
+  Sparse& operator+=(const Sparse& o);
+  Sparse& operator-=(const Sparse& o);
+  Sparse& operator*=(const Sparse& o) { return *this = *this * o; }
+  Sparse& operator/=(const Sparse& o) { return *this = *this / o; }
+  Sparse& operator+=(double s) {
+    a += s;
+    return *this;
+  }
+  Sparse& operator-=(double s) {
+    a -= s;
+    return *this;
+  }
+  Sparse& operator*=(double s);
+  Sparse& operator/=(double s) { return *this *= 1.0 / s; }
+
+  friend Sparse operator*(const Sparse& x, const Sparse& y);
+  friend Sparse operator/(const Sparse& x, const Sparse& y);
+};
+
+/// α x + β y, partial by partial (indices merged in order).
+inline Sparse::Partials combine(double alpha, const Sparse::Partials& x, double beta,
+                                const Sparse::Partials& y) {
+  Sparse::Partials out;
+  if (x.empty()) {
+    out.reserve(y.size());
+    for (const Partial& p : y) out.push_back({p.index, beta * p.d});
+    return out;
+  }
+  if (y.empty()) {
+    out.reserve(x.size());
+    for (const Partial& p : x) out.push_back({p.index, alpha * p.d});
+    return out;
+  }
+  out.reserve(x.size() + y.size());
+  size_t i = 0, j = 0;
+  while (i < x.size() && j < y.size()) {
+    if (x[i].index < y[j].index) {
+      out.push_back({x[i].index, alpha * x[i].d}), ++i;
+    } else if (y[j].index < x[i].index) {
+      out.push_back({y[j].index, beta * y[j].d}), ++j;
+    } else {
+      out.push_back({x[i].index, alpha * x[i].d + beta * y[j].d}), ++i, ++j;
+    }
+  }
+  for (; i < x.size(); ++i) out.push_back({x[i].index, alpha * x[i].d});
+  for (; j < y.size(); ++j) out.push_back({y[j].index, beta * y[j].d});
+  return out;
+}
+
+/// The partials of x + y (no scaling: the sums Jet makes).
+inline Sparse::Partials add_partials(const Sparse::Partials& x, const Sparse::Partials& y, double sign) {
+  if (y.empty()) return x;
+  if (x.empty() && sign == 1.0) return y;
+  Sparse::Partials out;
+  out.reserve(x.size() + y.size());
+  size_t i = 0, j = 0;
+  while (i < x.size() && j < y.size()) {
+    if (x[i].index < y[j].index)
+      out.push_back(x[i++]);
+    else if (y[j].index < x[i].index)
+      out.push_back({y[j].index, sign * y[j].d}), ++j;
+    else
+      out.push_back({x[i].index, sign > 0 ? x[i].d + y[j].d : x[i].d - y[j].d}), ++i, ++j;
+  }
+  for (; i < x.size(); ++i) out.push_back(x[i]);
+  for (; j < y.size(); ++j) out.push_back({y[j].index, sign * y[j].d});
+  return out;
+}
+
+inline Sparse scaled(const Sparse& x, double value, double slope) {
+  Sparse out(value);
+  out.v.reserve(x.v.size());
+  for (const Partial& p : x.v) out.v.push_back({p.index, slope * p.d});
+  return out;
+}
+
+inline Sparse& Sparse::operator+=(const Sparse& o) {
+  a += o.a;
+  if (!o.v.empty()) v = add_partials(v, o.v, 1.0);
+  return *this;
+}
+inline Sparse& Sparse::operator-=(const Sparse& o) {
+  a -= o.a;
+  if (!o.v.empty()) v = add_partials(v, o.v, -1.0);
+  return *this;
+}
+inline Sparse& Sparse::operator*=(double s) {
+  a *= s;
+  for (Partial& p : v) p.d *= s;
+  return *this;
+}
+
+inline Sparse operator+(const Sparse& x) { return x; }
+inline Sparse operator-(const Sparse& x) { return scaled(x, -x.a, -1.0); }
+inline Sparse operator+(const Sparse& x, const Sparse& y) { return Sparse(x.a + y.a, add_partials(x.v, y.v, 1.0)); }
+inline Sparse operator-(const Sparse& x, const Sparse& y) {
+  return Sparse(x.a - y.a, add_partials(x.v, y.v, -1.0));
+}
+inline Sparse operator+(const Sparse& x, double s) { return Sparse(x.a + s, x.v); }
+inline Sparse operator+(double s, const Sparse& x) { return Sparse(s + x.a, x.v); }
+inline Sparse operator-(const Sparse& x, double s) { return Sparse(x.a - s, x.v); }
+inline Sparse operator-(double s, const Sparse& x) { return scaled(x, s - x.a, -1.0); }
+inline Sparse operator*(const Sparse& x, double s) { return scaled(x, x.a * s, s); }
+inline Sparse operator*(double s, const Sparse& x) { return scaled(x, s * x.a, s); }
+inline Sparse operator*(const Sparse& x, const Sparse& y) {
+  if (y.v.empty()) return scaled(x, x.a * y.a, y.a);
+  if (x.v.empty()) return scaled(y, x.a * y.a, x.a);
+  return Sparse(x.a * y.a, combine(y.a, x.v, x.a, y.v));
+}
+// As Jet: (x/y)' = (x' − (x/y) y') / y.
+inline Sparse operator/(const Sparse& x, const Sparse& y) {
+  const double inv = 1.0 / y.a, q = x.a * inv;
+  if (y.v.empty()) return scaled(x, q, inv);
+  return Sparse(q, combine(inv, x.v, -q * inv, y.v));
+}
+inline Sparse operator/(const Sparse& x, double s) {
+  const double inv = 1.0 / s;
+  return scaled(x, x.a * inv, inv);
+}
+inline Sparse operator/(double s, const Sparse& y) {
+  const double inv = 1.0 / y.a, q = s * inv;
+  return scaled(y, q, -q * inv);
+}
+
+// Comparisons look at values only (as Jet's).
+#define VG_SPARSE_COMPARE(op)                                                         \
+  inline bool operator op(const Sparse& x, const Sparse& y) { return x.a op y.a; } \
+  inline bool operator op(const Sparse& x, double s) { return x.a op s; }          \
+  inline bool operator op(double s, const Sparse& y) { return s op y.a; }
+VG_SPARSE_COMPARE(<)
+VG_SPARSE_COMPARE(>)
+VG_SPARSE_COMPARE(<=)
+VG_SPARSE_COMPARE(>=)
+VG_SPARSE_COMPARE(==)
+VG_SPARSE_COMPARE(!=)
+#undef VG_SPARSE_COMPARE
+
+// Elementary functions: f(a) and f'(a) times the partials, as ceres/jet.h defines them.
+inline Sparse sqrt(const Sparse& x) {
+  const double s = std::sqrt(x.a);
+  return scaled(x, s, 0.5 / s);
+}
+inline Sparse cbrt(const Sparse& x) {
+  const double c = std::cbrt(x.a);
+  return scaled(x, c, 1.0 / (3.0 * c * c));
+}
+inline Sparse exp(const Sparse& x) {
+  const double e = std::exp(x.a);
+  return scaled(x, e, e);
+}
+inline Sparse expm1(const Sparse& x) { return scaled(x, std::expm1(x.a), std::exp(x.a)); }
+inline Sparse log(const Sparse& x) { return scaled(x, std::log(x.a), 1.0 / x.a); }
+inline Sparse log1p(const Sparse& x) { return scaled(x, std::log1p(x.a), 1.0 / (1.0 + x.a)); }
+inline Sparse cos(const Sparse& x) { return scaled(x, std::cos(x.a), -std::sin(x.a)); }
+inline Sparse sin(const Sparse& x) { return scaled(x, std::sin(x.a), std::cos(x.a)); }
+inline Sparse tan(const Sparse& x) {
+  const double t = std::tan(x.a);
+  return scaled(x, t, 1.0 + t * t);
+}
+inline Sparse acos(const Sparse& x) { return scaled(x, std::acos(x.a), -1.0 / std::sqrt(1.0 - x.a * x.a)); }
+inline Sparse asin(const Sparse& x) { return scaled(x, std::asin(x.a), 1.0 / std::sqrt(1.0 - x.a * x.a)); }
+inline Sparse atan(const Sparse& x) { return scaled(x, std::atan(x.a), 1.0 / (1.0 + x.a * x.a)); }
+inline Sparse erf(const Sparse& x) {
+  return scaled(x, std::erf(x.a), 2.0 / std::sqrt(3.14159265358979323846) * std::exp(-x.a * x.a));
+}
+inline Sparse abs(const Sparse& x) { return x.a < 0 ? -x : x; }
+inline Sparse fabs(const Sparse& x) { return abs(x); }
+inline Sparse floor(const Sparse& x) { return Sparse(std::floor(x.a)); }
+inline Sparse ceil(const Sparse& x) { return Sparse(std::ceil(x.a)); }
+inline Sparse atan2(const Sparse& y, const Sparse& x) {
+  // d atan2(y, x) = (x dy − y dx) / (x² + y²)
+  const double r2 = x.a * x.a + y.a * y.a;
+  return Sparse(std::atan2(y.a, x.a), combine(x.a / r2, y.v, -y.a / r2, x.v));
+}
+inline Sparse hypot(const Sparse& x, const Sparse& y) {
+  const double h = std::hypot(x.a, y.a);
+  return Sparse(h, combine(x.a / h, x.v, y.a / h, y.v));
+}
+inline Sparse pow(const Sparse& x, double p) { return scaled(x, std::pow(x.a, p), p * std::pow(x.a, p - 1.0)); }
+inline Sparse pow(double b, const Sparse& x) {
+  const double v = std::pow(b, x.a);
+  return scaled(x, v, std::log(b) * v);
+}
+inline Sparse pow(const Sparse& x, const Sparse& p) {
+  const double v = std::pow(x.a, p.a);
+  return Sparse(v, combine(p.a * std::pow(x.a, p.a - 1.0), x.v, std::log(x.a) * v, p.v));
+}
+inline Sparse fmin(const Sparse& x, const Sparse& y) { return y.a < x.a ? y : x; }
+inline Sparse fmax(const Sparse& x, const Sparse& y) { return x.a < y.a ? y : x; }
+inline bool isfinite(const Sparse& x) { return std::isfinite(x.a); }
+inline bool isnan(const Sparse& x) { return std::isnan(x.a); }
+
+}  // namespace vg
