@@ -2,6 +2,8 @@
 // one adjoint pass equals the contraction of its forward gradient image J_k with A, parameter by parameter,
 // to rounding — for every kind of parameter. This is what makes the adjoint inherit the forward estimators'
 // validation against fd. Also: bitwise the same for any thread count, and its errors.
+#include "render/adjoint.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 
 #include "estimators/param_passes.h"
 #include "optimize/heightfield_stages.h"
-#include "render/adjoint.h"
 #include "test_util.h"
 
 namespace vg {
@@ -47,8 +48,9 @@ Image random_adjoint(const Scene& scene, uint32_t seed) {
   return a;
 }
 
-Estimate adjoint_estimate(const Scene& scene, const std::string& estimator, const std::vector<Parameter>& params,
-                          const Image& adjoint, int spp, uint64_t seed, int threads = 0) {
+Estimate adjoint_estimate(const Scene& scene, const std::string& estimator,
+                          const std::vector<Parameter>& params, const Image& adjoint, int spp, uint64_t seed,
+                          int threads = 0) {
   EstimateRequest req;
   req.scene = &scene;
   req.params = params;
@@ -113,8 +115,8 @@ TEST(Adjoint, HybridMatchesItsForwardImagesForEveryParameterKind) {
 
 TEST(Adjoint, FdMatchesItsForwardImagesForEveryParameterKind) {
   const Scene s = mixed_scene();
-  expect_adjoint_matches_forward(s, "fd", find_parameters(s, "ball.translate.x,floor_tex.albedo.1.2,light.radiance"),
-                                 4);
+  expect_adjoint_matches_forward(
+      s, "fd", find_parameters(s, "ball.translate.x,floor_tex.albedo.1.2,light.radiance"), 4);
 }
 
 TEST(Adjoint, HeightfieldControlsAndPointLights) {
@@ -122,7 +124,8 @@ TEST(Adjoint, HeightfieldControlsAndPointLights) {
   Scene terrain = flat_heightfield_scene(test::scene_path("opt_heightfield.json"), "terrain", 3);
   terrain.camera.width = terrain.camera.height = 12;
   const std::vector<Parameter> heights = find_parameters(terrain, "terrain.height.*");
-  for (const char* e : {"naive", "reparam", "edge", "hybrid"}) expect_adjoint_matches_forward(terrain, e, heights, 2);
+  for (const char* e : {"naive", "reparam", "edge", "hybrid"})
+    expect_adjoint_matches_forward(terrain, e, heights, 2);
   // A point light's position: naive (the boundary methods refuse point lights).
   Scene point = test::small_scene("stab_point_light.json", 12);
   std::vector<Parameter> lamp;

@@ -6,8 +6,6 @@
 // Each operation applies the same chain rule as ceres::Jet, component by component, so a sample's
 // derivative along θ_k is the one a Jet pass carrying θ_k computes (up to rounding): the adjoint inherits the
 // forward estimators' validation.
-#include <boost/container/small_vector.hpp>
-
 #include <cmath>
 #include <cstdint>
 
@@ -18,11 +16,86 @@ struct Partial {
   double d;        ///< ∂ value / ∂θ_index
 };
 
+/// A short list of partials: one in place (a seed, or a value that depends on one parameter: every value of a
+/// one-parameter pass), more on the heap. 24 bytes, so that a Sparse is 32 (a scene state in Sparse is twice a
+/// Jet<1> one); copies move only the partials in use, and a value without partials is never allocated.
+class PartialList {
+ public:
+  PartialList() = default;
+  PartialList(const PartialList& o) { copy_from(o); }
+  PartialList(PartialList&& o) noexcept { take_from(o); }
+  PartialList& operator=(const PartialList& o) {
+    if (this != &o) {
+      size_ = 0;
+      copy_from(o);
+    }
+    return *this;
+  }
+  PartialList& operator=(PartialList&& o) noexcept {
+    if (this != &o) {
+      release();
+      take_from(o);
+    }
+    return *this;
+  }
+  ~PartialList() { release(); }
+
+  bool empty() const { return size_ == 0; }
+  size_t size() const { return size_; }
+  const Partial* data() const { return on_heap() ? heap_ : &one_; }
+  Partial* data() { return on_heap() ? heap_ : &one_; }
+  const Partial* begin() const { return data(); }
+  const Partial* end() const { return data() + size_; }
+  Partial* begin() { return data(); }
+  Partial* end() { return data() + size_; }
+  const Partial& operator[](size_t i) const { return data()[i]; }
+  Partial& operator[](size_t i) { return data()[i]; }
+  /// Room for n partials (the contents kept).
+  void reserve(size_t n) {
+    if (n <= capacity_) return;
+    Partial* grown = new Partial[n];
+    const Partial* from = data();
+    for (uint32_t i = 0; i < size_; ++i) grown[i] = from[i];
+    if (on_heap()) delete[] heap_;
+    heap_ = grown, capacity_ = uint32_t(n);
+  }
+  void push_back(const Partial& p) {
+    if (size_ == capacity_) reserve(2 * size_t(capacity_));
+    data()[size_++] = p;
+  }
+
+ private:
+  bool on_heap() const { return capacity_ > 1; }
+  void copy_from(const PartialList& o) {  // *this holds no partials
+    reserve(o.size_);
+    Partial* to = data();
+    const Partial* from = o.data();
+    for (uint32_t i = 0; i < o.size_; ++i) to[i] = from[i];
+    size_ = o.size_;
+  }
+  void take_from(PartialList& o) {  // *this holds nothing, not even a heap block
+    size_ = o.size_, capacity_ = o.capacity_;
+    if (o.on_heap())
+      heap_ = o.heap_, o.capacity_ = 1;
+    else
+      one_ = o.one_;
+    o.size_ = 0;
+  }
+  void release() {
+    if (on_heap()) delete[] heap_;
+    capacity_ = 1, size_ = 0;
+  }
+
+  uint32_t size_ = 0, capacity_ = 1;  ///< capacity 1: the partial in place
+  union {
+    Partial one_;
+    Partial* heap_;
+  };
+};
+
 class Sparse {
  public:
-  /// Inline room: more partials (a radiance that met many controls) go to the heap.
-  static constexpr int kInline = 6;
-  using Partials = boost::container::small_vector<Partial, kInline>;
+  using Partials = PartialList;
 
   double a = 0;  ///< the value (named as Jet's)
   Partials v;    ///< partials in increasing index, none zero by construction of the seeds
@@ -66,7 +139,7 @@ inline Sparse::Partials combine(double alpha, const Sparse::Partials& x, double 
     for (const Partial& p : x) out.push_back({p.index, alpha * p.d});
     return out;
   }
-  out.reserve(x.size() + y.size());
+  if (x.size() + y.size() > 2) out.reserve(x.size() + y.size());
   size_t i = 0, j = 0;
   while (i < x.size() && j < y.size()) {
     if (x[i].index < y[j].index) {
@@ -87,7 +160,7 @@ inline Sparse::Partials add_partials(const Sparse::Partials& x, const Sparse::Pa
   if (y.empty()) return x;
   if (x.empty() && sign == 1.0) return y;
   Sparse::Partials out;
-  out.reserve(x.size() + y.size());
+  if (x.size() + y.size() > 2) out.reserve(x.size() + y.size());
   size_t i = 0, j = 0;
   while (i < x.size() && j < y.size()) {
     if (x[i].index < y[j].index)
@@ -127,7 +200,9 @@ inline Sparse& Sparse::operator*=(double s) {
 
 inline Sparse operator+(const Sparse& x) { return x; }
 inline Sparse operator-(const Sparse& x) { return scaled(x, -x.a, -1.0); }
-inline Sparse operator+(const Sparse& x, const Sparse& y) { return Sparse(x.a + y.a, add_partials(x.v, y.v, 1.0)); }
+inline Sparse operator+(const Sparse& x, const Sparse& y) {
+  return Sparse(x.a + y.a, add_partials(x.v, y.v, 1.0));
+}
 inline Sparse operator-(const Sparse& x, const Sparse& y) {
   return Sparse(x.a - y.a, add_partials(x.v, y.v, -1.0));
 }
@@ -158,7 +233,7 @@ inline Sparse operator/(double s, const Sparse& y) {
 }
 
 // Comparisons look at values only (as Jet's).
-#define VG_SPARSE_COMPARE(op)                                                         \
+#define VG_SPARSE_COMPARE(op)                                                      \
   inline bool operator op(const Sparse& x, const Sparse& y) { return x.a op y.a; } \
   inline bool operator op(const Sparse& x, double s) { return x.a op s; }          \
   inline bool operator op(double s, const Sparse& y) { return s op y.a; }
@@ -211,7 +286,9 @@ inline Sparse hypot(const Sparse& x, const Sparse& y) {
   const double h = std::hypot(x.a, y.a);
   return Sparse(h, combine(x.a / h, x.v, y.a / h, y.v));
 }
-inline Sparse pow(const Sparse& x, double p) { return scaled(x, std::pow(x.a, p), p * std::pow(x.a, p - 1.0)); }
+inline Sparse pow(const Sparse& x, double p) {
+  return scaled(x, std::pow(x.a, p), p * std::pow(x.a, p - 1.0));
+}
 inline Sparse pow(double b, const Sparse& x) {
   const double v = std::pow(b, x.a);
   return scaled(x, v, std::log(b) * v);

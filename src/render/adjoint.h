@@ -1,8 +1,8 @@
 #pragma once
 // The adjoint pass's accumulation: g_k = Σ_pixels A(pixel) · ∂I(pixel)/∂θ_k, made from Sparse samples as they
 // are computed (docs/design.md § Adjoint gradients). Each part of a render (a tile, a chunk of edge samples)
-// sums its samples' partials into a dense per-thread scratch and leaves them as a short sorted list; the parts
-// are added in part order, so the gradient is bitwise the same for any thread count.
+// sums its samples' partials into a dense per-thread scratch and leaves them as a short sorted list; the
+// parts are added in part order, so the gradient is bitwise the same for any thread count.
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
@@ -35,7 +35,8 @@ using GradientPart = std::vector<std::pair<uint32_t, double>>;
 class GradientScratch {
  public:
   void add(uint32_t k, double v) {
-    if (sum_.size() <= k) sum_.resize(std::max<size_t>(k + 1, 2 * sum_.size()), 0.0), seen_.resize(sum_.size(), 0);
+    if (sum_.size() <= k)
+      sum_.resize(std::max<size_t>(k + 1, 2 * sum_.size()), 0.0), seen_.resize(sum_.size(), 0);
     if (!seen_[k]) seen_[k] = 1, touched_.push_back(k);
     sum_[k] += v;
   }
@@ -92,8 +93,8 @@ class NonfiniteCounts {
 
 /// Adds weight · ⟨a, ∂c/∂θ_k⟩ for every parameter k that c's channels carry, into scratch (the three
 /// channels' partials merged by index); a k whose partials are not finite is counted in nonfinite instead.
-inline void add_weighted_partials(const Vec3<Sparse>& c, const Color& a, double weight, GradientScratch& scratch,
-                                  NonfiniteCounts& nonfinite) {
+inline void add_weighted_partials(const Vec3<Sparse>& c, const Color& a, double weight,
+                                  GradientScratch& scratch, NonfiniteCounts& nonfinite) {
   const Sparse::Partials* ch[3] = {&c.x.v, &c.y.v, &c.z.v};
   size_t at[3] = {0, 0, 0};
   while (true) {
