@@ -63,6 +63,37 @@ TEST(Multiview, StackedImagesAndJacobiansAreEachViewsOwn) {
   EXPECT_GT(differ / n, 1e-3);
 }
 
+// Adam and L-BFGS step on the adjoint's loss gradient: with several views and a texel, pose and displacement
+// parameters, it is the stacked Jacobian contracted with the residual (what Adam used before), to rounding, so
+// the surface fits take the same iterates as with Jacobians.
+TEST(Multiview, AdjointLossGradientIsTheJacobianContractedWithTheResidual) {
+  const Scene scene = test::small_scene("multiview_blob.json", 12);
+  FitProblem p;
+  p.base = &scene;
+  p.params = find_parameters(scene, "blob.translate.x,blob.scale,blob_albedo.albedo.2.3,blob.displace.[1-2].1");
+  p.start.assign(p.params.size(), 0.05);
+  p.spp = 2;
+  p.seed = 5;
+  p.views = {camera_at({0, -3, 2.6}), camera_at({3, 0, 2.6})};
+  p.target = Image(12, 24);  // residual: the image itself
+  for (const char* estimator : {"naive", "edge"}) {
+    p.estimator = estimator;
+    const std::vector<double> x(p.params.size(), 0.02);
+    const std::vector<double> g = fit_loss_gradient(p, x);
+    const Image r = render_for_fit(p, scene_at(scene, p.params, x));
+    const std::vector<Image> J = fit_jacobian(p, x);
+    for (size_t i = 0; i < p.params.size(); ++i) {
+      double expected = 0, scale = 0;
+      for (size_t k = 0; k < r.values().size(); ++k) {
+        expected += r.values()[k] * J[i].values()[k];
+        scale += std::abs(r.values()[k] * J[i].values()[k]);
+      }
+      EXPECT_GT(scale, 0) << p.params[i].name;
+      EXPECT_NEAR(g[i], expected, 1e-9 * scale) << estimator << " " << p.params[i].name;
+    }
+  }
+}
+
 TEST(Multiview, SurfaceTruthStartAndErrors) {
   const OptimizeSpec spec =
       load_optimize_spec(std::string(VISGRAD_SOURCE_DIR) + "/experiments/optimize/multiview_blob.json", true);

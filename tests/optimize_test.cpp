@@ -99,6 +99,17 @@ TEST(Optimize, ReparamRecoversAnOccluderFromItsShadowAndNaiveDoesNot) {
   EXPECT_LT(reparam.iterations.back().loss, 0.5 * reparam.iterations.front().loss);
 }
 
+// L-BFGS (Ceres' GradientProblemSolver on the adjoint's gradient) recovers the occluder with reparam.
+TEST(Optimize, LbfgsOnTheAdjointRecoversAnOccluderFromItsShadow) {
+  const Scene truth = test::small_scene("opt_shadow_cube.json", 24);
+  const FitResult fit = fit_lbfgs(shadow_problem(truth, "reparam"), 10, nullptr);
+  const double e = fit.iterations.back().param_error;
+  std::printf("[ measured ] shadow pose, L-BFGS: parameter error %.4f after %zu iterations\n", e,
+              fit.iterations.size() - 1);
+  EXPECT_LT(e, 0.2);
+  EXPECT_LT(fit.iterations.back().loss, 0.5 * fit.iterations.front().loss);
+}
+
 // Every shipped problem runs --quick through the command line and writes its curves and summary; a bad spec
 // is one line on stderr, a non-zero exit and no output folder.
 TEST(Optimize, ShippedProblemsRunQuickAndBadSpecsWriteNothing) {

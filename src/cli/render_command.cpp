@@ -84,12 +84,15 @@ void run_render(const RenderOptions& o) {
     req.adjoint = &adjoint_image;
   }
   std::optional<double> loss;
+  double primal_time_s = 0;  // --target's primal render
   Estimate e;
   if (!o.target.empty()) {
     target = read_input_image("--target", o.target);
-    loss.emplace();
     try {
-      e = run_loss_gradient(est, req, target, *loss);
+      LossGradient lg = run_loss_gradient(est, req, target);
+      e = std::move(lg.estimate);
+      loss = lg.loss;
+      primal_time_s = lg.primal_time_s;
     } catch (const Unsupported&) {
       throw;
     } catch (const std::runtime_error& err) {
@@ -134,7 +137,7 @@ void run_render(const RenderOptions& o) {
       {"max_depth", scene.render.max_depth},
       {"threads", o.common.threads},
       {"fd_eps", o.common.fd_eps},
-      {"time_s", e.time_s},
+      {"time_s", e.time_s + primal_time_s},
       {"rays", e.rays},
       {"rays_per_s", e.time_s > 0 ? double(e.rays) / e.time_s : 0.0},
       {"peak_rss_mb", peak_rss_mb()},
@@ -143,6 +146,7 @@ void run_render(const RenderOptions& o) {
   if (adjoint) run["adjoint"] = o.adjoint.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.adjoint);
   if (adjoint) run["target"] = o.target.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.target);
   if (loss) run["loss"] = *loss;
+  if (adjoint) run["adjoint_time_s"] = e.time_s;  // the adjoint pass alone (time_s adds --target's primal)
   write_text_file((dir / "run.json").string(), run.dump(2) + "\n");
   if (!o.common.quiet)
     std::fprintf(stderr, "%s: %.3f s, %.3g rays/s, %llu non-finite, wrote %s\n", est_name.c_str(), e.time_s,

@@ -8,12 +8,65 @@
 // forward estimators' validation.
 #include <cmath>
 #include <cstdint>
+#include <new>
 
 namespace vg {
 
 struct Partial {
   uint32_t index;  ///< the parameter's position in the request
   double d;        ///< ∂ value / ∂θ_index
+};
+
+/// Blocks of partials for PartialList: capacities 2, 4, 8, …, 2¹⁵ partials, each class a per-thread free list,
+/// so that the values of a pass, made and dropped by the million, do not go through malloc. A block freed on
+/// another thread than its own joins that thread's list; each list keeps at most kKeep blocks.
+class PartialBlocks {
+ public:
+  static constexpr int kClasses = 15;
+  static constexpr int kKeep = 4096;
+  /// The smallest class capacity ≥ n (n ≥ 2).
+  static uint32_t capacity_for(size_t n) {
+    uint32_t c = 2;
+    while (c < n) c *= 2;
+    return c;
+  }
+  static Partial* take(uint32_t capacity) {
+    const int k = class_of(capacity);
+    if (k < kClasses) {
+      List& list = lists()[k];
+      if (list.size > 0) return list.blocks[--list.size];
+    }
+    return static_cast<Partial*>(::operator new(capacity * sizeof(Partial)));
+  }
+  static void give(Partial* block, uint32_t capacity) {
+    const int k = class_of(capacity);
+    if (k < kClasses) {
+      List& list = lists()[k];
+      if (list.size < kKeep) {
+        list.blocks[list.size++] = block;
+        return;
+      }
+    }
+    ::operator delete(block);
+  }
+
+ private:
+  struct List {
+    Partial* blocks[kKeep];
+    int size = 0;
+    ~List() {
+      for (int i = 0; i < size; ++i) ::operator delete(blocks[i]);
+    }
+  };
+  static int class_of(uint32_t capacity) {  // capacity a power of two ≥ 2
+    int k = 0;
+    while ((2u << k) < capacity) ++k;
+    return k;
+  }
+  static List* lists() {
+    thread_local List per_thread[kClasses];
+    return per_thread;
+  }
 };
 
 /// A short list of partials: one in place (a seed, or a value that depends on one parameter: every value of a
@@ -53,14 +106,15 @@ class PartialList {
   /// Room for n partials (the contents kept).
   void reserve(size_t n) {
     if (n <= capacity_) return;
-    Partial* grown = new Partial[n];
+    const uint32_t capacity = PartialBlocks::capacity_for(n);
+    Partial* grown = PartialBlocks::take(capacity);
     const Partial* from = data();
     for (uint32_t i = 0; i < size_; ++i) grown[i] = from[i];
-    if (on_heap()) delete[] heap_;
-    heap_ = grown, capacity_ = uint32_t(n);
+    if (on_heap()) PartialBlocks::give(heap_, capacity_);
+    heap_ = grown, capacity_ = capacity;
   }
   void push_back(const Partial& p) {
-    if (size_ == capacity_) reserve(2 * size_t(capacity_));
+    if (size_ == capacity_) reserve(size_t(capacity_) + 1);
     data()[size_++] = p;
   }
 
@@ -82,7 +136,7 @@ class PartialList {
     o.size_ = 0;
   }
   void release() {
-    if (on_heap()) delete[] heap_;
+    if (on_heap()) PartialBlocks::give(heap_, capacity_);
     capacity_ = 1, size_ = 0;
   }
 

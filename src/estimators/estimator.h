@@ -115,9 +115,13 @@ const Estimator& render_estimator(const std::string& name, bool has_params, cons
                                   const std::string& list_hint);
 /// The gradient of the L2 loss against `target` (the camera's size; std::runtime_error naming what is wrong
 /// otherwise) for request's parameters: renders the primal with the path tracer (request's spp and seed),
-/// forms the loss's adjoint, and runs the estimator's adjoint pass with it. time_s covers both.
-Estimate run_loss_gradient(const Estimator& estimator, EstimateRequest request, const Image& target,
-                           double& loss);
+/// forms the loss's adjoint, and runs the estimator's adjoint pass with it (whose time is time_s).
+struct LossGradient {
+  Estimate estimate;
+  double loss = 0;
+  double primal_time_s = 0;  ///< the primal render's
+};
+LossGradient run_loss_gradient(const Estimator& estimator, EstimateRequest request, const Image& target);
 /// check_supported, then run, timing the call.
 Estimate run_estimator(const Estimator& estimator, const EstimateRequest& request);
 

@@ -167,8 +167,7 @@ Estimate run_estimator(const Estimator& estimator, const EstimateRequest& reques
   return e;
 }
 
-Estimate run_loss_gradient(const Estimator& estimator, EstimateRequest request, const Image& target,
-                           double& loss) {
+LossGradient run_loss_gradient(const Estimator& estimator, EstimateRequest request, const Image& target) {
   const Scene& scene = *request.scene;
   if (target.width() != scene.camera.width || target.height() != scene.camera.height)
     throw std::runtime_error("the target is " + std::to_string(target.width()) + "x" +
@@ -183,11 +182,8 @@ Estimate run_loss_gradient(const Estimator& estimator, EstimateRequest request, 
   primal.tiles.label = "primal";
   const Estimate image = run_estimator(find_estimator("none"), primal);
   const L2Loss l2 = l2_loss(image.primal, target);
-  loss = l2.loss;
   request.adjoint = &l2.adjoint;
-  Estimate e = run_estimator(estimator, request);
-  e.time_s += image.time_s;
-  return e;
+  return {run_estimator(estimator, request), l2.loss, image.time_s};
 }
 
 }  // namespace vg

@@ -194,6 +194,11 @@ FitResult fit_stage(const Solver& solve, const FitProblem& stage, int iterations
   return r;
 }
 
+std::vector<double> fit_loss_gradient(const FitProblem& p, const std::vector<double>& x) {
+  const Scene at_x = scene_at(*p.base, p.params, x);
+  return loss_gradient(p, at_x, x, residual_of(render_for_fit(p, at_x), p.target));
+}
+
 std::vector<Image> fit_jacobian(const FitProblem& p, const std::vector<double>& x) {
   return jacobian_images(p, scene_at(*p.base, p.params, x), x);
 }

@@ -72,6 +72,10 @@ FitResult fit_lbfgs(const FitProblem& problem, int iterations, const FitObserver
 FitResult fit_stage(const Solver& solve, const FitProblem& stage, int iterations, FitResult& all,
                     const FitObserver& observe);
 
+/// ∂(½‖r‖²)/∂x_i at x, r the residual image (without the prior), from one adjoint pass per view: the gradient
+/// Adam and L-BFGS step on; Σ_r r · fit_jacobian's column i, to rounding.
+std::vector<double> fit_loss_gradient(const FitProblem& problem, const std::vector<double>& x);
+
 /// d(image)/d(x_i) at x for every parameter: the estimator's gradient about scene_at(x), one run each.
 std::vector<Image> fit_jacobian(const FitProblem& problem, const std::vector<double>& x);
 
