@@ -28,8 +28,8 @@ def scene_dict(texture, size):
         "objects": {
             "square": {"shape": {"generator": "rectangle"}, "material": "canvas"},
             "light": {"shape": {"generator": "rectangle"},
-                      "transform": {"translate": [0, 0, 2.5], "rotate": [180, 0, 0], "scale": 2.5},
-                      "emitter": {"type": "smooth_area", "radiance": 3, "band": 0.1}}}}
+                      "transform": {"translate": [0, 0, 4], "rotate": [180, 0, 0], "scale": 3},
+                      "emitter": {"type": "smooth_area", "radiance": 6, "band": 0.1}}}}
 
 
 def pattern(texture):

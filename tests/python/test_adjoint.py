@@ -22,7 +22,7 @@ def adjoint_of(shape, seed=3):
 @pytest.mark.parametrize("estimator", ["naive", "edge"])
 def test_backward_equals_the_forward_images_contracted(estimator):
     s = visgrad.load_scene(MANY)
-    params = ["floor_white.albedo.[4-7].9", "object.translate.x", "object.displace.3.8"]
+    params = ["floor_white.albedo.[4-7].2", "object.translate.x", "object.displace.3.3"]
     a = adjoint_of((16, 16, 3))
     names, g = visgrad.backward(s, a, estimator=estimator, params=params, spp=2, size=(16, 16), seed=5, threads=2)
     assert g.dtype == np.float64 and g.shape == (len(names),) and len(names) == 6
@@ -43,7 +43,7 @@ def test_backward_equals_the_cli_gradient_csv(tmp_path):
     subprocess.run([CLI, "render", MANY, "--size", "12x12", "--spp", "2", "--seed", "1", "--estimator", "naive",
                     "--param", "floor_white.albedo.*.1[0-2],object.translate.?", "--target",
                     str(target / "primal.exr"), "--quiet", "--out", str(out)], check=True)
-    assert not any(p.name.startswith("grad") for p in out.iterdir())
+    assert sorted(p.name for p in out.iterdir()) == ["gradient.csv", "primal.exr", "primal.png", "run.json"]
     rows = list(csv.reader(open(out / "gradient.csv")))
     assert rows[0] == ["param", "value"] and len(rows) == 1 + 48 + 3
     s = visgrad.load_scene(MANY)

@@ -25,8 +25,8 @@ def texture_scene():
         "materials": {"canvas": {"type": "diffuse", "albedo": {"texture": {"resolution": [4, 4], "value": 0.5}}}},
         "objects": {"square": {"shape": {"generator": "rectangle"}, "material": "canvas"},
                     "light": {"shape": {"generator": "rectangle"},
-                              "transform": {"translate": [0.2, 0, 2.5], "rotate": [180, 0, 0], "scale": 2},
-                              "emitter": {"type": "smooth_area", "radiance": 3, "band": 0.1}}}})
+                              "transform": {"translate": [0.2, 0, 4], "rotate": [180, 0, 0], "scale": 3},
+                              "emitter": {"type": "smooth_area", "radiance": 6, "band": 0.1}}}})
 
 
 def test_torch_backward_agrees_with_fd_of_the_loss():
@@ -49,12 +49,14 @@ def test_torch_backward_agrees_with_fd_of_the_loss():
         assert values.grad[k].item() == pytest.approx(fd, rel=2e-4, abs=1e-8), names[k]
 
 def test_torch_edge_backward_has_the_boundary_term_naive_misses():
-    # The square's outline is in view and moves with square.translate.y: fd of the loss (256 spp, common random
-    # numbers) against edge's adjoint, and naive's, which misses the outline's term.
+    # The square's outline is in view and moves with square.translate.y: the loss is the top half's sum, where
+    # the outline enters the image (the bottom half's exit would cancel it). fd of the loss (256 spp, common
+    # random numbers) against edge's adjoint, and naive's, which misses the outline's term.
     import visgrad.torch as vt
     s = texture_scene()
     names = ["square.translate.y"]
-    weights = torch.from_numpy(np.abs(adjoint_of((12, 12, 3), seed=4)))
+    weights = torch.zeros((12, 12, 3), dtype=torch.float64)
+    weights[:6] = 1
 
     def loss(values, estimator="naive", spp=256):
         return torch.sum(weights * vt.render(s, names, values, estimator=estimator, spp=spp, seed=2))
@@ -66,8 +68,8 @@ def test_torch_edge_backward_has_the_boundary_term_naive_misses():
         v = torch.zeros(1, dtype=torch.float64, requires_grad=True)
         loss(v, estimator, 64).backward()
         grads[estimator] = v.grad.item()
-    assert grads["edge"] == pytest.approx(fd, rel=0.15), (grads, fd)
-    assert abs(grads["naive"] - fd) > 0.5 * abs(fd), (grads, fd)
+    assert grads["edge"] == pytest.approx(fd, rel=0.1), (grads, fd)
+    assert abs(grads["naive"]) < 0.01 * abs(fd), (grads, fd)
 
 
 def test_torch_gradcheck_on_linear_parameters():
