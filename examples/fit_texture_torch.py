@@ -44,10 +44,11 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--texture", type=int, default=64, help="texels per side (default 64)")
     ap.add_argument("--size", type=int, default=64, help="image width and height (default 64)")
-    ap.add_argument("--iterations", type=int, default=60)
+    ap.add_argument("--iterations", type=int, default=100)
     ap.add_argument("--spp", type=int, default=4, help="samples per pixel per iteration (default 4)")
     ap.add_argument("--target-spp", type=int, default=256)
     ap.add_argument("--lr", type=float, default=0.03, help="Adam's learning rate, in albedo (default 0.03)")
+    ap.add_argument("--decay", type=float, default=0.97, help="the learning rate's factor per iteration")
     ap.add_argument("--estimator", default="naive", help="an albedo moves no edge: naive is exact here")
     ap.add_argument("--threads", type=int, default=0)
     args = ap.parse_args()
@@ -59,6 +60,8 @@ def main():
                                                 spp=args.target_spp, seed=1000, threads=args.threads))
     values = torch.zeros(len(names), dtype=torch.float64, requires_grad=True)
     adam = torch.optim.Adam([values], lr=args.lr)
+    # A decaying rate: at 4 spp the gradient's noise, not its bias, sets where a constant rate stalls.
+    schedule = torch.optim.lr_scheduler.ExponentialLR(adam, gamma=args.decay)
     print(f"{len(names)} texels, {args.size}×{args.size} image, {args.spp} spp, estimator {args.estimator}")
     start = time.time()
     for k in range(args.iterations + 1):
@@ -73,6 +76,7 @@ def main():
         adam.zero_grad()
         loss.backward()
         adam.step()
+        schedule.step()
         with torch.no_grad():  # albedos stay in [0.02, 0.98]
             values.clamp_(-0.48, 0.48)
 

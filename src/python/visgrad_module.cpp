@@ -361,13 +361,10 @@ def render(scene, params, values, estimator="naive", spp=None, seed=0, threads=0
 )py";
 
 Scene set_parameters(const Scene& base, const std::map<std::string, double>& values) {
-  std::vector<Parameter> ps;
+  std::vector<std::string> names;
   std::vector<double> x;
-  for (const auto& [name, value] : values) {
-    ps.push_back(find_parameter(base, name));
-    x.push_back(value);
-  }
-  return scene_at(base, ps, x);
+  for (const auto& [name, value] : values) names.push_back(name), x.push_back(value);
+  return scene_at(base, parameters_named(base, names), x);
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string_view>
+#include <unordered_map>
 
 namespace vg {
 
@@ -130,6 +132,8 @@ Parameter find_parameter(const Scene& scene, const std::string& name) {
 
 std::vector<Parameter> find_parameters(const Scene& scene, const std::string& list) {
   const std::vector<Parameter> all = list_parameters(scene);
+  std::unordered_map<std::string_view, size_t> index;  // a plain name's parameter, without a scan of all
+  for (size_t i = 0; i < all.size(); ++i) index.emplace(all[i].name, i);
   std::vector<Parameter> out;
   std::vector<std::string> chosen_by(all.size());  // the item that selected each parameter
   size_t start = 0;
@@ -143,8 +147,11 @@ std::vector<Parameter> find_parameters(const Scene& scene, const std::string& li
     // A plain name matches itself; a glob (`*`, `?`, `[…]`) whatever fnmatch says.
     const bool glob = item.find_first_of("*?[") != std::string::npos;
     bool matched = false;
-    for (size_t i = 0; i < all.size(); ++i) {
-      if (glob ? fnmatch(item.c_str(), all[i].name.c_str(), 0) != 0 : all[i].name != item) continue;
+    const auto named = index.find(item);
+    const size_t first = glob ? 0 : (named == index.end() ? all.size() : named->second);
+    const size_t last = glob ? all.size() : std::min(all.size(), first + 1);
+    for (size_t i = first; i < last; ++i) {
+      if (glob && fnmatch(item.c_str(), all[i].name.c_str(), 0) != 0) continue;
       matched = true;
       if (!chosen_by[i].empty())
         throw std::runtime_error("--param: " + all[i].name + " is selected twice (by '" + chosen_by[i] +
