@@ -183,6 +183,11 @@ class Sparse {
 inline Sparse::Partials combine(double alpha, const Sparse::Partials& x, double beta,
                                 const Sparse::Partials& y) {
   Sparse::Partials out;
+  // The common case of a one-parameter pass: one partial each, of the same parameter.
+  if (x.size() == 1 && y.size() == 1 && x[0].index == y[0].index) {
+    out.push_back({x[0].index, alpha * x[0].d + beta * y[0].d});
+    return out;
+  }
   if (x.empty()) {
     out.reserve(y.size());
     for (const Partial& p : y) out.push_back({p.index, beta * p.d});
@@ -214,6 +219,10 @@ inline Sparse::Partials add_partials(const Sparse::Partials& x, const Sparse::Pa
   if (y.empty()) return x;
   if (x.empty() && sign == 1.0) return y;
   Sparse::Partials out;
+  if (x.size() == 1 && y.size() == 1 && x[0].index == y[0].index) {  // as in combine
+    out.push_back({x[0].index, sign > 0 ? x[0].d + y[0].d : x[0].d - y[0].d});
+    return out;
+  }
   if (x.size() + y.size() > 2) out.reserve(x.size() + y.size());
   size_t i = 0, j = 0;
   while (i < x.size() && j < y.size()) {

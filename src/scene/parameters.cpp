@@ -3,6 +3,7 @@
 #include <fnmatch.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string_view>
@@ -242,6 +243,50 @@ void move_by(const Scene& scene, const Parameter& p, const T& theta, SceneState<
 
 }  // namespace
 
+// The nodes of an nx × ny grid whose bilinear hat (grid_hat_weight) can be non-zero at uv: at most 2 × 2.
+std::array<int, 4> nodes_near(int nx, int ny, bool wrap_u, const Vec2d& uv, int& count) {
+  const double su = wrap_u ? nx : nx - 1, sv = ny - 1;
+  const int i0 = int(std::floor(uv.x * su)), j0 = int(std::floor(uv.y * sv));
+  std::array<int, 4> out{};
+  count = 0;
+  for (int dj = 0; dj < 2; ++dj)
+    for (int di = 0; di < 2; ++di) {
+      int i = i0 + di;
+      const int j = j0 + dj;
+      if (wrap_u) i = ((i % nx) + nx) % nx;
+      if (i < 0 || i >= nx || j < 0 || j >= ny) continue;
+      out[count++] = j * nx + i;
+    }
+  return out;
+}
+
+// Seeds the requested controls (node, derivative component) of mesh's height or displacement grid into its
+// positions P: each vertex gets, for the requested nodes whose weight there is non-zero, in component order,
+// what move_by would add (the same sums in the same order).
+template <class T>
+void seed_controls(const Mesh& mesh, std::vector<std::pair<int, int>> controls, std::vector<Vec3<T>>& P) {
+  const bool height = mesh.height_controls.nx > 0;
+  const DisplacementControls& dc = mesh.displacement;
+  const int nx = height ? mesh.height_controls.nx : dc.nx, ny = height ? mesh.height_controls.ny : dc.ny;
+  std::vector<int> component(size_t(nx) * ny, -1);
+  for (const auto& [node, k] : controls) component[node] = k;
+  for (size_t v = 0; v < P.size(); ++v) {
+    const Vec2d& uv = height ? mesh.uvs[v] : dc.uv[v];
+    int count = 0;
+    const std::array<int, 4> nodes = nodes_near(nx, ny, !height && dc.wrap_u, uv, count);
+    std::array<std::pair<int, double>, 4> seeds;  // (component, weight)
+    int n = 0;
+    for (int i = 0; i < count; ++i) {
+      if (component[nodes[i]] < 0) continue;
+      const double w = height ? control_weight(mesh.height_controls, nodes[i], uv) : control_weight(dc, nodes[i], uv);
+      if (w > 0) seeds[n++] = {component[nodes[i]], w};
+    }
+    std::sort(seeds.begin(), seeds.begin() + n);
+    const Vec3<T> dir(height ? mesh.height_controls.up : dc.direction[v]);
+    for (int i = 0; i < n; ++i) P[v] += dir * (seed_variable<T>(0.0, seeds[i].first) * seeds[i].second);
+  }
+}
+
 template <class T>
 void apply_parameter(const Scene& scene, const Parameter& p, const T& theta, SceneState<T>& s) {
   move_by(scene, p, theta, s);
@@ -253,10 +298,19 @@ void seed_parameters(const Scene& scene, std::span<const Parameter> params, Scen
   if (!is_sparse_v<T> && int(params.size()) > derivative_count<T>::value)
     throw std::logic_error("seed_parameters: more parameters than derivative components");
   std::vector<char> reshaped(scene.meshes.size(), 0);
+  // Grid controls are seeded per vertex (seed_controls), not per control: move_by visits every vertex of the
+  // mesh for each, which for a 64 × 64 map is 4,096 passes over the mesh.
+  std::vector<std::vector<std::pair<int, int>>> controls(scene.meshes.size());  // per mesh: (node, k)
   for (size_t k = 0; k < params.size(); ++k) {
-    move_by(scene, params[k], seed_variable<T>(0.0, int(k)), s);
-    if (reshapes_mesh(params[k])) reshaped[params[k].target] = 1;
+    if (reshapes_mesh(params[k])) {
+      reshaped[params[k].target] = 1;
+      controls[params[k].target].push_back({params[k].axis, int(k)});
+    } else {
+      move_by(scene, params[k], seed_variable<T>(0.0, int(k)), s);
+    }
   }
+  for (size_t m = 0; m < controls.size(); ++m)
+    if (!controls[m].empty()) seed_controls(scene.meshes[m], controls[m], s.positions[m]);
   // Once per mesh, not once per control: a 16-wide pass over a displacement map would otherwise recompute
   // the mesh's normals in 16-wide Jets 16 times.
   for (size_t m = 0; m < reshaped.size(); ++m)
