@@ -121,8 +121,10 @@ def main():
                 # All of them by their glob (a list of 65,536 names is longer than one argument may be).
                 param = spec["prefix"] + "*.*" if k == len(names_k) else ",".join(names_k[:k])
                 out = os.path.join(tmp, "mem")
-                subprocess.run([cli, "render", scene_file, "--estimator", est, "--param", param,
-                                "--spp", "4", "--threads", str(args.threads), "--target",
+                # Through a shell that forks it: a process exec'd straight from this one would report this
+                # one's peak (Linux carries the parent's high-water mark across fork and exec).
+                subprocess.run(["sh", "-c", '"$@"; true', "sh", cli, "render", scene_file, "--estimator", est,
+                                "--param", param, "--spp", "4", "--threads", str(args.threads), "--target",
                                 os.path.join(tmp, "target", "primal.exr"), "--quiet", "--out", out], check=True)
                 with open(os.path.join(out, "run.json")) as f:
                     r = json.load(f)
@@ -178,9 +180,12 @@ def write_outputs(out, rows, accuracy, memory, kinds):
             md.append(f"| {est} | " + " | ".join(cells) + f" | {ratio} | {err:.4f} | {eq} | "
                       f"{crossover if crossover is not None else 'none'} |")
         md += [""]
-    md += ["## peak memory (`visgrad render --target`, own process)", "", "| kind | estimator | K | peak RSS (MiB) |",
-           "|---|---|---|---|"]
-    md += [f"| {r['kind']} | {r['estimator']} | {r['K']} | {r['peak_rss_mb']:.1f} |" for r in memory]
+    md += ["## peak memory (`visgrad render --target`, its own process)", "",
+           "| kind | estimator | K = 1 (MiB) | largest K | peak RSS (MiB) | ratio |", "|---|---|---|---|---|---|"]
+    for i in range(0, len(memory), 2):
+        a, b = memory[i], memory[i + 1]
+        md.append(f"| {a['kind']} | {a['estimator']} | {a['peak_rss_mb']:.1f} | {b['K']} | {b['peak_rss_mb']:.1f} | "
+                  f"{b['peak_rss_mb'] / a['peak_rss_mb']:.2f} |")
     with open(os.path.join(out, "many_params.md"), "w") as f:
         f.write("\n".join(md) + "\n")
     try:
