@@ -64,13 +64,14 @@ TEST(Multiview, StackedImagesAndJacobiansAreEachViewsOwn) {
 }
 
 // Adam and L-BFGS step on the adjoint's loss gradient: with several views and a texel, pose and displacement
-// parameters, it is the stacked Jacobian contracted with the residual (what Adam used before), to rounding, so
-// the surface fits take the same iterates as with Jacobians.
+// parameters, it is the stacked Jacobian contracted with the residual (what Adam used before), to rounding,
+// so the surface fits take the same iterates as with Jacobians.
 TEST(Multiview, AdjointLossGradientIsTheJacobianContractedWithTheResidual) {
   const Scene scene = test::small_scene("multiview_blob.json", 12);
   FitProblem p;
   p.base = &scene;
-  p.params = find_parameters(scene, "blob.translate.x,blob.scale,blob_albedo.albedo.2.3,blob.displace.[1-2].1");
+  p.params =
+      find_parameters(scene, "blob.translate.x,blob.scale,blob_albedo.albedo.2.3,blob.displace.[1-2].1");
   p.start.assign(p.params.size(), 0.05);
   p.spp = 2;
   p.seed = 5;

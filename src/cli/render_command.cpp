@@ -3,11 +3,11 @@
 // (gradient.csv) from one adjoint pass.
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
-#include <filesystem>
-#include <nlohmann/json.hpp>
 
 #include "cli/cli_common.h"
 #include "core/atomic_file.h"
@@ -35,8 +35,8 @@ Image read_input_image(const std::string& option, const std::string& path) {
 }
 
 // gradient.csv: param,value in `visgrad params` order.
-void write_gradient_csv(const Scene& scene, const std::vector<Parameter>& params, const std::vector<double>& g,
-                        const std::string& path) {
+void write_gradient_csv(const Scene& scene, const std::vector<Parameter>& params,
+                        const std::vector<double>& g, const std::string& path) {
   std::map<std::string, size_t> order;
   for (const Parameter& p : list_parameters(scene)) order.emplace(p.name, order.size());
   std::vector<size_t> rows(params.size());
@@ -166,9 +166,10 @@ void add_render_command(CLI::App& app) {
   cmd->add_option("--param", o.param,
                   "parameters to differentiate, comma-separated, each a name or a shell-style glob such as "
                   "'*.translate.*' (see 'visgrad params SCENE')");
-  auto* adjoint = cmd->add_option("--adjoint", o.adjoint,
-                                  "EXR of dL/dI (the image's size, RGB): write gradient.csv, the gradient of L for "
-                                  "every --param, from one adjoint pass, instead of gradient images");
+  auto* adjoint =
+      cmd->add_option("--adjoint", o.adjoint,
+                      "EXR of dL/dI (the image's size, RGB): write gradient.csv, the gradient of L for "
+                      "every --param, from one adjoint pass, instead of gradient images");
   cmd->add_option("--target", o.target,
                   "EXR target T: as --adjoint for the L2 loss |I - T|^2 / (W H 3) (run.json gives the loss)")
       ->excludes(adjoint);

@@ -4,7 +4,6 @@
 #include <ceres/jet.h>
 
 #include <algorithm>
-
 #include <cmath>
 #include <stdexcept>
 #include <string>

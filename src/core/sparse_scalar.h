@@ -17,9 +17,9 @@ struct Partial {
   double d;        ///< ∂ value / ∂θ_index
 };
 
-/// Blocks of partials for PartialList: capacities 2, 4, 8, …, 2¹⁵ partials, each class a per-thread free list,
-/// so that the values of a pass, made and dropped by the million, do not go through malloc. A block freed on
-/// another thread than its own joins that thread's list; each list keeps at most kKeep blocks.
+/// Blocks of partials for PartialList: capacities 2, 4, 8, …, 2¹⁵ partials, each class a per-thread free
+/// list, so that the values of a pass, made and dropped by the million, do not go through malloc. A block
+/// freed on another thread than its own joins that thread's list; each list keeps at most kKeep blocks.
 class PartialBlocks {
  public:
   static constexpr int kClasses = 15;
@@ -70,8 +70,8 @@ class PartialBlocks {
 };
 
 /// A short list of partials: one in place (a seed, or a value that depends on one parameter: every value of a
-/// one-parameter pass), more on the heap. 24 bytes, so that a Sparse is 32 (a scene state in Sparse is twice a
-/// Jet<1> one); copies move only the partials in use, and a value without partials is never allocated.
+/// one-parameter pass), more on the heap. 24 bytes, so that a Sparse is 32 (a scene state in Sparse is twice
+/// a Jet<1> one); copies move only the partials in use, and a value without partials is never allocated.
 class PartialList {
  public:
   PartialList() = default;

@@ -13,7 +13,8 @@ Estimate FiniteDifferenceEstimator::run(const EstimateRequest& r) const {
   const double h = r.options.fd_eps;
   if (!(h > 0)) throw std::runtime_error("--fd-eps must be positive");
   Estimate e = estimate_for(r.adjoint ? 0 : r.params.size());
-  if (r.adjoint) e.nonfinite.assign(std::max<size_t>(r.params.size(), 1), 0), e.adjoint_gradient.resize(r.params.size());
+  if (r.adjoint)
+    e.nonfinite.assign(std::max<size_t>(r.params.size(), 1), 0), e.adjoint_gradient.resize(r.params.size());
   // Two exact scenes per parameter, θ₀ ± h, with the same random numbers (common random numbers).
   for (size_t p = 0; p < r.params.size(); ++p) {
     const Parameter& param = r.params[p];

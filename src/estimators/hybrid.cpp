@@ -44,8 +44,8 @@ Estimate HybridEstimator::run(const EstimateRequest& r) const {
                         RenderOutput edges;
                         edges.gradient.assign(r.params.size(), 0.0);
                         const AdjointSink sink{target, &edges.gradient};
-                        add_primary_boundary(scene, *set, state, *state0, accel, primary_spp, r.seed, tiles, {},
-                                             edges.stats, &sink);
+                        add_primary_boundary(scene, *set, state, *state0, accel, primary_spp, r.seed, tiles,
+                                             {}, edges.stats, &sink);
                         add_adjoint(e, edges);
                       });
     return e;

@@ -69,7 +69,8 @@ std::vector<double> loss_gradient(const FitProblem& p, const Scene& at_x, const 
               adjoint.values().begin());
     EstimateRequest req;
     req.scene = &in_view;
-    for (const Parameter& base_param : p.params) req.params.push_back(find_parameter(in_view, base_param.name));
+    for (const Parameter& base_param : p.params)
+      req.params.push_back(find_parameter(in_view, base_param.name));
     req.spp = p.spp;
     req.seed = p.seed + k;
     req.tiles = p.tiles;

@@ -1,9 +1,9 @@
 // The Python module `visgrad`: scenes, parameters, estimators, renders and comparisons as numpy arrays and
 // dicts, through the library the command line uses (options through the same option table, so the same
 // values are accepted and refused with the same messages).
+#include <pybind11/eval.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
-#include <pybind11/eval.h>
 #include <pybind11/stl.h>
 
 #include <algorithm>
@@ -261,10 +261,11 @@ py::object compare(const Scene& base, const std::vector<std::string>& param_name
 }
 
 // visgrad.backward: the adjoint request, as `visgrad render --adjoint`.
-py::tuple backward(const Scene& base, const py::array_t<double, py::array::c_style | py::array::forcecast>& adjoint,
+py::tuple backward(const Scene& base,
+                   const py::array_t<double, py::array::c_style | py::array::forcecast>& adjoint,
                    const std::string& estimator, const std::vector<std::string>& param_names,
-                   std::optional<int> spp, std::optional<std::pair<int, int>> size, uint64_t seed, int threads,
-                   const py::dict& options, bool progress) {
+                   std::optional<int> spp, std::optional<std::pair<int, int>> size, uint64_t seed,
+                   int threads, const py::dict& options, bool progress) {
   const Scene scene = sized(base, size);
   const Settings settings = settings_of(scene, options, spp, threads, std::nullopt, progress);
   if (param_names.empty()) throw py::value_error("backward: params is empty");
@@ -485,8 +486,9 @@ PYBIND11_MODULE(visgrad, m) {
       "metric).");
   m.def(
       "backward", &backward, py::arg("scene"), py::arg("adjoint"), py::arg("estimator") = "naive",
-      py::arg("params") = std::vector<std::string>{}, py::arg("spp") = py::none(), py::arg("size") = py::none(),
-      py::arg("seed") = 0, py::arg("threads") = 0, py::arg("options") = py::dict(), py::arg("progress") = false,
+      py::arg("params") = std::vector<std::string>{}, py::arg("spp") = py::none(),
+      py::arg("size") = py::none(), py::arg("seed") = 0, py::arg("threads") = 0,
+      py::arg("options") = py::dict(), py::arg("progress") = false,
       "The gradient of one loss for every parameter from one adjoint pass, as 'visgrad render --adjoint'.\n\n"
       "Parameters:\n"
       "  scene: a Scene; adjoint: dL/dI, an (H, W, 3) array of the image's size\n"
@@ -496,18 +498,20 @@ PYBIND11_MODULE(visgrad, m) {
       "Returns: (names, g): the parameters' names in request order and a float64 array of K,\n"
       "g[k] = sum over pixels and channels of adjoint * d(image)/d(theta_k).\n\n"
       "Raises: as render(), and RuntimeError for an adjoint of the wrong size or with non-finite values.");
-  m.def("find_params",
-        [](const Scene& s, const std::vector<std::string>& names) {
-          std::vector<std::string> out;
-          for (const Parameter& p : parameters_named(s, names)) out.push_back(p.name);
-          return out;
-        },
-        py::arg("scene"), py::arg("params"),
-        "The parameter names that names and shell-style globs select, in the order a request takes them.");
+  m.def(
+      "find_params",
+      [](const Scene& s, const std::vector<std::string>& names) {
+        std::vector<std::string> out;
+        for (const Parameter& p : parameters_named(s, names)) out.push_back(p.name);
+        return out;
+      },
+      py::arg("scene"), py::arg("params"),
+      "The parameter names that names and shell-style globs select, in the order a request takes them.");
   m.def("_primal64", &primal64, py::arg("scene"), py::arg("spp") = py::none(), py::arg("seed") = 0,
         py::arg("threads") = 0, "The path tracer's image in float64 (for visgrad.torch).");
   {
-    py::module_ torch_module = m.def_submodule("torch", "visgrad.torch: scene parameters as a PyTorch tensor");
+    py::module_ torch_module =
+        m.def_submodule("torch", "visgrad.torch: scene parameters as a PyTorch tensor");
     py::module_::import("sys").attr("modules")["visgrad.torch"] = torch_module;
     torch_module.attr("__builtins__") = py::module_::import("builtins");
     torch_module.attr("_visgrad") = m;

@@ -17,7 +17,8 @@ RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const 
   const PathTracer<T> tracer(scene, state, accel, filter, state0 ? &*state0 : nullptr);
   constexpr int B = PathTracer<T>::kBatch;
   return render_sample_batches<T, B>(
-      scene, spp, tiles, [&](int x, int y, uint64_t pixel, int s0, int count, Vec3<T>* out, uint64_t& rays) {
+      scene, spp, tiles,
+      [&](int x, int y, uint64_t pixel, int s0, int count, Vec3<T>* out, uint64_t& rays) {
         boost::container::static_vector<SampleRng, B> rngs;
         for (int k = 0; k < count; ++k) rngs.emplace_back(seed, pixel, s0 + k);
         tracer.sample_pixel(x, y, rngs.data(), count, out, rays);
@@ -26,18 +27,14 @@ RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const 
 }
 
 template RenderOutput render_image<double>(const Scene&, const SceneState<double>&, const Accel&, int,
-                                           uint64_t, const TileOptions&, bool,
-                                           const AdjointTarget*);
+                                           uint64_t, const TileOptions&, bool, const AdjointTarget*);
 template RenderOutput render_image<Jet<1>>(const Scene&, const SceneState<Jet<1>>&, const Accel&, int,
-                                           uint64_t, const TileOptions&, bool,
-                                           const AdjointTarget*);
+                                           uint64_t, const TileOptions&, bool, const AdjointTarget*);
 template RenderOutput render_image<Jet<4>>(const Scene&, const SceneState<Jet<4>>&, const Accel&, int,
-                                           uint64_t, const TileOptions&, bool,
-                                           const AdjointTarget*);
+                                           uint64_t, const TileOptions&, bool, const AdjointTarget*);
 template RenderOutput render_image<Sparse>(const Scene&, const SceneState<Sparse>&, const Accel&, int,
                                            uint64_t, const TileOptions&, bool, const AdjointTarget*);
 template RenderOutput render_image<Jet<16>>(const Scene&, const SceneState<Jet<16>>&, const Accel&, int,
-                                            uint64_t, const TileOptions&, bool,
-                                           const AdjointTarget*);
+                                            uint64_t, const TileOptions&, bool, const AdjointTarget*);
 
 }  // namespace vg

@@ -55,14 +55,14 @@ RenderOutput render_image(const Scene& scene, const SceneState<T>& state, const 
 /// sample(x, y, pixel_index, first_sample, count, out, rays) fills out[0 … count) with samples
 /// first_sample … first_sample + count − 1.
 template <class T, int Batch, class BatchFn>
-RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOptions& tiles, const BatchFn& sample,
-                                   const AdjointTarget* adjoint = nullptr);
+RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOptions& tiles,
+                                   const BatchFn& sample, const AdjointTarget* adjoint = nullptr);
 
 /// The adjoint pass's pixel loop: as below, but each sample's partials, weighted by the adjoint of its pixel,
 /// go to the gradient of the parameters they belong to (render/adjoint.h) instead of to images.
 template <int Batch, class BatchFn>
-RenderOutput render_adjoint_batches(const Scene& scene, int spp, const TileOptions& tiles, const BatchFn& sample,
-                                    const AdjointTarget& target) {
+RenderOutput render_adjoint_batches(const Scene& scene, int spp, const TileOptions& tiles,
+                                    const BatchFn& sample, const AdjointTarget& target) {
   const int w = scene.camera.width, h = scene.camera.height;
   if (!target.adjoint || target.adjoint->width() != w || target.adjoint->height() != h)
     throw std::logic_error("render_adjoint_batches: the adjoint image must have the camera's size");
@@ -109,8 +109,8 @@ RenderOutput render_adjoint_batches(const Scene& scene, int spp, const TileOptio
 }
 
 template <class T, int Batch, class BatchFn>
-RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOptions& tiles, const BatchFn& sample,
-                                   const AdjointTarget* adjoint) {
+RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOptions& tiles,
+                                   const BatchFn& sample, const AdjointTarget* adjoint) {
   if constexpr (is_sparse_v<T>) {
     if (!adjoint) throw std::logic_error("render_sample_batches: a Sparse render needs an adjoint");
     return render_adjoint_batches<Batch>(scene, spp, tiles, sample, *adjoint);

@@ -278,7 +278,8 @@ void seed_controls(const Mesh& mesh, std::vector<std::pair<int, int>> controls, 
     int n = 0;
     for (int i = 0; i < count; ++i) {
       if (component[nodes[i]] < 0) continue;
-      const double w = height ? control_weight(mesh.height_controls, nodes[i], uv) : control_weight(dc, nodes[i], uv);
+      const double w =
+          height ? control_weight(mesh.height_controls, nodes[i], uv) : control_weight(dc, nodes[i], uv);
       if (w > 0) seeds[n++] = {component[nodes[i]], w};
     }
     std::sort(seeds.begin(), seeds.begin() + n);

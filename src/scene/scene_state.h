@@ -62,7 +62,8 @@ std::vector<char> moving_meshes(const SceneState<T>& s) {
   std::vector<char> moves(s.positions.size(), 0);
   if constexpr (is_sparse_v<T>) {
     for (size_t m = 0; m < s.positions.size(); ++m)
-      for (size_t i = 0; i < s.positions[m].size() && !moves[m]; ++i) moves[m] = has_derivative(s.positions[m][i]);
+      for (size_t i = 0; i < s.positions[m].size() && !moves[m]; ++i)
+        moves[m] = has_derivative(s.positions[m][i]);
     return moves;
   }
   for (size_t m = 0; m < s.positions.size(); ++m)

@@ -52,8 +52,8 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
                                        boundary, &sink);
               });
           if (opt.secondary)
-            add_secondary_boundary(scene, *set, tree.get(), state, state0, accel, secondary_spp, r.seed, tiles,
-                                   {}, boundary, &sink);
+            add_secondary_boundary(scene, *set, tree.get(), state, state0, accel, secondary_spp, r.seed,
+                                   tiles, {}, boundary, &sink);
           Estimate e = estimate_from_adjoint(std::move(interior), r.params.size());
           RenderOutput terms;
           terms.gradient = std::move(boundary_gradient);

@@ -264,11 +264,10 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
   stats.add(pass);
 }
 
-#define VG_PRIMARY_BOUNDARY(N)                                                                        \
-  template void add_primary_boundary<Jet<N>>(const Scene&, const EdgeSet&, const SceneState<Jet<N>>&, \
-                                             const SceneState<double>&, const Accel&, int, uint64_t,  \
-                                             const TileOptions&, std::span<Image>, RenderStats&,      \
-                                             const AdjointSink*);
+#define VG_PRIMARY_BOUNDARY(N)                                                                               \
+  template void add_primary_boundary<Jet<N>>(                                                                \
+      const Scene&, const EdgeSet&, const SceneState<Jet<N>>&, const SceneState<double>&, const Accel&, int, \
+      uint64_t, const TileOptions&, std::span<Image>, RenderStats&, const AdjointSink*);
 VG_PRIMARY_BOUNDARY(1)
 VG_PRIMARY_BOUNDARY(4)
 VG_PRIMARY_BOUNDARY(16)

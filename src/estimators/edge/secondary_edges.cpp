@@ -113,7 +113,8 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
   // Each sample returns its boundary terms as the derivative components of a T of value zero, so that the
   // pixel loop sums them and drops non-finite ones component by component.
   RenderOutput out = render_samples<T>(
-      scene, samples_per_pixel, t, [&](int px, int py, uint64_t pixel, int s, uint64_t& rays) {
+      scene, samples_per_pixel, t,
+      [&](int px, int py, uint64_t pixel, int s, uint64_t& rays) {
         thread_local EdgeArcs arcs;
         const SampleRng rng(seed, pixel, s, Stream::kSecondaryEdge);
         PixelFilter::Sample fs = filter.sample(rng.get(dims::kFilterX), rng.get(dims::kFilterY));
@@ -265,8 +266,8 @@ VG_SECONDARY_BOUNDARY(4)
 VG_SECONDARY_BOUNDARY(16)
 #undef VG_SECONDARY_BOUNDARY
 template void add_secondary_boundary<Sparse>(const Scene&, const EdgeSet&, const EdgeTree*,
-                                             const SceneState<Sparse>&, const SceneState<double>&, const Accel&,
-                                             int, uint64_t, const TileOptions&, std::span<Image>, RenderStats&,
-                                             const AdjointSink*);
+                                             const SceneState<Sparse>&, const SceneState<double>&,
+                                             const Accel&, int, uint64_t, const TileOptions&,
+                                             std::span<Image>, RenderStats&, const AdjointSink*);
 
 }  // namespace vg
