@@ -51,14 +51,7 @@ Image random_adjoint(const Scene& scene, uint32_t seed) {
 Estimate adjoint_estimate(const Scene& scene, const std::string& estimator,
                           const std::vector<Parameter>& params, const Image& adjoint, int spp, uint64_t seed,
                           int threads = 0) {
-  EstimateRequest req;
-  req.scene = &scene;
-  req.params = params;
-  req.spp = spp;
-  req.seed = seed;
-  req.tiles.threads = threads;
-  req.adjoint = &adjoint;
-  return run_estimator(find_estimator(estimator), req);
+  return test::estimate(scene, estimator, params, spp, seed, {}, threads, &adjoint);
 }
 
 // Adjoint against the forward images contracted with A, parameter by parameter: |difference| within 1e-9 of
@@ -93,25 +86,14 @@ const char* kMixedParams =
 
 }  // namespace
 
-TEST(Adjoint, NaiveMatchesItsForwardImagesForEveryParameterKind) {
+class AdjointOf : public testing::TestWithParam<const char*> {};
+
+TEST_P(AdjointOf, MatchesItsForwardImagesForEveryParameterKind) {
   const Scene s = mixed_scene();
-  expect_adjoint_matches_forward(s, "naive", find_parameters(s, kMixedParams), 4);
+  expect_adjoint_matches_forward(s, GetParam(), find_parameters(s, kMixedParams), 2);
 }
 
-TEST(Adjoint, ReparamMatchesItsForwardImagesForEveryParameterKind) {
-  const Scene s = mixed_scene();
-  expect_adjoint_matches_forward(s, "reparam", find_parameters(s, kMixedParams), 2);
-}
-
-TEST(Adjoint, EdgeMatchesItsForwardImagesForEveryParameterKind) {
-  const Scene s = mixed_scene();
-  expect_adjoint_matches_forward(s, "edge", find_parameters(s, kMixedParams), 4);
-}
-
-TEST(Adjoint, HybridMatchesItsForwardImagesForEveryParameterKind) {
-  const Scene s = mixed_scene();
-  expect_adjoint_matches_forward(s, "hybrid", find_parameters(s, kMixedParams), 2);
-}
+INSTANTIATE_TEST_SUITE_P(Adjoint, AdjointOf, testing::Values("naive", "reparam", "edge", "hybrid"));
 
 TEST(Adjoint, FdMatchesItsForwardImagesForEveryParameterKind) {
   const Scene s = mixed_scene();

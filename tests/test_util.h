@@ -46,9 +46,11 @@ inline Estimate estimate(const Scene& scene, const std::string& estimator, const
   return run_estimator(find_estimator(estimator), req);
 }
 
-/// Several parameters at once (one request), with estimator options.
-inline Estimate estimate(const Scene& scene, const std::string& estimator, const std::vector<Parameter>& params,
-                         int spp, uint64_t seed, const EstimatorOptions& options = {}, int threads = 0) {
+/// Several parameters at once (one request), with estimator options; with `adjoint`, the adjoint request.
+inline Estimate estimate(const Scene& scene, const std::string& estimator,
+                         const std::vector<Parameter>& params, int spp, uint64_t seed,
+                         const EstimatorOptions& options = {}, int threads = 0,
+                         const Image* adjoint = nullptr) {
   EstimateRequest req;
   req.scene = &scene;
   req.params = params;
@@ -56,6 +58,7 @@ inline Estimate estimate(const Scene& scene, const std::string& estimator, const
   req.seed = seed;
   req.tiles.threads = threads;
   req.options = options;
+  req.adjoint = adjoint;
   return run_estimator(find_estimator(estimator), req);
 }
 

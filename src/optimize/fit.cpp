@@ -29,20 +29,24 @@ double mean_square(const Image& a, const Image& b) {
 // kMaxJetWidth of the parameters each). A scale parameter about the scaled scene moves points by
 // (1 + x_i)(p − c) per unit, the pose map by (p − c): divide by 1 + x_i.
 // With several views, one request per view and each column stacked like the target.
+// The request of view k's scene for the problem's parameters (found by name in that scene), spp, seed + k.
+EstimateRequest view_request(const FitProblem& p, const Scene& in_view, size_t k) {
+  EstimateRequest req;
+  req.scene = &in_view;
+  for (const Parameter& base_param : p.params) req.params.push_back(find_parameter(in_view, base_param.name));
+  req.spp = p.spp;
+  req.seed = p.seed + k;
+  req.tiles = p.tiles;
+  req.options = p.options;
+  return req;
+}
+
 std::vector<Image> jacobian_images(const FitProblem& p, const Scene& at_x, const std::vector<double>& x) {
   const size_t views = std::max<size_t>(1, p.views.size());
   std::vector<std::vector<Image>> per_view(p.params.size());
   for (size_t k = 0; k < views; ++k) {
     const Scene in_view = scene_in_view(p, at_x, k);
-    EstimateRequest req;
-    req.scene = &in_view;
-    for (const Parameter& base_param : p.params)
-      req.params.push_back(find_parameter(in_view, base_param.name));
-    req.spp = p.spp;
-    req.seed = p.seed + k;
-    req.tiles = p.tiles;
-    req.options = p.options;
-    std::vector<Image> g = run_estimator(find_estimator(p.estimator), req).gradients;
+    std::vector<Image> g = run_estimator(find_estimator(p.estimator), view_request(p, in_view, k)).gradients;
     for (size_t i = 0; i < g.size(); ++i) per_view[i].push_back(std::move(g[i]));
   }
   std::vector<Image> columns;
@@ -67,14 +71,7 @@ std::vector<double> loss_gradient(const FitProblem& p, const Scene& at_x, const 
     const size_t at = k * adjoint.values().size();
     std::copy(residual.values().begin() + at, residual.values().begin() + at + adjoint.values().size(),
               adjoint.values().begin());
-    EstimateRequest req;
-    req.scene = &in_view;
-    for (const Parameter& base_param : p.params)
-      req.params.push_back(find_parameter(in_view, base_param.name));
-    req.spp = p.spp;
-    req.seed = p.seed + k;
-    req.tiles = p.tiles;
-    req.options = p.options;
+    EstimateRequest req = view_request(p, in_view, k);
     req.adjoint = &adjoint;
     const std::vector<double> view_g = run_estimator(find_estimator(p.estimator), req).adjoint_gradient;
     for (size_t i = 0; i < g.size(); ++i) g[i] += view_g[i];

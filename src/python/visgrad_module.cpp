@@ -149,6 +149,18 @@ Settings settings_of(const Scene& scene, const py::dict& options, std::optional<
   return s;
 }
 
+EstimateRequest request_of(const Scene& scene, const std::vector<Parameter>& params, const Settings& settings,
+                           uint64_t seed) {
+  EstimateRequest req;
+  req.scene = &scene;
+  req.params = params;
+  req.spp = settings.spp;
+  req.seed = seed;
+  req.tiles = settings.tiles;
+  req.options = settings.options;
+  return req;
+}
+
 Scene sized(const Scene& scene, const std::optional<std::pair<int, int>>& size) {
   Scene s = scene;
   if (size) apply_size(s, std::to_string(size->first) + "x" + std::to_string(size->second));
@@ -210,13 +222,7 @@ RenderResult render(const Scene& base, const std::optional<std::string>& estimat
   const Estimator& est =
       render_estimator(estimator.value_or(""), !params.empty(), "params", "visgrad.params(scene)");
   est.check_supported(scene, params);
-  EstimateRequest req;
-  req.scene = &scene;
-  req.params = params;
-  req.spp = settings.spp;
-  req.seed = seed;
-  req.tiles = settings.tiles;
-  req.options = settings.options;
+  EstimateRequest req = request_of(scene, params, settings, seed);
   const Estimate e = interruptible([&] { return run_estimator(est, req); });
   RenderResult r;
   r.primal = to_array(e.primal);
@@ -274,13 +280,7 @@ py::tuple backward(const Scene& base,
   est.check_supported(scene, params);
   const Image a = from_array(adjoint);
   check_adjoint(scene, a);
-  EstimateRequest req;
-  req.scene = &scene;
-  req.params = params;
-  req.spp = settings.spp;
-  req.seed = seed;
-  req.tiles = settings.tiles;
-  req.options = settings.options;
+  EstimateRequest req = request_of(scene, params, settings, seed);
   req.adjoint = &a;
   const Estimate e = interruptible([&] { return run_estimator(est, req); });
   py::list names;

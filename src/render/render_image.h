@@ -58,6 +58,30 @@ template <class T, int Batch, class BatchFn>
 RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOptions& tiles,
                                    const BatchFn& sample, const AdjointTarget* adjoint = nullptr);
 
+/// Samples 0 … spp − 1 of pixel (x, y), Batch at a time (sample as render_sample_batches takes it):
+/// on_sample(c) for each whose value is finite, in sample order, the others counted in nonfinite; returns the
+/// sum of the finite values.
+template <class T, int Batch, class BatchFn, class OnSample>
+Color sum_pixel_samples(int x, int y, uint64_t pixel, int spp, const BatchFn& sample, uint64_t& rays,
+                        uint64_t& nonfinite, OnSample&& on_sample) {
+  Vec3<T> c[Batch];
+  Color sum;
+  for (int s0 = 0; s0 < spp; s0 += Batch) {
+    const int count = std::min(Batch, spp - s0);
+    sample(x, y, pixel, s0, count, c, rays);
+    for (int k = 0; k < count; ++k) {
+      const Color v = value(c[k]);
+      if (!all_finite(v)) {
+        ++nonfinite;
+        continue;
+      }
+      sum += v;
+      on_sample(c[k]);
+    }
+  }
+  return sum;
+}
+
 /// The adjoint pass's pixel loop: as below, but each sample's partials, weighted by the adjoint of its pixel,
 /// go to the gradient of the parameters they belong to (render/adjoint.h) instead of to images.
 template <int Batch, class BatchFn>
@@ -79,21 +103,9 @@ RenderOutput render_adjoint_batches(const Scene& scene, int spp, const TileOptio
       for (int x = tile.x0; x < tile.x1; ++x) {
         const uint64_t pixel = uint64_t(y) * w + x;
         const Color a = target.adjoint->get(x, y);
-        Vec3<Sparse> c[Batch];
-        Color sum;
-        for (int s0 = 0; s0 < spp; s0 += Batch) {
-          const int count = std::min(Batch, spp - s0);
-          sample(x, y, pixel, s0, count, c, tile_rays);
-          for (int k = 0; k < count; ++k) {
-            const Color v = value(c[k]);
-            if (!all_finite(v)) {
-              ++tile_nonfinite;
-              continue;
-            }
-            sum += v;
-            add_weighted_partials(c[k], a, 1.0, scratch, nonfinite_partial);
-          }
-        }
+        const Color sum = sum_pixel_samples<Sparse, Batch>(
+            x, y, pixel, spp, sample, tile_rays, tile_nonfinite,
+            [&](const Vec3<Sparse>& c) { add_weighted_partials(c, a, 1.0, scratch, nonfinite_partial); });
         out.primal.set(x, y, sum * (1.0 / spp));
       }
     parts.set(size_t(tile.y0 / ts) * tiles_x + tile.x0 / ts, scratch.take());
@@ -127,27 +139,17 @@ RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOption
     for (int y = tile.y0; y < tile.y1; ++y)
       for (int x = tile.x0; x < tile.x1; ++x) {
         const uint64_t pixel = uint64_t(y) * w + x;
-        Vec3<T> c[Batch];
-        Color sum, dsum[N > 0 ? N : 1];
-        for (int s0 = 0; s0 < spp; s0 += Batch) {
-          const int count = std::min(Batch, spp - s0);
-          sample(x, y, pixel, s0, count, c, tile_rays);
-          for (int k = 0; k < count; ++k) {
-            const Color v = value(c[k]);
-            if (!all_finite(v)) {
-              ++tile_nonfinite;
-              continue;
-            }
-            sum += v;
-            for (int d = 0; d < N; ++d) {
-              const Color dv(derivative(c[k].x, d), derivative(c[k].y, d), derivative(c[k].z, d));
-              if (all_finite(dv))
-                dsum[d] += dv;
-              else
-                ++tile_nonfinite_derivative[d];
-            }
-          }
-        }
+        Color dsum[N > 0 ? N : 1];
+        const Color sum = sum_pixel_samples<T, Batch>(
+            x, y, pixel, spp, sample, tile_rays, tile_nonfinite, [&](const Vec3<T>& c) {
+              for (int d = 0; d < N; ++d) {
+                const Color dv(derivative(c.x, d), derivative(c.y, d), derivative(c.z, d));
+                if (all_finite(dv))
+                  dsum[d] += dv;
+                else
+                  ++tile_nonfinite_derivative[d];
+              }
+            });
         const double inv = 1.0 / spp;
         out.primal.set(x, y, sum * inv);
         for (int d = 0; d < N; ++d) out.derivatives[d].set(x, y, dsum[d] * inv);
