@@ -127,7 +127,7 @@ endif()
 set(PYBIND11_FINDPYTHON ON)
 find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
-pybind11_add_module(visgrad_python NO_EXTRAS src/python/visgrad_module.cpp)
+pybind11_add_module(visgrad_python NO_EXTRAS src/python/visgrad_module.cpp src/python/adjoint_functions.cpp)
 set_target_properties(visgrad_python PROPERTIES OUTPUT_NAME visgrad)
 target_link_libraries(visgrad_python PRIVATE visgrad_core)
 # `cmake --install build` puts it where Debian's python3 looks under the prefix (/usr/local by default).
