@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <new>
+#include <utility>
 
 namespace vg {
 
@@ -239,6 +240,7 @@ inline Sparse::Partials add_partials(const Sparse::Partials& x, const Sparse::Pa
 }
 
 inline Sparse scaled(const Sparse& x, double value, double slope) {
+  if (x.v.empty()) return Sparse(value);
   Sparse out(value);
   out.v.reserve(x.v.size());
   for (const Partial& p : x.v) out.v.push_back({p.index, slope * p.d});
@@ -280,6 +282,38 @@ inline Sparse operator*(const Sparse& x, const Sparse& y) {
   if (x.v.empty()) return scaled(y, x.a * y.a, x.a);
   return Sparse(x.a * y.a, combine(y.a, x.v, x.a, y.v));
 }
+// A temporary on the left (or right) is updated in place, its partials' block reused: the same arithmetic as
+// the overloads above (IEEE sums and products are commutative), one allocation fewer per operation.
+inline Sparse operator-(Sparse&& x) {
+  x.a = -x.a;
+  for (Partial& p : x.v) p.d = -p.d;
+  return std::move(x);
+}
+inline Sparse operator+(Sparse&& x, const Sparse& y) { return std::move(x += y); }
+inline Sparse operator+(const Sparse& x, Sparse&& y) { return std::move(y += x); }
+inline Sparse operator+(Sparse&& x, Sparse&& y) { return std::move(x += y); }
+inline Sparse operator-(Sparse&& x, const Sparse& y) { return std::move(x -= y); }
+inline Sparse operator+(Sparse&& x, double s) { return std::move(x += s); }
+inline Sparse operator+(double s, Sparse&& x) { return std::move(x += s); }
+inline Sparse operator-(Sparse&& x, double s) { return std::move(x -= s); }
+inline Sparse operator-(double s, Sparse&& x) {
+  x.a = s - x.a;
+  for (Partial& p : x.v) p.d = -p.d;
+  return std::move(x);
+}
+inline Sparse operator*(Sparse&& x, double s) { return std::move(x *= s); }
+inline Sparse operator*(double s, Sparse&& x) { return std::move(x *= s); }
+inline Sparse operator*(Sparse&& x, const Sparse& y) {
+  if (y.v.empty()) return std::move(x *= y.a);
+  return static_cast<const Sparse&>(x) * y;
+}
+inline Sparse operator*(const Sparse& x, Sparse&& y) {
+  if (x.v.empty()) return std::move(y *= x.a);
+  return x * static_cast<const Sparse&>(y);
+}
+inline Sparse operator*(Sparse&& x, Sparse&& y) { return std::move(x) * static_cast<const Sparse&>(y); }
+inline Sparse operator/(Sparse&& x, double s) { return std::move(x *= 1.0 / s); }
+
 // As Jet: (x/y)' = (x' − (x/y) y') / y.
 inline Sparse operator/(const Sparse& x, const Sparse& y) {
   const double inv = 1.0 / y.a, q = x.a * inv;
