@@ -6,7 +6,7 @@ albedos; the fit starts from a uniform texture and runs Adam on the mean squared
 PyTorch: every iteration is one primal render and one adjoint pass for all 4,096 texels (visgrad.torch's
 backward), whatever their number. Prints the loss and the texels' RMS error per iteration.
 
-    PYTHONPATH=build /usr/bin/python3 examples/fit_texture_torch.py [--texture 64] [--iterations 60]
+    PYTHONPATH=build /usr/bin/python3 examples/fit_texture_torch.py [--texture 64] [--iterations 100]
 """
 import argparse
 import math

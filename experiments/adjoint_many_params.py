@@ -123,7 +123,7 @@ def main():
                 out = os.path.join(tmp, "mem")
                 # Through a shell that forks it: a process exec'd straight from this one would report this
                 # one's peak (Linux carries the parent's high-water mark across fork and exec).
-                subprocess.run(["sh", "-c", '"$@"; true', "sh", cli, "render", scene_file, "--estimator", est,
+                subprocess.run(["sh", "-c", '"$@"; exit $?', "sh", cli, "render", scene_file, "--estimator", est,
                                 "--param", param, "--spp", "4", "--threads", str(args.threads), "--target",
                                 os.path.join(tmp, "target", "primal.exr"), "--quiet", "--out", out], check=True)
                 with open(os.path.join(out, "run.json")) as f:

@@ -9,6 +9,7 @@
 #include "core/atomic_file.h"
 #include "estimators/estimator.h"
 #include "metrics/error_metrics.h"
+#include "optimize/heightfield_stages.h"
 #include "scene/parameters.h"
 #include "scene/scene_loader.h"
 #include "test_util.h"
@@ -176,6 +177,41 @@ TEST(GridParameters, DisplacementControlsInOnePassEqualTheirOwnPasses) {
           << controls[k].name;
     }
   }
+}
+
+// Seeding grid controls visits each vertex once (seed_controls) instead of the mesh once per control: every
+// vertex's derivative along control k is its direction times the control's hat weight there, exactly, for the
+// displacement map (u wrapping) and a heightfield's grid, in Jet and in the adjoint's Sparse.
+TEST(GridParameters, SeededControlsMoveEachVertexByItsHatWeight) {
+  const Scene sphere = test::small_scene("many_params.json", 8);
+  const int m = sphere.find_mesh("object");
+  const Mesh& mesh = sphere.meshes[m];
+  const DisplacementControls& dc = mesh.displacement;
+  const std::vector<Parameter> controls = find_parameters(sphere, "object.displace.*.[0-3]");  // 64, rows 0–3
+  ASSERT_EQ(controls.size(), 64u);
+  const SceneState<Sparse> s = scene_state_seeded<Sparse>(sphere, controls);
+  size_t moved = 0;
+  for (size_t v = 0; v < mesh.positions.size(); ++v)
+    for (size_t k = 0; k < controls.size(); ++k) {
+      const double w = control_weight(dc, controls[k].axis, dc.uv[v]);
+      for (int a = 0; a < 3; ++a)
+        ASSERT_EQ(derivative(s.positions[m][v][a], int(k)), dc.direction[v][a] * w)
+            << "vertex " << v << " control " << k;
+      moved += w > 0;
+    }
+  EXPECT_GT(moved, mesh.positions.size() / 8);  // rows 0–3 of 16 reach the vertices near one pole
+  // A heightfield's 3 × 3 grid, in a 16-wide Jet.
+  const Scene flat = flat_heightfield_scene(test::scene_path("opt_heightfield.json"), "terrain", 3);
+  const int t = flat.find_mesh("terrain");
+  const std::vector<Parameter> heights = find_parameters(flat, "terrain.height.*");
+  ASSERT_EQ(heights.size(), 9u);
+  const SceneState<Jet<16>> h = scene_state_seeded<Jet<16>>(flat, heights);
+  const Mesh& tm = flat.meshes[t];
+  for (size_t v = 0; v < tm.positions.size(); ++v)
+    for (size_t k = 0; k < heights.size(); ++k) {
+      const double w = control_weight(tm.height_controls, heights[k].axis, tm.uvs[v]);
+      for (int a = 0; a < 3; ++a) ASSERT_EQ(h.positions[t][v][a].v[k], tm.height_controls.up[a] * w);
+    }
 }
 
 }  // namespace vg

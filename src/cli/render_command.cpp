@@ -30,7 +30,7 @@ Image read_input_image(const std::string& option, const std::string& path) {
   try {
     return read_exr(path);
   } catch (const std::exception& e) {
-    throw std::runtime_error(option + " " + path + ": not an image visgrad can read (" + e.what() + ")");
+    throw std::runtime_error(option + ": " + e.what());
   }
 }
 
@@ -107,6 +107,12 @@ void run_render(const RenderOptions& o) {
   make_output_dir(o.common.out);
   namespace fs = std::filesystem;
   const fs::path dir(o.common.out);
+  // The other kind of request's gradients, from an earlier run into this folder, would read as this one's.
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    const bool images = name.rfind("grad.", 0) == 0 || name.rfind("grad_", 0) == 0;
+    if (adjoint ? images : name == "gradient.csv") fs::remove(entry.path());
+  }
   write_exr(e.primal, (dir / "primal.exr").string());
   write_png_radiance(e.primal, (dir / "primal.png").string());
   // One parameter: grad.exr / grad.png; several: grad_<param>.exr / .png each; an adjoint request: no
@@ -149,9 +155,9 @@ void run_render(const RenderOptions& o) {
   if (adjoint) run["adjoint_time_s"] = e.time_s;  // the adjoint pass alone (time_s adds --target's primal)
   write_text_file((dir / "run.json").string(), run.dump(2) + "\n");
   if (!o.common.quiet)
-    std::fprintf(stderr, "%s: %.3f s, %.3g rays/s, %llu non-finite, wrote %s\n", est_name.c_str(), e.time_s,
-                 e.time_s > 0 ? double(e.rays) / e.time_s : 0.0, (unsigned long long)e.nonfinite_total(),
-                 o.common.out.c_str());
+    std::fprintf(stderr, "%s: %.3f s, %.3g rays/s, %llu non-finite, wrote %s\n", est_name.c_str(),
+                 e.time_s + primal_time_s, e.time_s > 0 ? double(e.rays) / e.time_s : 0.0,
+                 (unsigned long long)e.nonfinite_total(), o.common.out.c_str());
 }
 
 }  // namespace
@@ -169,7 +175,8 @@ void add_render_command(CLI::App& app) {
   auto* adjoint =
       cmd->add_option("--adjoint", o.adjoint,
                       "EXR of dL/dI (the image's size, RGB): write gradient.csv, the gradient of L for "
-                      "every --param, from one adjoint pass, instead of gradient images");
+                      "every --param, from one adjoint pass (fd: two renders per parameter), instead of "
+                      "gradient images");
   cmd->add_option("--target", o.target,
                   "EXR target T: as --adjoint for the L2 loss |I - T|^2 / (W H 3) (run.json gives the loss)")
       ->excludes(adjoint);

@@ -20,11 +20,14 @@ struct Partial {
 
 /// Blocks of partials for PartialList: capacities 2, 4, 8, …, 2¹⁵ partials, each class a per-thread free
 /// list, so that the values of a pass, made and dropped by the million, do not go through malloc. A block
-/// freed on another thread than its own joins that thread's list; each list keeps at most kKeep blocks.
+/// freed on another thread than its own joins that thread's list; each list keeps at most kKeep blocks and
+/// 8 MiB. Once a thread's lists are destroyed (at its exit, values in other thread-locals may be freed after
+/// them), blocks go back to the heap directly.
 class PartialBlocks {
  public:
   static constexpr int kClasses = 15;
   static constexpr int kKeep = 4096;
+  static constexpr size_t kKeepBytes = size_t(8) << 20;
   /// The smallest class capacity ≥ n (n ≥ 2).
   static uint32_t capacity_for(size_t n) {
     uint32_t c = 2;
@@ -33,7 +36,7 @@ class PartialBlocks {
   }
   static Partial* take(uint32_t capacity) {
     const int k = class_of(capacity);
-    if (k < kClasses) {
+    if (k < kClasses && !gone()) {
       List& list = lists()[k];
       if (list.size > 0) return list.blocks[--list.size];
     }
@@ -41,9 +44,9 @@ class PartialBlocks {
   }
   static void give(Partial* block, uint32_t capacity) {
     const int k = class_of(capacity);
-    if (k < kClasses) {
+    if (k < kClasses && !gone()) {
       List& list = lists()[k];
-      if (list.size < kKeep) {
+      if (list.size < kKeep && size_t(list.size + 1) * capacity * sizeof(Partial) <= kKeepBytes) {
         list.blocks[list.size++] = block;
         return;
       }
@@ -56,13 +59,20 @@ class PartialBlocks {
     Partial* blocks[kKeep];
     int size = 0;
     ~List() {
+      gone() = true;
       for (int i = 0; i < size; ++i) ::operator delete(blocks[i]);
+      size = 0;
     }
   };
   static int class_of(uint32_t capacity) {  // capacity a power of two ≥ 2
     int k = 0;
     while ((2u << k) < capacity) ++k;
     return k;
+  }
+  // Whether this thread's lists are destroyed (a trivially destructible thread-local: valid to the end).
+  static bool& gone() {
+    thread_local bool destroyed = false;
+    return destroyed;
   }
   static List* lists() {
     thread_local List per_thread[kClasses];
@@ -153,7 +163,7 @@ class Sparse {
   using Partials = PartialList;
 
   double a = 0;  ///< the value (named as Jet's)
-  Partials v;    ///< partials in increasing index, none zero by construction of the seeds
+  Partials v;    ///< partials in increasing index (one may be zero: a cancellation keeps its entry)
 
   Sparse() = default;
   explicit Sparse(double value) : a(value) {}
@@ -370,7 +380,8 @@ inline Sparse atan(const Sparse& x) { return scaled(x, std::atan(x.a), 1.0 / (1.
 inline Sparse erf(const Sparse& x) {
   return scaled(x, std::erf(x.a), 2.0 / std::sqrt(3.14159265358979323846) * std::exp(-x.a * x.a));
 }
-inline Sparse abs(const Sparse& x) { return x.a < 0 ? -x : x; }
+// As Jet: the slope is copysign(1, a), so −1 at −0.
+inline Sparse abs(const Sparse& x) { return std::signbit(x.a) ? -x : x; }
 inline Sparse fabs(const Sparse& x) { return abs(x); }
 inline Sparse floor(const Sparse& x) { return Sparse(std::floor(x.a)); }
 inline Sparse ceil(const Sparse& x) { return Sparse(std::ceil(x.a)); }
@@ -388,14 +399,18 @@ inline Sparse pow(const Sparse& x, double p) {
 }
 inline Sparse pow(double b, const Sparse& x) {
   const double v = std::pow(b, x.a);
+  if (b == 0 && x.a > 0) return Sparse(0.0);  // as Jet: 0^x is 0, and flat, for x > 0
   return scaled(x, v, std::log(b) * v);
 }
 inline Sparse pow(const Sparse& x, const Sparse& p) {
   const double v = std::pow(x.a, p.a);
+  if (x.a == 0 && p.a >= 1)  // as Jet: the exponent's term (its log 0) drops out
+    return scaled(x, v, p.a * std::pow(x.a, p.a - 1.0));
   return Sparse(v, combine(p.a * std::pow(x.a, p.a - 1.0), x.v, std::log(x.a) * v, p.v));
 }
-inline Sparse fmin(const Sparse& x, const Sparse& y) { return y.a < x.a ? y : x; }
-inline Sparse fmax(const Sparse& x, const Sparse& y) { return x.a < y.a ? y : x; }
+// As Jet: a NaN second argument gives the first; a tie gives the second.
+inline Sparse fmin(const Sparse& x, const Sparse& y) { return (std::isnan(y.a) || x.a < y.a) ? x : y; }
+inline Sparse fmax(const Sparse& x, const Sparse& y) { return (std::isnan(y.a) || x.a > y.a) ? x : y; }
 inline bool isfinite(const Sparse& x) { return std::isfinite(x.a); }
 inline bool isnan(const Sparse& x) { return std::isnan(x.a); }
 

@@ -32,8 +32,8 @@ struct EstimateRequest {
   TileOptions tiles;
   EstimatorOptions options;
   /// The adjoint request (docs/design.md § Adjoint gradients): with A = ∂L/∂I (the camera's size, RGB) given,
-  /// run returns g_k = Σ_pixels A · ∂I/∂θ_k for every parameter (Estimate::adjoint_gradient) from one pass,
-  /// and no gradient images.
+  /// run returns g_k = Σ_pixels A · ∂I/∂θ_k for every parameter (Estimate::adjoint_gradient) from one pass
+  /// of each of its terms (fd: two renders per parameter), and no gradient images.
   const Image* adjoint = nullptr;
 };
 

@@ -313,7 +313,7 @@ namespace {
 // ½‖r‖² (+ ½‖P x‖²) and its gradient from the adjoint pass, for Ceres' gradient-only solvers.
 class LossFunction : public ceres::FirstOrderFunction {
  public:
-  LossFunction(const FitProblem& p, std::vector<double>& last_x) : p_(p), last_x_(last_x) {}
+  explicit LossFunction(const FitProblem& p) : p_(p) {}
   int NumParameters() const override { return int(p_.params.size()); }
   bool Evaluate(const double* parameters, double* cost, double* gradient) const override {
     const std::vector<double> x(parameters, parameters + p_.params.size());
@@ -330,13 +330,11 @@ class LossFunction : public ceres::FirstOrderFunction {
       if (p_.prior.size() > 0) prior_gradient = p_.prior.transpose() * (p_.prior * xv);
       for (size_t i = 0; i < x.size(); ++i) gradient[i] = g[i] + prior_gradient[Eigen::Index(i)];
     }
-    last_x_ = x;
     return true;
   }
 
  private:
   const FitProblem& p_;
-  std::vector<double>& last_x_;
 };
 
 }  // namespace
@@ -344,10 +342,10 @@ class LossFunction : public ceres::FirstOrderFunction {
 FitResult fit_lbfgs(const FitProblem& p, int iterations, const FitObserver& observe) {
   if (p.prior.size() > 0 && p.prior.cols() != Eigen::Index(p.params.size()))
     throw std::invalid_argument("fit: prior needs one column per parameter");
-  std::vector<double> x = p.start, last_x;
+  std::vector<double> x = p.start;
   FitResult result;
   Recorder recorder(p, x.data(), observe, result);
-  ceres::GradientProblem problem(new LossFunction(p, last_x));
+  ceres::GradientProblem problem(new LossFunction(p));
   ceres::GradientProblemSolver::Options options;
   options.line_search_direction_type = ceres::LBFGS;
   options.max_num_iterations = iterations;

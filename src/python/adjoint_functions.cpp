@@ -78,13 +78,14 @@ def _render_function():
             ctx.moved, ctx.names, ctx.settings = moved, names, settings
             primal = _visgrad._primal64(moved, spp=settings["spp"], seed=settings["seed"],
                                         threads=settings["threads"])
-            return torch.from_numpy(primal).to(values.dtype)
+            ctx.device = values.device
+            return torch.from_numpy(primal).to(dtype=values.dtype, device=values.device)
 
         @staticmethod
         def backward(ctx, grad_output):
             adjoint = grad_output.detach().to(torch.float64).cpu().numpy()
             _, g = _visgrad.backward(ctx.moved, adjoint, params=ctx.names, **ctx.settings)
-            return torch.from_numpy(g).to(grad_output.dtype), None, None, None
+            return torch.from_numpy(g).to(dtype=grad_output.dtype, device=ctx.device), None, None, None
 
     _function = Render
     return _function

@@ -40,6 +40,8 @@ class GradientScratch {
     if (!seen_[k]) seen_[k] = 1, touched_.push_back(k);
     sum_[k] += v;
   }
+  /// Empties the scratch (a part's first step: a part that threw leaves its sums behind).
+  void clear() { take(); }
   /// The sums so far as a sorted part, leaving the scratch empty.
   GradientPart take() {
     std::sort(touched_.begin(), touched_.end());

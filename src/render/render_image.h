@@ -98,6 +98,7 @@ RenderOutput render_adjoint_batches(const Scene& scene, int spp, const TileOptio
   std::atomic<uint64_t> rays{0}, nonfinite{0};
   for_each_tile_parallel(w, h, tiles, [&](const Tile& tile) {
     GradientScratch& scratch = GradientScratch::local();
+    scratch.clear();
     uint64_t tile_rays = 0, tile_nonfinite = 0;
     for (int y = tile.y0; y < tile.y1; ++y)
       for (int x = tile.x0; x < tile.x1; ++x) {

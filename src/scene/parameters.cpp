@@ -244,7 +244,7 @@ void move_by(const Scene& scene, const Parameter& p, const T& theta, SceneState<
 }  // namespace
 
 // The nodes of an nx × ny grid whose bilinear hat (grid_hat_weight) can be non-zero at uv: at most 2 × 2.
-std::array<int, 4> nodes_near(int nx, int ny, bool wrap_u, const Vec2d& uv, int& count) {
+static std::array<int, 4> nodes_near(int nx, int ny, bool wrap_u, const Vec2d& uv, int& count) {
   const double su = wrap_u ? nx : nx - 1, sv = ny - 1;
   const int i0 = int(std::floor(uv.x * su)), j0 = int(std::floor(uv.y * sv));
   std::array<int, 4> out{};

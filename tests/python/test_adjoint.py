@@ -45,6 +45,10 @@ def test_backward_equals_the_cli_gradient_csv(tmp_path):
                     str(target / "primal.exr"), "--quiet", "--out", str(out)], check=True)
     assert sorted(p.name for p in out.iterdir()) == ["gradient.csv", "primal.exr", "primal.png", "run.json"]
     rows = list(csv.reader(open(out / "gradient.csv")))
+    # A forward render into the same folder leaves no gradient.csv of the earlier run behind (and back).
+    subprocess.run([CLI, "render", MANY, "--size", "12x12", "--spp", "1", "--param", "object.translate.x",
+                    "--quiet", "--out", str(out)], check=True)
+    assert sorted(p.name for p in out.iterdir()) == ["grad.exr", "grad.png", "primal.exr", "primal.png", "run.json"]
     assert rows[0] == ["param", "value"] and len(rows) == 1 + 48 + 3
     s = visgrad.load_scene(MANY)
     # The small render: the CLI's primal at 12×12 with seed 1, and the target as the CLI wrote it.
@@ -81,7 +85,7 @@ def test_cli_refuses_bad_adjoint_and_target_files(tmp_path):
         out = tmp_path / ("out" + option)
         r = subprocess.run([CLI, "render", MANY, "--param", "object.translate.x", option, str(bad), "--quiet",
                             "--out", str(out)], capture_output=True, text=True)
-        assert r.returncode != 0 and f"{option} {bad}: not an image" in r.stderr
+        assert r.returncode != 0 and f"{option}: {bad}: cannot read EXR" in r.stderr
         assert len(r.stderr.strip().splitlines()) == 1 and not out.exists()
     small = tmp_path / "small"
     subprocess.run([CLI, "render", MANY, "--size", "8x8", "--spp", "1", "--quiet", "--out", str(small)], check=True)

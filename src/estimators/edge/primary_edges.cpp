@@ -105,8 +105,8 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
                           RenderStats& stats, const AdjointSink* adjoint) {
   constexpr int N = derivative_count<T>::value;
   constexpr bool kAdjoint = is_sparse_v<T>;
-  if (kAdjoint != (adjoint != nullptr))
-    throw std::logic_error("add_primary_boundary: an adjoint sink goes with T = Sparse, and only with it");
+  if (kAdjoint != (adjoint != nullptr) || (kAdjoint && !gradients.empty()))
+    throw std::logic_error("add_primary_boundary: an adjoint sink, and no images, go with T = Sparse only");
   const int K = int(gradients.size());  // the components wanted, ≤ N
   const PrimaryEdgeSampler sampler(scene, set);
   if (sampler.empty() || samples_per_pixel <= 0) return;
@@ -156,6 +156,7 @@ void add_primary_boundary(const Scene& scene, const EdgeSet& set, const SceneSta
   auto run_chunk = [&](uint64_t k, ChunkSplats& out) {
     uint64_t local_rays = 0, local_nonfinite[N > 0 ? N : 1] = {};
     GradientScratch& scratch = GradientScratch::local();
+    if constexpr (kAdjoint) scratch.clear();
     for (uint64_t s = k * chunk; s < std::min(total, (k + 1) * chunk); ++s) {
       const SampleRng rng(seed, s, 0, Stream::kEdge);
       const ProjectedEdge& pe = sampler.pick(rng.get(0));

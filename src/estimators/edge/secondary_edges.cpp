@@ -96,8 +96,8 @@ void add_secondary_boundary(const Scene& scene, const EdgeSet& set, const EdgeTr
   constexpr int N = derivative_count<T>::value;
   constexpr bool kAdjoint = is_sparse_v<T>;
   static constexpr int kSlots = N > 0 ? N : 1;  // array sizes (T = Sparse has no fixed number)
-  if (kAdjoint != (adjoint != nullptr))
-    throw std::logic_error("add_secondary_boundary: an adjoint sink goes with T = Sparse, and only with it");
+  if (kAdjoint != (adjoint != nullptr) || (kAdjoint && !gradients.empty()))
+    throw std::logic_error("add_secondary_boundary: an adjoint sink, and no images, go with T = Sparse only");
   const int K = int(gradients.size());
   if (set.edges.empty() || samples_per_pixel <= 0) return;
   const Camera& cam = scene.camera;
