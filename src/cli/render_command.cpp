@@ -73,33 +73,30 @@ void run_render(const RenderOptions& o) {
   req.options = estimator_options(o.common);
   const bool adjoint = !o.adjoint.empty() || !o.target.empty();
   if (adjoint && params.empty()) throw std::runtime_error("--adjoint and --target need --param");
+  // The adjoint or target, read and checked here so that its errors name the option and the file.
+  auto input_image = [&](const std::string& option, const std::string& path, const std::string& what) {
+    Image image = read_input_image(option, path);
+    try {
+      check_scene_image(scene, image, what);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(option + " " + path + ": " + e.what());
+    }
+    return image;
+  };
   Image adjoint_image, target;
   if (!o.adjoint.empty()) {
-    adjoint_image = read_input_image("--adjoint", o.adjoint);
-    try {
-      check_adjoint(scene, adjoint_image);
-    } catch (const std::exception& e) {
-      throw std::runtime_error("--adjoint " + o.adjoint + ": " + e.what());
-    }
+    adjoint_image = input_image("--adjoint", o.adjoint, "the adjoint");
     req.adjoint = &adjoint_image;
   }
   std::optional<double> loss;
   double primal_time_s = 0;  // --target's primal render
   Estimate e;
   if (!o.target.empty()) {
-    target = read_input_image("--target", o.target);
-    try {
-      LossGradient lg = run_loss_gradient(est, req, target);
-      e = std::move(lg.estimate);
-      loss = lg.loss;
-      primal_time_s = lg.primal_time_s;
-    } catch (const Unsupported&) {
-      throw;
-    } catch (const std::runtime_error& err) {
-      const std::string what = err.what();
-      if (what.rfind("the target", 0) == 0) throw std::runtime_error("--target " + o.target + ": " + what);
-      throw;
-    }
+    target = input_image("--target", o.target, "the target");
+    LossGradient lg = run_loss_gradient(est, req, target);
+    e = std::move(lg.estimate);
+    loss = lg.loss;
+    primal_time_s = lg.primal_time_s;
   } else {
     e = run_estimator(est, req);
   }

@@ -96,8 +96,11 @@ Estimate estimate_for(size_t k);
 Estimate estimate_from_adjoint(RenderOutput&& out, size_t k);
 /// Adds an adjoint pass's gradient, non-finite counts and rays into e (a boundary term onto an interior one).
 void add_adjoint(Estimate& e, const RenderOutput& out);
-/// Throws std::runtime_error naming what is wrong when `adjoint` cannot be the adjoint of scene's image
-/// (its size, its values).
+/// Throws std::runtime_error naming what is wrong ("<what> is 8x16 but the scene's image is 16x16", "<what>
+/// has a non-finite value at pixel (x, y)") when `image` cannot stand beside scene's image: an adjoint, a
+/// target.
+void check_scene_image(const Scene& scene, const Image& image, const std::string& what);
+/// check_scene_image for an adjoint ("the adjoint").
 void check_adjoint(const Scene& scene, const Image& adjoint);
 
 /// Every estimator, in a fixed order (the explicit registry).

@@ -132,17 +132,21 @@ void add_adjoint(Estimate& e, const RenderOutput& out) {
   e.rays += out.stats.rays;
 }
 
-void check_adjoint(const Scene& scene, const Image& adjoint) {
-  if (adjoint.width() != scene.camera.width || adjoint.height() != scene.camera.height)
-    throw std::runtime_error("the adjoint is " + std::to_string(adjoint.width()) + "x" +
-                             std::to_string(adjoint.height()) + " but the scene's image is " +
+void check_scene_image(const Scene& scene, const Image& image, const std::string& what) {
+  if (image.width() != scene.camera.width || image.height() != scene.camera.height)
+    throw std::runtime_error(what + " is " + std::to_string(image.width()) + "x" +
+                             std::to_string(image.height()) + " but the scene's image is " +
                              std::to_string(scene.camera.width) + "x" + std::to_string(scene.camera.height));
-  const std::vector<double>& v = adjoint.values();
+  const std::vector<double>& v = image.values();
   for (size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]))
-      throw std::runtime_error("the adjoint has a non-finite value at pixel (" +
-                               std::to_string(i / 3 % adjoint.width()) + ", " +
-                               std::to_string(i / 3 / adjoint.width()) + ")");
+      throw std::runtime_error(what + " has a non-finite value at pixel (" +
+                               std::to_string(i / 3 % image.width()) + ", " +
+                               std::to_string(i / 3 / image.width()) + ")");
+}
+
+void check_adjoint(const Scene& scene, const Image& adjoint) {
+  check_scene_image(scene, adjoint, "the adjoint");
 }
 
 void add_pass(Estimate& e, RenderOutput&& out, size_t first, size_t count) {
@@ -169,12 +173,7 @@ Estimate run_estimator(const Estimator& estimator, const EstimateRequest& reques
 
 LossGradient run_loss_gradient(const Estimator& estimator, EstimateRequest request, const Image& target) {
   const Scene& scene = *request.scene;
-  if (target.width() != scene.camera.width || target.height() != scene.camera.height)
-    throw std::runtime_error("the target is " + std::to_string(target.width()) + "x" +
-                             std::to_string(target.height()) + " but the scene's image is " +
-                             std::to_string(scene.camera.width) + "x" + std::to_string(scene.camera.height));
-  for (double v : target.values())
-    if (!std::isfinite(v)) throw std::runtime_error("the target has a non-finite value");
+  check_scene_image(scene, target, "the target");
   estimator.check_supported(scene, request.params);
   EstimateRequest primal = request;
   primal.params.clear();

@@ -93,10 +93,10 @@ class NonfiniteCounts {
   std::vector<uint64_t> counts_;
 };
 
-/// Adds weight · ⟨a, ∂c/∂θ_k⟩ for every parameter k that c's channels carry, into scratch (the three
+/// Adds ⟨a, ∂c/∂θ_k⟩ for every parameter k that c's channels carry, into scratch (the three
 /// channels' partials merged by index); a k whose partials are not finite is counted in nonfinite instead.
-inline void add_weighted_partials(const Vec3<Sparse>& c, const Color& a, double weight,
-                                  GradientScratch& scratch, NonfiniteCounts& nonfinite) {
+inline void add_weighted_partials(const Vec3<Sparse>& c, const Color& a, GradientScratch& scratch,
+                                  NonfiniteCounts& nonfinite) {
   const Sparse::Partials* ch[3] = {&c.x.v, &c.y.v, &c.z.v};
   size_t at[3] = {0, 0, 0};
   while (true) {
@@ -108,7 +108,7 @@ inline void add_weighted_partials(const Vec3<Sparse>& c, const Color& a, double 
     for (int i = 0; i < 3; ++i)
       if (at[i] < ch[i]->size() && (*ch[i])[at[i]].index == k) d[i] = (*ch[i])[at[i]++].d;
     if (std::isfinite(d[0]) && std::isfinite(d[1]) && std::isfinite(d[2]))
-      scratch.add(k, weight * (a.x * d[0] + a.y * d[1] + a.z * d[2]));
+      scratch.add(k, a.x * d[0] + a.y * d[1] + a.z * d[2]);
     else
       nonfinite.add(k);
   }

@@ -106,7 +106,7 @@ RenderOutput render_adjoint_batches(const Scene& scene, int spp, const TileOptio
         const Color a = target.adjoint->get(x, y);
         const Color sum = sum_pixel_samples<Sparse, Batch>(
             x, y, pixel, spp, sample, tile_rays, tile_nonfinite,
-            [&](const Vec3<Sparse>& c) { add_weighted_partials(c, a, 1.0, scratch, nonfinite_partial); });
+            [&](const Vec3<Sparse>& c) { add_weighted_partials(c, a, scratch, nonfinite_partial); });
         out.primal.set(x, y, sum * (1.0 / spp));
       }
     parts.set(size_t(tile.y0 / ts) * tiles_x + tile.x0 / ts, scratch.take());
