@@ -10,7 +10,8 @@
 //
 // With T a Jet and the scene's values given in double, a path that carries no derivative yet and hits a mesh
 // the parameter does not move is constant in θ at that vertex: it is shaded in double there (most of naive's
-// paths, when θ moves one object), which gives the Jet's value without computing its zero derivative.
+// paths, when θ moves one object), which gives the Jet's value without computing its zero derivative
+// (evaluate_in_double_where, render/constant_in_theta.h).
 #include <algorithm>
 #include <boost/container/static_vector.hpp>
 #include <cmath>
@@ -19,6 +20,7 @@
 #include <type_traits>
 
 #include "render/camera.h"
+#include "render/constant_in_theta.h"
 #include "render/emitters.h"
 #include "render/pixel_filter.h"
 #include "render/shading.h"
@@ -110,11 +112,12 @@ class PathTracer {
         const bool constant = constant_path(origin[k], dir[k], beta[k], prev_bsdf_pdf[k]) &&
                               (!rh[i].hit() || !moves_[rh[i].mesh]);
         if (!rh[i].hit()) {
-          if (constant)
-            L[k] += Vec3<T>(value(beta[k]) * environment_radiance_mis(scene_, *state0_, value(dir[k]), mis,
-                                                                      value(prev_bsdf_pdf[k]), 1));
-          else
-            L[k] += beta[k] * environment_radiance_mis(scene_, state_, dir[k], mis, prev_bsdf_pdf[k], 1);
+          evaluate_in_double_where<T>(constant, [&](auto tag) {
+            using U = decltype(tag);
+            L[k] += Vec3<T>(in_scalar<U>(beta[k]) *
+                            environment_radiance_mis(scene_, state_of<U>(), in_scalar<U>(dir[k]), mis,
+                                                     in_scalar<U>(prev_bsdf_pdf[k]), 1));
+          });
           continue;
         }
         // The vertex in U (its emission, its light sample's shadow ray); encode(j) is what shadow_of records
@@ -134,16 +137,16 @@ class PathTracer {
           shadow[n_shadow] = *r;
           shadow_of[n_shadow++] = encode(int(vertices.size()) - 1);
         };
-        if (kMixed && constant) {
-          const SurfaceHit<double> hit =
-              reintersect(scene_, *state0_, rh[i].mesh, rh[i].triangle, value(origin[k]), value(dir[k]));
-          make_vertex(v0, hit, -value(dir[k]), value(beta[k]), value(prev_bsdf_pdf[k]),
-                      [](int j) { return -1 - j; });
-        } else {
-          const SurfaceHit<T> hit =
-              reintersect(scene_, state_, rh[i].mesh, rh[i].triangle, origin[k], dir[k]);
-          make_vertex(v, hit, -dir[k], beta[k], prev_bsdf_pdf[k], [](int j) { return j; });
-        }
+        evaluate_in_double_where<T>(constant, [&](auto tag) {
+          using U = decltype(tag);
+          const SurfaceHit<U> hit = reintersect(scene_, state_of<U>(), rh[i].mesh, rh[i].triangle,
+                                                in_scalar<U>(origin[k]), in_scalar<U>(dir[k]));
+          if constexpr (std::is_same_v<U, T>)
+            make_vertex(v, hit, -in_scalar<U>(dir[k]), beta[k], prev_bsdf_pdf[k], [](int j) { return j; });
+          else
+            make_vertex(v0, hit, -in_scalar<U>(dir[k]), value(beta[k]), value(prev_bsdf_pdf[k]),
+                        [](int j) { return -1 - j; });
+        });
       }
       bool occluded[kBatch];
       accel_.occluded(shadow, n_shadow, occluded);

@@ -55,21 +55,24 @@ class PixelIntegral {
     // What chooses the occluder: the other camera rays, and the pixel's fixed probes.
     const PixelProbes& probes = probes_of(px, py, rays);
     const size_t others = n > 1 ? 1 : 0;  // the camera rays but ray 0
-    if (ctx_.only_geometry_moves && ctx_.found_only_still(hits) && ctx_.found_only_still(probes.hits)) {
-      // Constant in θ (the camera does not move either): the finders in double, the probes' kept per pixel
-      // (so that a pixel's samples do not convert the same probes again, the fork of evaluate_where_constant
-      // is written out here).
-      Scratch<AuxHit<double>> finders0 = values_of(view(aux).subspan(others));
-      finders0.insert(finders0.end(), probes.aux0.begin(), probes.aux0.end());
-      Vec3d d;
-      double w;
-      rotate_camera_ray<double>(value(origin), dir0, view(finders0), px, py, d, w);
+    // Constant in θ when the camera rays and probes met only still meshes (the camera does not move either).
+    const bool constant =
+        ctx_.only_geometry_moves && ctx_.found_only_still(hits) && ctx_.found_only_still(probes.hits);
+    evaluate_in_double_where<T>(constant, [&](auto tag) {
+      using U = decltype(tag);
+      Scratch<AuxHit<U>> finders;
+      if constexpr (std::is_same_v<U, T>)
+        finders.assign(aux.begin() + others, aux.end());
+      else
+        finders = values_of(view(aux).subspan(others));
+      // The probes in U: kept per pixel in both, so that a pixel's samples do not convert them again.
+      const Scratch<AuxHit<U>>& probes_u = probes.template in<U>();
+      finders.insert(finders.end(), probes_u.begin(), probes_u.end());
+      Vec3<U> d;
+      U w;
+      rotate_camera_ray<U>(in_scalar<U>(origin), dir0, view(finders), px, py, d, w);
       s.dir = Vec3<T>(d), s.W = T(w);
-    } else {
-      Scratch<AuxHit<T>> finders(aux.begin() + others, aux.end());
-      finders.insert(finders.end(), probes.aux.begin(), probes.aux.end());
-      rotate_camera_ray<T>(origin, dir0, view(finders), px, py, s.dir, s.W);
-    }
+    });
   }
 
  private:
@@ -108,6 +111,13 @@ class PixelIntegral {
     Scratch<AuxHit<T>> aux;
     Scratch<AuxHit<double>> aux0;  ///< aux's values, for the pixels whose camera rays see nothing move
     Scratch<RayHit> hits;
+    template <class U>
+    const Scratch<AuxHit<U>>& in() const {
+      if constexpr (std::is_same_v<U, T>)
+        return aux;
+      else
+        return aux0;
+    }
   };
   const PixelProbes& probes_of(int px, int py, uint64_t& rays) const {
     // One pixel's samples are traced one after another by one thread: a per-thread cache of its probes.

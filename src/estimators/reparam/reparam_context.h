@@ -16,6 +16,7 @@
 #include "estimators/reparam/reparam_options.h"
 #include "estimators/reparam/rotation.h"
 #include "render/bsdf.h"
+#include "render/constant_in_theta.h"
 #include "render/pixel_filter.h"
 #include "render/shading.h"
 #include "scene/accel.h"
@@ -241,27 +242,22 @@ struct PathState {
   T prev_bsdf_pdf{0.0};
 };
 
-/// x in U: itself for U = T, its value for double.
-template <class U, class X>
-auto in_scalar(const X& x) {
-  if constexpr (std::is_same_v<U, double>)
-    return value(x);
-  else
-    return x;
-}
-
-/// The one fork of "constant in θ" for a vertex's integrals: where the vertex and the path's weights carry no
-/// derivative and the integral's auxiliary rays met only still meshes (`constant`), the integral is evaluated
-/// in double — the value the Jet would compute, without its derivative half — else in T. `eval` is written
-/// once, generic in U: eval(shading point in U, auxiliary hits in U, U{}).
+/// The one fork of "constant in θ" (render/constant_in_theta.h) for a vertex's integrals: where the vertex
+/// and the path's weights carry no derivative and the integral's auxiliary rays met only still meshes
+/// (`constant`), the integral is evaluated in double, else in T. `eval` is written once, generic in U:
+/// eval(shading point in U, auxiliary hits in U, U{}).
 template <class T, class Eval>
 decltype(auto) evaluate_where_constant(bool constant, const Vertex<T>& v, std::span<const AuxHit<T>> aux,
                                        const Eval& eval) {
-  if (constant) {
-    const Scratch<AuxHit<double>> aux0 = values_of(aux);
-    return eval(v.template in<double>(), view(aux0), double{});
-  }
-  return eval(v.template in<T>(), aux, T{});
+  return evaluate_in_double_where<T>(constant, [&](auto tag) {
+    using U = decltype(tag);
+    if constexpr (std::is_same_v<U, T>) {
+      return eval(v.template in<T>(), aux, tag);
+    } else {
+      const Scratch<AuxHit<double>> aux0 = values_of(aux);
+      return eval(v.template in<double>(), view(aux0), tag);
+    }
+  });
 }
 
 }  // namespace vg

@@ -61,29 +61,31 @@ class ReparamTracer {
         return;
       }
       // A vertex on a still mesh, reached by a segment and throughput without derivatives, is constant in θ:
-      // found in double. hit0 is the vertex at θ₀ either way, for the detached sampling decisions.
+      // found, and its emission evaluated, in double. hit0 is the vertex at θ₀ either way, for the detached
+      // sampling decisions.
       const bool constant = ctx_.only_geometry_moves && !ctx_.moves[rh.mesh] && !has_derivative(s.origin) &&
                             !has_derivative(s.dir) && !has_derivative(s.beta) &&
                             !has_derivative(s.prev_bsdf_pdf);
       SurfaceHit<double> hit0;
       SurfaceHit<T> hit;
-      if (constant) {
-        hit0 = reintersect(scene, ctx_.state0, rh.mesh, rh.triangle, value(s.origin), value(s.dir));
-        hit = lift_hit<T>(hit0);
-      } else {
-        hit = reintersect(scene, ctx_.state, rh.mesh, rh.triangle, s.origin, s.dir);
-        hit0.p = value(hit.p), hit0.ng = value(hit.ng), hit0.ns = value(hit.ns);
-        hit0.u = value(hit.u), hit0.v = value(hit.v);
-      }
+      evaluate_in_double_where<T>(constant, [&](auto tag) {
+        using U = decltype(tag);
+        const SurfaceHit<U> at = reintersect(scene, ctx_.template state_of<U>(), rh.mesh, rh.triangle,
+                                             in_scalar<U>(s.origin), in_scalar<U>(s.dir));
+        if constexpr (std::is_same_v<U, double>) {
+          hit0 = at, hit = lift_hit<T>(at);
+        } else {
+          hit = at;
+          hit0.p = value(at.p), hit0.ng = value(at.ng), hit0.ns = value(at.ns);
+          hit0.u = value(at.u), hit0.v = value(at.v);
+        }
+        out.emission(depth).f +=
+            Vec3<T>(in_scalar<U>(s.beta) * area_emission_mis(scene, ctx_.template state_of<U>(), at,
+                                                             -in_scalar<U>(s.dir), depth > 0,
+                                                             in_scalar<U>(s.prev_bsdf_pdf), n));
+      });
       const Mesh& mesh = scene.meshes[rh.mesh];
       const Vec3<T> wo_world = -s.dir;
-      if (constant)
-        out.emission(depth).f +=
-            Vec3<T>(value(s.beta) * area_emission_mis(scene, ctx_.state0, hit0, value(wo_world), depth > 0,
-                                                      value(s.prev_bsdf_pdf), n));
-      else
-        out.emission(depth).f +=
-            s.beta * area_emission_mis(scene, ctx_.state, hit, wo_world, depth > 0, s.prev_bsdf_pdf, n);
       if (depth + 2 > max_depth || mesh.material < 0) {
         out.end_at(depth, 0, s.W);
         return;
