@@ -91,6 +91,7 @@ set(VISGRAD_SLOW_TESTS
   EdgeSampling.ErrorFallsWithMoreSamples
   EdgeSampling.SplitNormalCreaseOfACylinderMatchesFd
   EdgeMovingLight.UniformSphereLightMatchesFd
+  ReparamEmitterOutline.MovingEdgesMatchFdAcrossTheFilterSupport
   Multiview.ReparamRecoversTheShapeNaiveDoesNot
   Hybrid.MatchesFdOnPrimaryAndSecondaryDiscontinuities
   NaiveVsFd.NaiveMissesTheBoundaryTermOfTheShadow

@@ -93,10 +93,9 @@ std::vector<std::string> uniform_area_light_warnings(const Scene& scene, const s
                     "edge estimator, avoids it");
     if (estimator == "reparam" && in_view(scene, camera, e.mesh))
       out.push_back(light +
-                    " in view: where its outline is seen directly, reparam's pixel integral puts spurious "
-                    "gradient on outline edges that slide along themselves and recovers only part of a "
-                    "moving outline (results/README.md § stability); hybrid (primary edge sampling) or edge "
-                    "avoid it");
+                    " in view: where its outline is seen directly, reparam's pixel integral puts zero-mean "
+                    "noise on outline edges that slide along themselves (results/README.md § stability); "
+                    "hybrid (primary edge sampling) or edge avoid it");
   }
   return out;
 }

@@ -103,7 +103,10 @@ class PixelIntegral {
   // silhouette whose side covers a fraction q of the footprint goes unseen with probability (1 − q)^(n−1),
   // and ray 0, if it crossed, then loses the boundary term (shown on a receiver sliding under a still
   // occluder, its border: 16 % of the term lost with the 3 other rays alone). The probes do not depend on any
-  // sample, so the rotation still does not depend on the ray it turns.
+  // sample, so the rotation still does not depend on the ray it turns. The grid spans the whole support,
+  // corners included: a straight edge that crosses the square support leaves corners on both of its sides,
+  // so some probe always sees each side. A grid that stopped at 0.675 r missed an edge in the filter's tail
+  // (0.8 px from the centre of a 1-px-radius Gaussian): a moving emitter's outline came out at 0.83 of fd.
   static constexpr int kProbesPerSide = 4;
   struct PixelProbes {
     uint64_t tracer = 0;  ///< which pixel integral filled it (its id_)
@@ -128,11 +131,11 @@ class PixelIntegral {
     cache.aux.assign(m, AuxHit<T>{});
     cache.hits.assign(m, RayHit{});
     Scratch<AuxRay> batch;
-    const double reach = 0.9 * ctx_.filter.radius();
+    const double reach = ctx_.filter.radius();
     for (int j = 0; j < kProbesPerSide; ++j)
       for (int i = 0; i < kProbesPerSide; ++i) {
-        const double dx = ((i + 0.5) / kProbesPerSide * 2 - 1) * reach,
-                     dy = ((j + 0.5) / kProbesPerSide * 2 - 1) * reach;
+        const double dx = (double(i) / (kProbesPerSide - 1) * 2 - 1) * reach,
+                     dy = (double(j) / (kProbesPerSide - 1) * 2 - 1) * reach;
         batch.push_back(
             {Ray{value(ctx_.state.camera.origin),
                  camera_direction(ctx_.state.camera, ctx_.scene.camera, px + 0.5 + dx, py + 0.5 + dy)},
