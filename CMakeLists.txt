@@ -91,7 +91,8 @@ set(VISGRAD_SLOW_TESTS
   EdgeSampling.ErrorFallsWithMoreSamples
   EdgeSampling.SplitNormalCreaseOfACylinderMatchesFd
   EdgeMovingLight.UniformSphereLightMatchesFd
-  ReparamEmitterOutline.MovingEdgesMatchFdAcrossTheFilterSupport
+  ReparamOutline.EmitterEdgesMatchFdAcrossTheFilterSupportAndAlongThemselves
+  ReparamOutline.PlateEdgesMatchFdAcrossAndAlongThemselves
   Multiview.ReparamRecoversTheShapeNaiveDoesNot
   Hybrid.MatchesFdOnPrimaryAndSecondaryDiscontinuities
   NaiveVsFd.NaiveMissesTheBoundaryTermOfTheShadow

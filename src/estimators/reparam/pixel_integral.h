@@ -3,7 +3,9 @@
 // rotated to follow the occluder that the other rays and a fixed grid of probe rays found, weighted by
 // Eq. 15 with the filter as the kernel.
 #include <atomic>
+#include <optional>
 
+#include "estimators/reparam/footprint_edge.h"
 #include "estimators/reparam/reparam_context.h"
 #include "render/camera.h"
 
@@ -70,7 +72,7 @@ class PixelIntegral {
       finders.insert(finders.end(), probes_u.begin(), probes_u.end());
       Vec3<U> d;
       U w;
-      rotate_camera_ray<U>(in_scalar<U>(origin), dir0, view(finders), px, py, d, w);
+      rotate_camera_ray<U>(in_scalar<U>(origin), dir0, view(finders), probes.edge_tangent, px, py, d, w);
       s.dir = Vec3<T>(d), s.W = T(w);
     });
   }
@@ -89,11 +91,19 @@ class PixelIntegral {
   // pixel's probes) found, and its weight: Eq. 15 with the filter as kernel, W = density(Rω, θ) /
   // density(ω, θ₀).
   template <class U>
-  void rotate_camera_ray(const Vec3<U>& origin, const Vec3d& dir0, std::span<const AuxHit<U>> finders, int px,
-                         int py, Vec3<U>& dir, U& W) const {
+  void rotate_camera_ray(const Vec3<U>& origin, const Vec3d& dir0, std::span<const AuxHit<U>> finders,
+                         const std::optional<Vec3d>& edge_tangent, int px, int py, Vec3<U>& dir, U& W) const {
     // A pixel whose rays and probes all met one plane of one object holds no edge of it: nothing to follow.
-    dir = on_one_plane(finders) ? Vec3<U>(dir0)
-                                : follow(origin, choose_occluder(origin, finders)).apply(Vec3<U>(dir0));
+    // Where the probes found one straight edge, only the occluder's motion across it is followed.
+    if (on_one_plane(finders)) {
+      dir = Vec3<U>(dir0);
+    } else {
+      const OccluderChoice<U> c = choose_occluder(origin, finders);
+      const Rotation<U> r = c.which == OccluderCase::kNone ? Rotation<U>::identity()
+                            : edge_tangent ? rotation_following_across(origin, c.p, *edge_tangent)
+                                           : rotation_following(origin, c.p);
+      dir = r.apply(Vec3<U>(dir0));
+    }
     const U density0 = pixel_density(Vec3<U>(dir0), px, py);
     W = value(density0) > 0 ? pixel_density(dir, px, py) / detach(density0) : U(1.0);
   }
@@ -114,6 +124,9 @@ class PixelIntegral {
     Scratch<AuxHit<T>> aux;
     Scratch<AuxHit<double>> aux0;  ///< aux's values, for the pixels whose camera rays see nothing move
     Scratch<RayHit> hits;
+    /// The direction of the one straight edge the probes found (footprint_edge.h), as a direction at the
+    /// camera through the pixel's centre; none where they found no single edge.
+    std::optional<Vec3d> edge_tangent;
     template <class U>
     const Scratch<AuxHit<U>>& in() const {
       if constexpr (std::is_same_v<U, T>)
@@ -143,7 +156,28 @@ class PixelIntegral {
       }
     ctx_.trace_aux_rays(batch, cache.aux, cache.hits, rays);
     cache.aux0 = values_of(view(cache.aux));
+    cache.edge_tangent = edge_tangent_of(px, py, cache.hits, reach, rays);
     return cache;
+  }
+
+  // The footprint's one straight edge from the probes' hits, refined by bisection rays: its direction in 3D.
+  std::optional<Vec3d> edge_tangent_of(int px, int py, const Scratch<RayHit>& hits, double reach,
+                                       uint64_t& rays) const {
+    int ids[kProbesPerSide * kProbesPerSide];
+    for (int k = 0; k < kProbesPerSide * kProbesPerSide; ++k) ids[k] = hits[k].hit() ? hits[k].mesh : -1;
+    const Vec3d origin = value(ctx_.state.camera.origin);
+    auto direction = [&](double dx, double dy) {
+      return camera_direction(ctx_.state.camera, ctx_.scene.camera, px + 0.5 + dx, py + 0.5 + dy);
+    };
+    auto id_at = [&](double dx, double dy) {
+      ++rays;
+      const RayHit h = ctx_.accel.intersect(origin, direction(dx, dy));
+      return h.hit() ? h.mesh : -1;
+    };
+    const std::optional<Vec2d> n = footprint_edge_normal(ids, kProbesPerSide, reach, id_at);
+    if (!n) return std::nullopt;
+    constexpr double kStep = 1e-3;  // pixels: the image-space tangent (−n_y, n_x) as a direction difference
+    return normalize(direction(-kStep * n->y, kStep * n->x) - direction(0, 0));
   }
 
   const ReparamContext<T>& ctx_;

@@ -50,4 +50,18 @@ Rotation<T> rotation_following(const Vec3<T>& x, const Vec3<T>& p) {
   return rotation_between(detach(w), w);
 }
 
+/// The same without ωP's motion along the unit direction t: for an edge whose tangent is t (the image's
+/// edge direction as a direction at the camera), the rotation that moves the edge across itself as P's motion
+/// does, without the component that slides it along itself (footprint_edge.h). ωP's velocity is projected on
+/// m = ωP0 × t, the tangent-plane direction across the edge (not on the image normal's direction: off the
+/// optical axis the two are not the same, and a point moving along a horizontal edge would keep a vertical
+/// part). At θ₀ the rotation is the identity, as rotation_following's is: w − w0 is zero in value.
+template <class T>
+Rotation<T> rotation_following_across(const Vec3<T>& x, const Vec3<T>& p, const Vec3d& t) {
+  const Vec3<T> w = normalize(p - x);
+  const Vec3<T> w0 = detach(w);
+  const Vec3<T> m(normalize(cross(value(w), t)));
+  return rotation_between(w0, w0 + m * dot(m, w - w0));
+}
+
 }  // namespace vg

@@ -1,0 +1,93 @@
+// The straight edge of a pixel's footprint from its probes (footprint_edge.h), on synthetic images: a
+// function from a pixel offset to the object seen there.
+#include "estimators/reparam/footprint_edge.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <vector>
+
+namespace vg {
+
+namespace {
+
+constexpr int kSide = 4;
+constexpr double kReach = 1.0;
+
+using Picture = std::function<int(double, double)>;
+
+// The probes of a 4 × 4 grid over [−1, 1]² and the edge normal they give for the picture.
+std::optional<Vec2d> normal_of(const Picture& picture, int* rays = nullptr) {
+  std::vector<int> ids(kSide * kSide);
+  for (int j = 0; j < kSide; ++j)
+    for (int i = 0; i < kSide; ++i)
+      ids[j * kSide + i] =
+          picture((double(i) / (kSide - 1) * 2 - 1) * kReach, (double(j) / (kSide - 1) * 2 - 1) * kReach);
+  int traced = 0;
+  auto id_at = [&](double x, double y) {
+    ++traced;
+    return picture(x, y);
+  };
+  const std::optional<Vec2d> n = footprint_edge_normal(ids.data(), kSide, kReach, id_at);
+  if (rays) *rays = traced;
+  return n;
+}
+
+// The angle between two unoriented directions, radians.
+double angle(const Vec2d& a, const Vec2d& b) {
+  return std::acos(std::min(1.0, std::abs(a.x * b.x + a.y * b.y)));
+}
+
+}  // namespace
+
+TEST(FootprintEdge, StraightEdgesGiveTheirNormal) {
+  // Object 3 below a line through (0.2, −0.1) at each angle, nothing above it.
+  for (const double degrees : {0.0, 7.0, 30.0, 45.0, 60.0, 90.0, 123.0}) {
+    const double a = degrees * M_PI / 180;
+    const Vec2d normal{-std::sin(a), std::cos(a)};
+    const Picture picture = [&](double x, double y) {
+      return (x - 0.2) * normal.x + (y + 0.1) * normal.y < 0 ? 3 : -1;
+    };
+    int rays = 0;
+    const std::optional<Vec2d> n = normal_of(picture, &rays);
+    ASSERT_TRUE(n) << degrees << "°";
+    EXPECT_LT(angle(*n, normal), 0.02) << degrees << "°";
+    EXPECT_LE(rays, 24 * 6);  // six bisection rays per crossing, at most 24 neighbour pairs
+  }
+}
+
+TEST(FootprintEdge, AnEdgeBetweenTwoObjectsCounts) {
+  const std::optional<Vec2d> n = normal_of([](double x, double) { return x < 0.4 ? 1 : 2; });
+  ASSERT_TRUE(n);
+  EXPECT_LT(angle(*n, Vec2d{1, 0}), 1e-9);
+}
+
+TEST(FootprintEdge, NoSingleStraightEdgeGivesNone) {
+  // One object everywhere, or nothing: no edge.
+  EXPECT_FALSE(normal_of([](double, double) { return 2; }));
+  EXPECT_FALSE(normal_of([](double, double) { return -1; }));
+  // A corner of a rectangle at the footprint's centre.
+  EXPECT_FALSE(normal_of([](double x, double y) { return x < 0.1 && y < 0.1 ? 1 : -1; }));
+  // A thin bar: two parallel edges.
+  EXPECT_FALSE(normal_of([](double x, double) { return std::abs(x) < 0.5 ? 1 : -1; }));
+  // Three objects.
+  EXPECT_FALSE(normal_of([](double x, double) { return x < -0.3 ? 1 : x < 0.3 ? 2 : -1; }));
+  // A third object that only the bisection between two probes finds.
+  EXPECT_FALSE(normal_of([](double x, double y) {
+    if (std::abs(x - 0.1) < 0.05 && std::abs(y - 1.0 / 3) < 0.05) return 7;  // on a row of probes
+    return x < 0.1 ? 1 : -1;
+  }));
+  // A circle's silhouette, radius 1.5 px around (−1, 0): visibly curved over the footprint.
+  EXPECT_FALSE(normal_of([](double x, double y) { return (x + 1) * (x + 1) + y * y < 2.25 ? 1 : -1; }));
+}
+
+TEST(FootprintEdge, ALargeCircleIsStraightEnough) {
+  // Radius 200 px: 0.0025 px from straight over the footprint, well within the tolerance.
+  const std::optional<Vec2d> n =
+      normal_of([](double x, double y) { return (x + 199.9) * (x + 199.9) + y * y < 40000 ? 1 : -1; });
+  ASSERT_TRUE(n);
+  EXPECT_LT(angle(*n, Vec2d{1, 0}), 0.01);
+}
+
+}  // namespace vg
