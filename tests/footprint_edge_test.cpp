@@ -17,6 +17,15 @@ constexpr double kReach = 1.0;
 
 using Picture = std::function<int(double, double)>;
 
+// Each object a flat layer at its own depth, unless it is in `touching` (then all at depth 1: surfaces
+// meeting at their edge).
+std::vector<int> touching;
+double depth_of(int id) {
+  for (const int t : touching)
+    if (t == id) return 1.0;
+  return 1.0 + id;
+}
+
 // The probes of a 4 × 4 grid over [−1, 1]² and the edge normal they give for the picture.
 std::optional<Vec2d> normal_of(const Picture& picture, int* rays = nullptr) {
   std::vector<int> ids(kSide * kSide);
@@ -25,13 +34,15 @@ std::optional<Vec2d> normal_of(const Picture& picture, int* rays = nullptr) {
       ids[j * kSide + i] =
           picture((double(i) / (kSide - 1) * 2 - 1) * kReach, (double(j) / (kSide - 1) * 2 - 1) * kReach);
   int traced = 0;
-  auto id_at = [&](double x, double y) {
+  auto hit_at = [&](double x, double y) {
     ++traced;
-    return picture(x, y);
+    const int id = picture(x, y);
+    return FootprintHit{id, depth_of(id)};
   };
-  const std::optional<Vec2d> n = footprint_edge_normal(ids.data(), kSide, kReach, id_at);
+  const std::optional<FootprintEdge> e = footprint_edge(ids.data(), kSide, kReach, hit_at);
   if (rays) *rays = traced;
-  return n;
+  if (!e) return std::nullopt;
+  return e->normal;
 }
 
 // The angle between two unoriented directions, radians.
@@ -53,7 +64,7 @@ TEST(FootprintEdge, StraightEdgesGiveTheirNormal) {
     const std::optional<Vec2d> n = normal_of(picture, &rays);
     ASSERT_TRUE(n) << degrees << "°";
     EXPECT_LT(angle(*n, normal), 0.02) << degrees << "°";
-    EXPECT_LE(rays, 24 * 6);  // six bisection rays per crossing, at most 24 neighbour pairs
+    EXPECT_LE(rays, 24 * 8 + 81);  // per crossing 6 bisection rays and 2 depth checks; the 9 × 9 check
   }
 }
 
@@ -61,6 +72,13 @@ TEST(FootprintEdge, AnEdgeBetweenTwoObjectsCounts) {
   const std::optional<Vec2d> n = normal_of([](double x, double) { return x < 0.4 ? 1 : 2; });
   ASSERT_TRUE(n);
   EXPECT_LT(angle(*n, Vec2d{1, 0}), 1e-9);
+}
+
+TEST(FootprintEdge, TwoSurfacesMeetingAtTheEdgeGiveNone) {
+  touching = {1, 2};
+  EXPECT_FALSE(normal_of([](double x, double) { return x < 0.4 ? 1 : 2; }));
+  touching.clear();
+  EXPECT_TRUE(normal_of([](double x, double) { return x < 0.4 ? 1 : 2; }));
 }
 
 TEST(FootprintEdge, NoSingleStraightEdgeGivesNone) {

@@ -10,9 +10,13 @@
 // rotation_following_along), which is the same change of variables for that edge and has no tangential part.
 //
 // The probes form an n × n grid over the support. Between each pair of neighbouring probes that see
-// different objects (or one sees nothing), bisection finds where the edge crosses; the crossings must lie on
-// one line, within `tolerance` pixels, and split the probes into the two objects. Otherwise (a corner, a
-// curved silhouette, two edges, three objects) there is no single edge and the full velocity is kept.
+// different objects (or one sees nothing), bisection finds where the edge crosses; at least three crossings
+// must lie on one line, within `tolerance` pixels, split the probes into the two objects, show a depth step,
+// and a denser grid of rays must agree. Otherwise (a corner, a curved silhouette, two edges, three objects,
+// two surfaces meeting) there is no single edge and the full velocity is kept. The caller adds that each side
+// lies on one plane: a crease of the occluder (two faces shaded differently) moves with it along the edge
+// too, and dropping that motion lost 0.76 of the peak on a pixel of fig3_sharp.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <optional>
@@ -25,14 +29,34 @@ namespace vg {
 struct FootprintEdgeSettings {
   int bisection_steps = 6;  ///< halvings of a probe spacing per crossing
   double tolerance = 0.03;  ///< largest distance of a crossing from the fitted line, pixels
+  int check_side = 9;       ///< the grid of rays that must agree with the line: check_side² over the support
+  double contact = 1e-2;    ///< relative depth step below which two surfaces meet at the edge (no silhouette)
 };
 
-/// The unit normal, in pixel offsets (dx, dy), of the one straight edge between the probes' objects, or none.
+/// What one camera ray through the footprint saw: the object (−1: nothing) and how far.
+struct FootprintHit {
+  int id = -1;
+  double distance = 0;
+};
+
+/// A straight edge in a pixel's footprint: its unit normal and a point of it, in pixel offsets (dx, dy).
+struct FootprintEdge {
+  Vec2d normal, point;
+  /// Which side of the edge the offset (x, y) is on.
+  bool positive_side(double x, double y) const {
+    return (x - point.x) * normal.x + (y - point.y) * normal.y > 0;
+  }
+};
+
+/// The one straight edge between the probes' objects, or none.
 /// ids[j · n + i] is what the probe at offset (o_i, o_j) saw (−1: nothing), o_k = (k / (n − 1) · 2 − 1) ·
-/// reach; id_at(dx, dy) traces one more camera ray through the offset and returns what it saw.
-template <class IdAt>
-std::optional<Vec2d> footprint_edge_normal(const int* ids, int n, double reach, const IdAt& id_at,
-                                           const FootprintEdgeSettings& settings = {}) {
+/// reach; hit_at(dx, dy) traces one more camera ray through the offset and returns what it saw. An edge where
+/// two surfaces meet (a cube resting on a floor: the depth continuous across it) is not taken either: the
+/// full motion there keeps the shading points beside the contact moving with the occluder, whose contact
+/// shadow the emitter integral follows poorly otherwise (stab_contact_shadow: 0.070 → 0.078 MAE_rel).
+template <class HitAt>
+std::optional<FootprintEdge> footprint_edge(const int* ids, int n, double reach, const HitAt& hit_at,
+                                            const FootprintEdgeSettings& settings = {}) {
   if (n < 2) return std::nullopt;
   auto offset = [&](int k) { return (double(k) / (n - 1) * 2 - 1) * reach; };
   // Two objects at most: a and b.
@@ -52,13 +76,18 @@ std::optional<Vec2d> footprint_edge_normal(const int* ids, int n, double reach, 
     Vec2d lo{offset(i0), offset(j0)}, hi{offset(i1), offset(j1)};
     for (int s = 0; s < settings.bisection_steps; ++s) {
       const Vec2d mid{0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y)};
-      const int id = id_at(mid.x, mid.y);
+      const int id = hit_at(mid.x, mid.y).id;
       if (id == id0)
         lo = mid;
       else if (id == id1)
         hi = mid;
       else
         return false;  // a third object between two probes
+    }
+    if (id0 >= 0 && id1 >= 0) {  // both sides hit: a depth step, or two surfaces meeting?
+      const FootprintHit h0 = hit_at(lo.x, lo.y), h1 = hit_at(hi.x, hi.y);
+      if (std::abs(h0.distance - h1.distance) < settings.contact * std::max(h0.distance, h1.distance))
+        return false;
     }
     crossings.push_back({0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y)});
     return true;
@@ -68,7 +97,8 @@ std::optional<Vec2d> footprint_edge_normal(const int* ids, int n, double reach, 
       if (i + 1 < n && !cross(i, j, i + 1, j)) return std::nullopt;
       if (j + 1 < n && !cross(i, j, i, j + 1)) return std::nullopt;
     }
-  if (crossings.size() < 2) return std::nullopt;
+  // Two crossings always lie on a line: a corner cutting the footprint would pass for an edge.
+  if (crossings.size() < 3) return std::nullopt;
 
   // The line through the crossings (least squares, perpendicular distances): its normal is the eigenvector
   // of the crossings' covariance with the smaller eigenvalue.
@@ -97,7 +127,19 @@ std::optional<Vec2d> footprint_edge_normal(const int* ids, int n, double reach, 
       if (side_a == 0) side_a = side;
       if (side != side_a) return std::nullopt;
     }
-  return normal;
+  // The probes are a pixel and more apart (r 1.5: 1 px): a corner or a sliver between them would pass for
+  // the edge. A denser grid of rays must agree with the line too.
+  for (int j = 0; j < settings.check_side; ++j)
+    for (int i = 0; i < settings.check_side; ++i) {
+      const double x = (double(i) / (settings.check_side - 1) * 2 - 1) * reach,
+                   y = (double(j) / (settings.check_side - 1) * 2 - 1) * reach;
+      const double d = (x - mean.x) * normal.x + (y - mean.y) * normal.y;
+      if (std::abs(d) < 2 * settings.tolerance) continue;
+      const int id = hit_at(x, y).id;
+      if (id != a && id != b) return std::nullopt;
+      if ((d > 0 ? 1 : -1) * (id == a ? 1 : -1) != side_a) return std::nullopt;
+    }
+  return FootprintEdge{normal, mean};
 }
 
 }  // namespace vg

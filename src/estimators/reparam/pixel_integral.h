@@ -118,6 +118,9 @@ class PixelIntegral {
   // so some probe always sees each side. A grid that stopped at 0.675 r missed an edge in the filter's tail
   // (0.8 px from the centre of a 1-px-radius Gaussian): a moving emitter's outline came out at 0.83 of fd.
   static constexpr int kProbesPerSide = 4;
+  static double probe_offset(int k, double reach) {
+    return (double(k) / (kProbesPerSide - 1) * 2 - 1) * reach;
+  }
   struct PixelProbes {
     uint64_t tracer = 0;  ///< which pixel integral filled it (its id_)
     int px = -1, py = -1;
@@ -147,8 +150,7 @@ class PixelIntegral {
     const double reach = ctx_.filter.radius();
     for (int j = 0; j < kProbesPerSide; ++j)
       for (int i = 0; i < kProbesPerSide; ++i) {
-        const double dx = (double(i) / (kProbesPerSide - 1) * 2 - 1) * reach,
-                     dy = (double(j) / (kProbesPerSide - 1) * 2 - 1) * reach;
+        const double dx = probe_offset(i, reach), dy = probe_offset(j, reach);
         batch.push_back(
             {Ray{value(ctx_.state.camera.origin),
                  camera_direction(ctx_.state.camera, ctx_.scene.camera, px + 0.5 + dx, py + 0.5 + dy)},
@@ -156,26 +158,39 @@ class PixelIntegral {
       }
     ctx_.trace_aux_rays(batch, cache.aux, cache.hits, rays);
     cache.aux0 = values_of(view(cache.aux));
-    cache.edge_tangent = edge_tangent_of(px, py, cache.hits, reach, rays);
+    cache.edge_tangent = edge_tangent_of(px, py, cache, reach, rays);
     return cache;
   }
 
   // The footprint's one straight edge from the probes' hits, refined by bisection rays: its direction in 3D.
-  std::optional<Vec3d> edge_tangent_of(int px, int py, const Scratch<RayHit>& hits, double reach,
+  std::optional<Vec3d> edge_tangent_of(int px, int py, const PixelProbes& probes, double reach,
                                        uint64_t& rays) const {
+    const Scratch<RayHit>& hits = probes.hits;
     int ids[kProbesPerSide * kProbesPerSide];
     for (int k = 0; k < kProbesPerSide * kProbesPerSide; ++k) ids[k] = hits[k].hit() ? hits[k].mesh : -1;
     const Vec3d origin = value(ctx_.state.camera.origin);
     auto direction = [&](double dx, double dy) {
       return camera_direction(ctx_.state.camera, ctx_.scene.camera, px + 0.5 + dx, py + 0.5 + dy);
     };
-    auto id_at = [&](double dx, double dy) {
+    auto hit_at = [&](double dx, double dy) {
       ++rays;
       const RayHit h = ctx_.accel.intersect(origin, direction(dx, dy));
-      return h.hit() ? h.mesh : -1;
+      return h.hit() ? FootprintHit{h.mesh, h.t} : FootprintHit{};
     };
-    const std::optional<Vec2d> n = footprint_edge_normal(ids, kProbesPerSide, reach, id_at);
-    if (!n) return std::nullopt;
+    const std::optional<FootprintEdge> edge = footprint_edge(ids, kProbesPerSide, reach, hit_at);
+    if (!edge) return std::nullopt;
+    // Each side on one plane of one object (or seeing nothing): a crease of the occluder (a cube's two
+    // faces, shaded differently) is a discontinuity that moves with it along the edge too.
+    Scratch<AuxHit<double>> side[2];
+    for (int j = 0; j < kProbesPerSide; ++j)
+      for (int i = 0; i < kProbesPerSide; ++i) {
+        const int k = j * kProbesPerSide + i;
+        if (!probes.aux0[k].hit) continue;
+        side[edge->positive_side(probe_offset(i, reach), probe_offset(j, reach))].push_back(probes.aux0[k]);
+      }
+    for (const auto& hits_on_side : side)
+      if (hits_on_side.size() > 1 && !on_one_plane(view(hits_on_side))) return std::nullopt;
+    const Vec2d* n = &edge->normal;
     constexpr double kStep = 1e-3;  // pixels: the image-space tangent (−n_y, n_x) as a direction difference
     return normalize(direction(-kStep * n->y, kStep * n->x) - direction(0, 0));
   }
