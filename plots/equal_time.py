@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Equal-time comparison from results/convergence/: at the time of each of hybrid's runs, the error edge and
 reparam reach in the same time (log-log interpolation between their own sweep points, never extrapolated).
-Writes results/convergence/equal_time.md: the hybrid issue's question, hybrid against the better of the two.
+Writes results/convergence/equal_time.md: whether hybrid beats both at equal time, against the better of the two.
 """
 import os
 
