@@ -190,9 +190,9 @@ class PixelIntegral {
       }
     for (const auto& hits_on_side : side)
       if (hits_on_side.size() > 1 && !on_one_plane(view(hits_on_side))) return std::nullopt;
-    const Vec2d* n = &edge->normal;
+    const Vec2d& n = edge->normal;
     constexpr double kStep = 1e-3;  // pixels: the image-space tangent (−n_y, n_x) as a direction difference
-    return normalize(direction(-kStep * n->y, kStep * n->x) - direction(0, 0));
+    return normalize(direction(-kStep * n.y, kStep * n.x) - direction(0, 0));
   }
 
   const ReparamContext<T>& ctx_;
