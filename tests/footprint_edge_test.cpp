@@ -28,18 +28,21 @@ double depth_of(int id) {
 
 // The probes of a 4 × 4 grid over [−1, 1]² and the edge normal they give for the picture.
 std::optional<Vec2d> normal_of(const Picture& picture, int* rays = nullptr) {
-  std::vector<int> ids(kSide * kSide);
-  for (int j = 0; j < kSide; ++j)
-    for (int i = 0; i < kSide; ++i)
-      ids[j * kSide + i] =
-          picture((double(i) / (kSide - 1) * 2 - 1) * kReach, (double(j) / (kSide - 1) * 2 - 1) * kReach);
-  int traced = 0;
-  auto hit_at = [&](double x, double y) {
-    ++traced;
+  auto seen = [&](double x, double y) {
     const int id = picture(x, y);
     return FootprintHit{id, depth_of(id)};
   };
-  const std::optional<FootprintEdge> e = footprint_edge(ids.data(), kSide, kReach, hit_at);
+  std::vector<FootprintHit> probes(kSide * kSide);
+  for (int j = 0; j < kSide; ++j)
+    for (int i = 0; i < kSide; ++i)
+      probes[j * kSide + i] =
+          seen(footprint_probe_offset(i, kSide, kReach), footprint_probe_offset(j, kSide, kReach));
+  int traced = 0;
+  auto hit_at = [&](double x, double y) {
+    ++traced;
+    return seen(x, y);
+  };
+  const std::optional<FootprintEdge> e = footprint_edge(probes.data(), kSide, kReach, hit_at);
   if (rays) *rays = traced;
   if (!e) return std::nullopt;
   return e->normal;
@@ -64,7 +67,8 @@ TEST(FootprintEdge, StraightEdgesGiveTheirNormal) {
     const std::optional<Vec2d> n = normal_of(picture, &rays);
     ASSERT_TRUE(n) << degrees << "°";
     EXPECT_LT(angle(*n, normal), 0.02) << degrees << "°";
-    EXPECT_LE(rays, 24 * 8 + 81);  // per crossing 6 bisection rays and 2 depth checks; the 9 × 9 check
+    EXPECT_LE(rays,
+              24 * 6 + 81);  // six bisection rays per crossing, at most 24 neighbour pairs; the 9 × 9 check
   }
 }
 

@@ -48,47 +48,54 @@ struct FootprintEdge {
   }
 };
 
+/// Offset k of an n × n grid of probes over [−reach, reach], both ends included.
+inline double footprint_probe_offset(int k, int n, double reach) {
+  return (double(k) / (n - 1) * 2 - 1) * reach;
+}
+
 /// The one straight edge between the probes' objects, or none.
-/// ids[j · n + i] is what the probe at offset (o_i, o_j) saw (−1: nothing), o_k = (k / (n − 1) · 2 − 1) ·
-/// reach; hit_at(dx, dy) traces one more camera ray through the offset and returns what it saw. An edge where
+/// probes[j · n + i] is what the probe at offset (o_i, o_j) saw, o_k = footprint_probe_offset(k, n, reach);
+/// hit_at(dx, dy) traces one more camera ray through the offset and returns what it saw. An edge where
 /// two surfaces meet (a cube resting on a floor: the depth continuous across it) is not taken either: the
 /// full motion there keeps the shading points beside the contact moving with the occluder, whose contact
 /// shadow the emitter integral follows poorly otherwise (stab_contact_shadow: 0.070 → 0.078 MAE_rel).
 template <class HitAt>
-std::optional<FootprintEdge> footprint_edge(const int* ids, int n, double reach, const HitAt& hit_at,
-                                            const FootprintEdgeSettings& settings = {}) {
+std::optional<FootprintEdge> footprint_edge(const FootprintHit* probes, int n, double reach,
+                                            const HitAt& hit_at, const FootprintEdgeSettings& settings = {}) {
   if (n < 2) return std::nullopt;
-  auto offset = [&](int k) { return (double(k) / (n - 1) * 2 - 1) * reach; };
+  auto offset = [&](int k) { return footprint_probe_offset(k, n, reach); };
+  auto id = [&](int i, int j) { return probes[j * n + i].id; };
   // Two objects at most: a and b.
-  const int a = ids[0];
+  const int a = probes[0].id;
   int b = a;
   for (int k = 0; k < n * n; ++k) {
-    if (ids[k] == a) continue;
-    if (b != a && ids[k] != b) return std::nullopt;
-    b = ids[k];
+    if (probes[k].id == a) continue;
+    if (b != a && probes[k].id != b) return std::nullopt;
+    b = probes[k].id;
   }
   if (b == a) return std::nullopt;  // one object over the whole footprint: no edge
 
   std::vector<Vec2d> crossings;
   auto cross = [&](int i0, int j0, int i1, int j1) -> bool {
-    const int id0 = ids[j0 * n + i0], id1 = ids[j1 * n + i1];
+    const int id0 = id(i0, j0), id1 = id(i1, j1);
     if (id0 == id1) return true;
     Vec2d lo{offset(i0), offset(j0)}, hi{offset(i1), offset(j1)};
+    FootprintHit at_lo = probes[j0 * n + i0], at_hi = probes[j1 * n + i1];  // what lo and hi saw
     for (int s = 0; s < settings.bisection_steps; ++s) {
       const Vec2d mid{0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y)};
-      const int id = hit_at(mid.x, mid.y).id;
-      if (id == id0)
-        lo = mid;
-      else if (id == id1)
-        hi = mid;
+      const FootprintHit h = hit_at(mid.x, mid.y);
+      if (h.id == id0)
+        lo = mid, at_lo = h;
+      else if (h.id == id1)
+        hi = mid, at_hi = h;
       else
         return false;  // a third object between two probes
     }
-    if (id0 >= 0 && id1 >= 0) {  // both sides hit: a depth step, or two surfaces meeting?
-      const FootprintHit h0 = hit_at(lo.x, lo.y), h1 = hit_at(hi.x, hi.y);
-      if (std::abs(h0.distance - h1.distance) < settings.contact * std::max(h0.distance, h1.distance))
-        return false;
-    }
+    // Both sides hit: a depth step, or two surfaces meeting?
+    if (id0 >= 0 && id1 >= 0 &&
+        std::abs(at_lo.distance - at_hi.distance) <
+            settings.contact * std::max(at_lo.distance, at_hi.distance))
+      return false;
     crossings.push_back({0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y)});
     return true;
   };
@@ -123,7 +130,7 @@ std::optional<FootprintEdge> footprint_edge(const int* ids, int n, double reach,
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const double d = (offset(i) - mean.x) * normal.x + (offset(j) - mean.y) * normal.y;
-      const int side = (d > 0 ? 1 : -1) * (ids[j * n + i] == a ? 1 : -1);
+      const int side = (d > 0 ? 1 : -1) * (id(i, j) == a ? 1 : -1);
       if (side_a == 0) side_a = side;
       if (side != side_a) return std::nullopt;
     }
@@ -131,8 +138,8 @@ std::optional<FootprintEdge> footprint_edge(const int* ids, int n, double reach,
   // the edge. A denser grid of rays must agree with the line too.
   for (int j = 0; j < settings.check_side; ++j)
     for (int i = 0; i < settings.check_side; ++i) {
-      const double x = (double(i) / (settings.check_side - 1) * 2 - 1) * reach,
-                   y = (double(j) / (settings.check_side - 1) * 2 - 1) * reach;
+      const double x = footprint_probe_offset(i, settings.check_side, reach),
+                   y = footprint_probe_offset(j, settings.check_side, reach);
       const double d = (x - mean.x) * normal.x + (y - mean.y) * normal.y;
       if (std::abs(d) < 2 * settings.tolerance) continue;
       const int id = hit_at(x, y).id;

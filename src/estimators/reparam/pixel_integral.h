@@ -98,11 +98,7 @@ class PixelIntegral {
     if (on_one_plane(finders)) {
       dir = Vec3<U>(dir0);
     } else {
-      const OccluderChoice<U> c = choose_occluder(origin, finders);
-      const Rotation<U> r = c.which == OccluderCase::kNone ? Rotation<U>::identity()
-                            : edge_tangent ? rotation_following_across(origin, c.p, *edge_tangent)
-                                           : rotation_following(origin, c.p);
-      dir = r.apply(Vec3<U>(dir0));
+      dir = follow(origin, choose_occluder(origin, finders), edge_tangent).apply(Vec3<U>(dir0));
     }
     const U density0 = pixel_density(Vec3<U>(dir0), px, py);
     W = value(density0) > 0 ? pixel_density(dir, px, py) / detach(density0) : U(1.0);
@@ -118,9 +114,7 @@ class PixelIntegral {
   // so some probe always sees each side. A grid that stopped at 0.675 r missed an edge in the filter's tail
   // (0.8 px from the centre of a 1-px-radius Gaussian): a moving emitter's outline came out at 0.83 of fd.
   static constexpr int kProbesPerSide = 4;
-  static double probe_offset(int k, double reach) {
-    return (double(k) / (kProbesPerSide - 1) * 2 - 1) * reach;
-  }
+  static double probe_offset(int k, double reach) { return footprint_probe_offset(k, kProbesPerSide, reach); }
   struct PixelProbes {
     uint64_t tracer = 0;  ///< which pixel integral filled it (its id_)
     int px = -1, py = -1;
@@ -151,10 +145,8 @@ class PixelIntegral {
     for (int j = 0; j < kProbesPerSide; ++j)
       for (int i = 0; i < kProbesPerSide; ++i) {
         const double dx = probe_offset(i, reach), dy = probe_offset(j, reach);
-        batch.push_back(
-            {Ray{value(ctx_.state.camera.origin),
-                 camera_direction(ctx_.state.camera, ctx_.scene.camera, px + 0.5 + dx, py + 0.5 + dy)},
-             j * kProbesPerSide + i});
+        batch.push_back({Ray{value(ctx_.state.camera.origin), camera_direction_at(px, py, dx, dy)},
+                         j * kProbesPerSide + i});
       }
     ctx_.trace_aux_rays(batch, cache.aux, cache.hits, rays);
     cache.aux0 = values_of(view(cache.aux));
@@ -165,19 +157,15 @@ class PixelIntegral {
   // The footprint's one straight edge from the probes' hits, refined by bisection rays: its direction in 3D.
   std::optional<Vec3d> edge_tangent_of(int px, int py, const PixelProbes& probes, double reach,
                                        uint64_t& rays) const {
-    const Scratch<RayHit>& hits = probes.hits;
-    int ids[kProbesPerSide * kProbesPerSide];
-    for (int k = 0; k < kProbesPerSide * kProbesPerSide; ++k) ids[k] = hits[k].hit() ? hits[k].mesh : -1;
+    auto seen = [](const RayHit& h) { return h.hit() ? FootprintHit{h.mesh, h.t} : FootprintHit{}; };
+    FootprintHit seen_by_probe[kProbesPerSide * kProbesPerSide];
+    for (int k = 0; k < kProbesPerSide * kProbesPerSide; ++k) seen_by_probe[k] = seen(probes.hits[k]);
     const Vec3d origin = value(ctx_.state.camera.origin);
-    auto direction = [&](double dx, double dy) {
-      return camera_direction(ctx_.state.camera, ctx_.scene.camera, px + 0.5 + dx, py + 0.5 + dy);
-    };
     auto hit_at = [&](double dx, double dy) {
       ++rays;
-      const RayHit h = ctx_.accel.intersect(origin, direction(dx, dy));
-      return h.hit() ? FootprintHit{h.mesh, h.t} : FootprintHit{};
+      return seen(ctx_.accel.intersect(origin, camera_direction_at(px, py, dx, dy)));
     };
-    const std::optional<FootprintEdge> edge = footprint_edge(ids, kProbesPerSide, reach, hit_at);
+    const std::optional<FootprintEdge> edge = footprint_edge(seen_by_probe, kProbesPerSide, reach, hit_at);
     if (!edge) return std::nullopt;
     // Each side on one plane of one object (or seeing nothing): a crease of the occluder (a cube's two
     // faces, shaded differently) is a discontinuity that moves with it along the edge too.
@@ -192,7 +180,13 @@ class PixelIntegral {
       if (hits_on_side.size() > 1 && !on_one_plane(view(hits_on_side))) return std::nullopt;
     const Vec2d& n = edge->normal;
     constexpr double kStep = 1e-3;  // pixels: the image-space tangent (−n_y, n_x) as a direction difference
-    return normalize(direction(-kStep * n.y, kStep * n.x) - direction(0, 0));
+    return normalize(camera_direction_at(px, py, -kStep * n.y, kStep * n.x) -
+                     camera_direction_at(px, py, 0, 0));
+  }
+
+  // The camera ray through offset (dx, dy) from pixel (px, py)'s centre.
+  Vec3d camera_direction_at(int px, int py, double dx, double dy) const {
+    return camera_direction(ctx_.state.camera, ctx_.scene.camera, px + 0.5 + dx, py + 0.5 + dy);
   }
 
   const ReparamContext<T>& ctx_;

@@ -5,6 +5,7 @@
 // vertices; and the one fork between evaluating an integral in T and, where it is constant in θ, in double.
 #include <algorithm>
 #include <boost/container/static_vector.hpp>
+#include <optional>
 #include <span>
 #include <type_traits>
 
@@ -72,10 +73,12 @@ std::span<const AuxHit<U>> others(std::span<const AuxHit<U>> aux) {
   return aux.size() < 2 ? aux : aux.subspan(1);
 }
 
-/// The rotation that follows the occluder c chose, seen from x (the identity when none was found).
+/// The rotation that follows the occluder c chose, seen from x (the identity when none was found); given the
+/// direction of the one straight edge it makes (footprint_edge.h), only its motion across that edge.
 template <class U>
-Rotation<U> follow(const Vec3<U>& x, const OccluderChoice<U>& c) {
-  return c.which == OccluderCase::kNone ? Rotation<U>::identity() : rotation_following(x, c.p);
+Rotation<U> follow(const Vec3<U>& x, const OccluderChoice<U>& c, const std::optional<Vec3d>& edge = {}) {
+  if (c.which == OccluderCase::kNone) return Rotation<U>::identity();
+  return edge ? rotation_following_across(x, c.p, *edge) : rotation_following(x, c.p);
 }
 
 /// A uniform area light and its outline, for the light-border term (light_border_term.h).
