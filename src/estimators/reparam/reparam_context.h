@@ -81,6 +81,16 @@ Rotation<U> follow(const Vec3<U>& x, const OccluderChoice<U>& c, const std::opti
   return edge ? rotation_following_across(x, c.p, *edge) : rotation_following(x, c.p);
 }
 
+/// The rotation of a BSDF integral's sample 0: the identity when the other rays all met one plane of one
+/// object (on_one_plane: the kernel holds none of its edges, and following a point of it as x moves would
+/// only give the kernel's weight a derivative, κ (μ − ω) · ∂(Rμ), that is noise); else the occluder's motion.
+template <class U>
+Rotation<U> rotation_of_sample0(const Vec3<U>& x, std::span<const AuxHit<U>> aux) {
+  const std::span<const AuxHit<U>> finders = others(aux);
+  if (on_one_plane(finders)) return Rotation<U>::identity();
+  return follow(x, choose_occluder(x, finders));
+}
+
 /// A uniform area light and its outline, for the light-border term (light_border_term.h).
 struct LightOutline {
   int emitter;
