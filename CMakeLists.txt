@@ -93,6 +93,7 @@ set(VISGRAD_SLOW_TESTS
   EdgeMovingLight.UniformSphereLightMatchesFd
   ReparamOutline.EmitterEdgesMatchFdAcrossTheFilterSupportAndAlongThemselves
   ReparamOutline.PlateEdgesMatchFdAcrossAndAlongThemselves
+  ReparamLightSearch.SmallSphereLightPenumbraIsRecovered
   Multiview.ReparamRecoversTheShapeNaiveDoesNot
   Hybrid.MatchesFdOnPrimaryAndSecondaryDiscontinuities
   NaiveVsFd.NaiveMissesTheBoundaryTermOfTheShadow

@@ -89,14 +89,31 @@ TEST(Optimize, JacobianColumnsAreDerivativesOfThePoseMap) {
 }
 
 TEST(Optimize, ReparamRecoversAnOccluderFromItsShadowAndNaiveDoesNot) {
+  // The median over 5 seeds: one fit's end at 8 spp depends on its seed's noise (0.03–0.24 measured for
+  // seeds 0–5, with and without reparam's search rays alike).
   const Scene truth = test::small_scene("opt_shadow_cube.json", 24);
-  const FitResult reparam = fit_levenberg_marquardt(shadow_problem(truth, "reparam"), 8, nullptr);
-  const FitResult naive = fit_levenberg_marquardt(shadow_problem(truth, "naive"), 8, nullptr);
-  const double r = reparam.iterations.back().param_error, n = naive.iterations.back().param_error;
-  std::printf("[ measured ] shadow pose, 8 LM iterations: parameter error reparam %.4f, naive %.4f\n", r, n);
+  auto median_fit = [&](const std::string& estimator, double* loss_ratio) {
+    std::vector<double> errors, ratios;
+    for (uint64_t seed = 0; seed < 5; ++seed) {
+      FitProblem p = shadow_problem(truth, estimator);
+      p.seed = seed;
+      const FitResult f = fit_levenberg_marquardt(p, 8, nullptr);
+      errors.push_back(f.iterations.back().param_error);
+      ratios.push_back(f.iterations.back().loss / f.iterations.front().loss);
+    }
+    std::sort(errors.begin(), errors.end()), std::sort(ratios.begin(), ratios.end());
+    if (loss_ratio) *loss_ratio = ratios[2];
+    return errors[2];
+  };
+  double loss_ratio = 1;
+  const double r = median_fit("reparam", &loss_ratio), n = median_fit("naive", nullptr);
+  std::printf(
+      "[ measured ] shadow pose, 8 LM iterations, median of 5 seeds: parameter error reparam %.4f, "
+      "naive %.4f\n",
+      r, n);
   EXPECT_LT(r, 0.1);  // ≥ 10× better than the start (error 1 by definition)
   EXPECT_GT(n, 0.5);
-  EXPECT_LT(reparam.iterations.back().loss, 0.5 * reparam.iterations.front().loss);
+  EXPECT_LT(loss_ratio, 0.5);
 }
 
 // L-BFGS (Ceres' GradientProblemSolver on the adjoint's gradient) recovers the occluder with reparam.

@@ -48,6 +48,12 @@ std::vector<OptionSpec> make_table() {
   number("emitter-search-rays", Kind::kInt, reparam,
          "with --emitter-convolution: a ring of shadow rays at 2σ that only look for occluders", 0, 16, "6",
          [](EstimatorOptions& o, double v) { o.reparam.emitter_search_rays = int(v); });
+  number(
+      "light-search-rays", Kind::kInt, reparam,
+      "light samples: shadow rays to random points of the lights that only look for occluders, where at most "
+      "one sample was occluded (each sample's rotation follows what the others found, and they miss an "
+      "occluder that covers part of a small light)",
+      0, 16, "4", [](EstimatorOptions& o, double v) { o.reparam.light_search_rays = int(v); });
   number("edge-spp", Kind::kInt, "edge, hybrid",
          "primary edge samples per pixel (the interior term uses --spp)", 1, 1 << 20, "--spp",
          [](EstimatorOptions& o, double v) { o.edge.primary_spp = int(v); });

@@ -86,11 +86,13 @@ std::vector<std::string> uniform_area_light_warnings(const Scene& scene, const s
     const std::string light = estimator + ": emitter '" + e.name + "' is a uniform area light";
     // What goes wrong depends on where its hard border shows: in the shadows it casts, or seen directly.
     if (reflects)
-      out.push_back(light +
-                    ": reparameterization assumes emitters that fade to zero at their border (paper §6); an "
-                    "extra term for the border (--no-light-border drops it) recovers planar lights' shadows "
-                    "but not all of a sphere light's (results/README.md § stability); smooth_area, or the "
-                    "edge estimator, avoids it");
+      out.push_back(
+          light +
+          ": reparameterization assumes emitters that fade to zero at their border (paper §6); an "
+          "extra term for the border (--no-light-border drops it) and shadow rays that search for "
+          "occluders (--light-search-rays) recover planar lights' shadows, a small sphere light's to "
+          "about 0.93 (results/README.md § stability); smooth_area, or the edge estimator, avoids "
+          "it");
     if (estimator == "reparam" && in_view(scene, camera, e.mesh))
       out.push_back(light +
                     " in view: where its outline is seen directly, reparam's pixel integral puts zero-mean "

@@ -45,7 +45,27 @@ class EmitterIntegral {
     }
     Scratch<RayHit> hits(n);
     ctx_.trace_aux_rays(batch, occluders, hits, rays);
-    for (const AuxRay& r : batch) visible[r.slot] = !hits[r.slot].hit();
+    int occluded = 0;
+    for (const AuxRay& r : batch) visible[r.slot] = !hits[r.slot].hit(), occluded += hits[r.slot].hit();
+    // Sample k follows the occluders the other n − 1 samples hit, and they miss one that covers a fraction q
+    // of the light with probability (1 − q)^(n−1); sample k then crosses its outline with no boundary term.
+    // In a small light's penumbra that lost a third of the gradient. A sample whose others found no occluder
+    // (possible only where at most one sample was occluded) follows the occluders of m search rays instead,
+    // shadow rays to points of the lights drawn apart from every sample: its rotation still does not depend
+    // on where it landed.
+    if (occluded <= 1) {
+      const int m = ctx_.opt.light_search_rays;
+      occluders.resize(size_t(n + m)), hits.resize(size_t(n + m));
+      Scratch<AuxRay> search;
+      for (int j = 0; j < m; ++j) {
+        const EmitterSample<double> es = sample_emitter(ctx_.scene, ctx_.state0, value(hit.p), v.own,
+                                                        reparam_dims::light_search(depth, j));
+        if (!es.valid || !geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, es.wi)) continue;
+        if (const std::optional<Ray> r = shadow_ray_towards(hit, sf, es.wi, es.distance))
+          search.push_back({*r, n + j});
+      }
+      ctx_.trace_aux_rays(search, occluders, hits, rays);
+    }
     // Constant in θ when nothing it looks at moves: evaluated in double.
     bool constant = ctx_.constant_vertex(hit, sf, s.beta, s.W) && ctx_.found_only_still(hits);
     for (size_t k = 0; k < samples.size() && constant; ++k) {
@@ -81,10 +101,11 @@ class EmitterIntegral {
       // The light border's term needs every sample's rotation, the ones that missed the light too: it is the
       // rotation's, whatever this sample drew.
       if (!es.valid && !rotations) continue;
-      // Leave-one-out: sample k is rotated by the occluders the other samples found, so its rotation does not
-      // depend on where it landed and E[∂W_k/∂θ] = 0 holds. Occluded samples contribute nothing but keep
-      // their weight, which the other path's control variate needs.
-      const auto p = mean_of_occluders<U>(occluders, k);
+      // Leave-one-out: sample k is rotated by the occluders the other samples found (or, if none, the search
+      // rays'), so its rotation does not depend on where it landed and E[∂W_k/∂θ] = 0 holds. Occluded samples
+      // contribute nothing but keep their weight, which the other path's control variate needs.
+      std::optional<Vec3<U>> p = mean_of_occluders<U>(occluders.first(size_t(n)), k);
+      if (!p && occluders.size() > size_t(n)) p = mean_of_occluders<U>(occluders.subspan(size_t(n)));
       const Rotation<U> R = p ? rotation_following(hit.p, *p) : Rotation<U>::identity();
       if (rotations) (*rotations)[k] = R;
       if (!es.valid) continue;

@@ -73,6 +73,9 @@ Estimate run_reparam(const EstimateRequest& r, const ReparamOptions& opt, const 
   if (opt.emitter_search_rays < 0 || opt.emitter_search_rays > kMaxEmitterSearchRays)
     throw std::runtime_error("--emitter-search-rays must be between 0 and " +
                              std::to_string(kMaxEmitterSearchRays));
+  if (opt.light_search_rays < 0 || opt.light_search_rays > kMaxEmitterSearchRays)
+    throw std::runtime_error("--light-search-rays must be between 0 and " +
+                             std::to_string(kMaxEmitterSearchRays));
   if (!(opt.kappa >= 1)) throw std::runtime_error("--kappa must be at least 1");
   const Scene& scene = *r.scene;
   std::unique_ptr<Accel> own_accel;

@@ -34,10 +34,13 @@ constexpr uint32_t kBsdfSamples = 32;  // 3 per BSDF / vMF sample
 constexpr uint32_t kSearchTurn = 56;   // the turn of the emitter convolution's ring of search rays
 constexpr uint32_t kLightBorder = 57;  // 3: the light, the border edge, the point along it
 inline uint32_t bounce(int depth, uint32_t offset) { return kFirstBounce + depth * kPerBounce + offset; }
+// The emitter integral's search rays (4 each, as a light sample): a block of their own above every bounce's.
+constexpr uint32_t kLightSearchBase = 1u << 24;
+inline uint32_t light_search(int depth, int k) { return kLightSearchBase + depth * kPerBounce + 4 * k; }
 }  // namespace reparam_dims
 
 constexpr int kMaxAuxRays = 8;
-constexpr int kMaxEmitterSearchRays = 16;
+constexpr int kMaxEmitterSearchRays = 16;  // also the bound of the light samples' search rays
 
 /// Per-integral arrays (the auxiliary rays' hits, light samples): on the stack, as many as any option allows
 /// (the CLI bounds both counts). As std::vector they cost a dozen heap allocations per sample, 2–3 % of a

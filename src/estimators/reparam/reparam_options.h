@@ -22,6 +22,9 @@ struct ReparamOptions {
   bool light_border = true;
   /// With emitter_convolution: shadow rays on a ring around the outer sample that only look for occluders.
   int emitter_search_rays = 6;
+  /// Light samples (without emitter_convolution): shadow rays to points of the lights, drawn independently of
+  /// the samples, that only look for occluders, traced where at most one sample was occluded.
+  int light_search_rays = 4;
 };
 
 }  // namespace vg
