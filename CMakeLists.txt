@@ -94,6 +94,7 @@ set(VISGRAD_SLOW_TESTS
   ReparamOutline.EmitterEdgesMatchFdAcrossTheFilterSupportAndAlongThemselves
   ReparamOutline.PlateEdgesMatchFdAcrossAndAlongThemselves
   ReparamLightSearch.SmallSphereLightPenumbraIsRecovered
+  Multiview.StarfishShapeNeedsTheBoundaryTermAndEveryEstimatorRecoversTheTexture
   Multiview.ReparamRecoversTheShapeNaiveDoesNot
   Hybrid.MatchesFdOnPrimaryAndSecondaryDiscontinuities
   NaiveVsFd.NaiveMissesTheBoundaryTermOfTheShadow

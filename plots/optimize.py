@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Inverse rendering: parameter error and loss against iteration, one line per estimator, for every problem
+"""Inverse rendering: parameter error, texture error (surface problems) and loss against iteration and against
+wall time, one line per estimator, for every problem
 under results/optimize/ (visgrad optimize experiments/optimize/NAME.json); written to plots/optimize_NAME.png
 and to results/optimize/NAME/curves.png."""
 import csv
@@ -21,31 +22,43 @@ if not problems:
     print(f"{root}: no optimize results; run 'visgrad optimize experiments/optimize/NAME.json'", file=sys.stderr)
 for name in problems:
     folder = os.path.join(root, name)
-    fig, (ax_err, ax_loss) = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)
-    markers = iter("os^Dv<>p*h")
     estimators = [e for e in sorted(os.listdir(folder)) if os.path.exists(os.path.join(folder, e, "iterations.csv"))]
+    curves = {}
+    for est in estimators:
+        with open(os.path.join(folder, est, "iterations.csv"), newline="") as f:
+            curves[est] = list(csv.DictReader(f))
+    textured = any("texture_error" in (rows[0] if rows else {}) for rows in curves.values())
+    panels = [("param_error", "parameter error (1 = start)")] + (
+        [("texture_error", "texture error (1 = start)")] if textured else []) + [
+        ("loss", "loss (mean squared pixel difference)")]
+    # Top row against iterations, bottom row against wall time: estimators differ in cost per step, and the
+    # time axis compares them at the same budget.
+    fig, axes = plt.subplots(2, len(panels), figsize=(4.5 * len(panels), 6.4), constrained_layout=True,
+                             squeeze=False)
+    markers = iter("os^Dv<>p*h")
     for k, est in enumerate(estimators):
-        path = os.path.join(folder, est, "iterations.csv")
-        with open(path, newline="") as f:
-            rows = list(csv.DictReader(f))
+        rows = curves[est]
         it = [int(r["iteration"]) for r in rows]
+        t = [float(r["time_s"]) for r in rows]
         # A marker per estimator, so that one hidden under another's line (a fit that stopped at its start)
         # still shows; the legend says how many iterations each made.
-        style = dict(marker=next(markers, "o"), markersize=4, color=f"C{k % 10}",
+        style = dict(marker=next(markers, "o"), markersize=3, color=f"C{k % 10}",
                      label=f"{est} ({it[-1] if it else 0} iterations)")
-        ax_err.semilogy(it, [max(float(r["param_error"]), 1e-4) for r in rows], "-", **style)
-        ax_loss.semilogy(it, [float(r["loss"]) for r in rows], "-", **style)
+        for j, (key, _) in enumerate(panels):
+            y = [max(float(r[key]), 1e-4) for r in rows]
+            axes[0][j].semilogy(it, y, "-", **style)
+            axes[1][j].semilogy(t, y, "-", **style)
     fig.suptitle(name.replace("-quick", ""), fontsize=10)
-    ax_err.set_title("parameter error (1 = start)", fontsize=9)
-    ax_err.set_ylabel("parameter error (log scale)")
-    ax_loss.set_title("loss (mean squared pixel difference)", fontsize=9)
-    ax_loss.set_ylabel("loss (log scale)")
-    for ax in (ax_err, ax_loss):
-        ax.set_xlabel("iteration")
-        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-        ax.grid(True, which="both", alpha=0.3)
-        plain_log_ticks(ax, "y")
-    fig.legend(*ax_err.get_legend_handles_labels(), loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=4,
+    for j, (key, title) in enumerate(panels):
+        axes[0][j].set_title(title, fontsize=9)
+        for i, ax in enumerate(axes[:, j]):
+            ax.set_xlabel("iteration" if i == 0 else "time (s)")
+            ax.set_ylabel(f"{key.replace('_', ' ')} (log scale)")
+            if i == 0:
+                ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+            ax.grid(True, which="both", alpha=0.3)
+            plain_log_ticks(ax, "y")
+    fig.legend(*axes[0][0].get_legend_handles_labels(), loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=4,
                fontsize=8)  # below the panels (save() crops to what is drawn)
     save(fig, f"optimize_{name.replace('-quick', '')}.png")
     fig.savefig(os.path.join(folder, "curves.png"), dpi=110, bbox_inches="tight")  # beside the CSVs it charts

@@ -157,4 +157,58 @@ TEST(Multiview, ReparamRecoversTheShapeNaiveDoesNot) {
   std::filesystem::remove_all(out);
 }
 
+// Each part alone (--fit): with the shape held at the truth, the texture the views see is recovered by naive
+// too (its texel gradients are smooth); the fault of the joint fit is the shape, whose shading error the
+// albedo absorbs (diffuse shading does not change with the view, so the views cannot tell them apart).
+TEST(Multiview, TextureAloneIsRecoveredByNaive) {
+  const std::string out =
+      (std::filesystem::temp_directory_path() / ("visgrad-multiview-tex-" + std::to_string(::getpid())))
+          .string();
+  const test::CommandResult r = test::run_visgrad("optimize " + std::string(VISGRAD_SOURCE_DIR) +
+                                                  "/experiments/optimize/multiview_blob.json --quick --fit "
+                                                  "texture --estimators naive --threads 2 --quiet "
+                                                  "--out " +
+                                                  out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json summary = nlohmann::json::parse(read_text_file(out + "/summary.json"));
+  const nlohmann::json& naive = summary.at("results").at(0);
+  const double texture = naive.at("texture_error_final"), shape = naive.at("param_error_final");
+  std::printf("[ measured ] multiview quick, texture alone: naive texture error %.4f\n", texture);
+  EXPECT_LT(texture, 0.5);
+  EXPECT_EQ(shape, 0.0);  // held at the truth
+  EXPECT_EQ(summary.at("settings").at("surface").at("fit"), "texture");
+  std::filesystem::remove_all(out);
+  const test::CommandResult bad = test::run_visgrad("optimize " + std::string(VISGRAD_SOURCE_DIR) +
+                                                    "/experiments/optimize/shadow_pose.json --quick --fit "
+                                                    "texture --quiet --out " +
+                                                    out);
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("not a surface problem"), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+// Paper Fig. 8 (a) at CI size (fig8_starfish.json --quick: 3 views of 32×32 at 16 spp, an 8 × 8 map and
+// texture, 20 Adam steps): the arms are thin silhouettes with shadows, which only the boundary-aware
+// estimators differentiate; the top's texture is seen flat-on, where a wrong shape changes the shading
+// little, so every estimator recovers it.
+TEST(Multiview, StarfishShapeNeedsTheBoundaryTermAndEveryEstimatorRecoversTheTexture) {
+  const std::string out =
+      (std::filesystem::temp_directory_path() / ("visgrad-starfish-" + std::to_string(::getpid()))).string();
+  const test::CommandResult r =
+      test::run_visgrad("optimize " + std::string(VISGRAD_SOURCE_DIR) +
+                        "/experiments/optimize/fig8_starfish.json --quick --threads 2 --quiet --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json summary = nlohmann::json::parse(read_text_file(out + "/summary.json"));
+  std::map<std::string, std::pair<double, double>> by;  // shape, texture error
+  for (const auto& row : summary.at("results"))
+    by[row.at("estimator").get<std::string>()] = {row.at("param_error_final"), row.at("texture_error_final")};
+  for (const auto& [estimator, e] : by)
+    std::printf("[ measured ] starfish quick, %s: shape error %.4f, texture error %.4f\n", estimator.c_str(),
+                e.first, e.second);
+  EXPECT_LT(by.at("naive").second, 0.5);
+  EXPECT_LT(by.at("reparam").first, by.at("naive").first);
+  EXPECT_LT(by.at("edge").first, by.at("naive").first);
+  std::filesystem::remove_all(out);
+}
+
 }  // namespace vg

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -125,6 +126,30 @@ TEST(Optimize, LbfgsOnTheAdjointRecoversAnOccluderFromItsShadow) {
               fit.iterations.size() - 1);
   EXPECT_LT(e, 0.2);
   EXPECT_LT(fit.iterations.back().loss, 0.5 * fit.iterations.front().loss);
+}
+
+// Adam's schedule: rate_decay shrinks the steps to that fraction of the rate by the last iteration; with
+// fresh_seeds iteration k renders (and takes its gradient) with seed + k: iteration 1's values come from seed
+// 0's gradient, its image from seed 1.
+TEST(Optimize, AdamRateDecayAndFreshSeeds) {
+  const Scene truth = test::small_scene("opt_shadow_cube.json", 12);
+  FitProblem p = shadow_problem(truth, "reparam");  // naive has no gradient here: the shadow is all there is
+  p.scale = {0.1, 0.1};
+  auto step = [](const FitResult& f, size_t k) {
+    const std::vector<double>&a = f.iterations[k].x, &b = f.iterations[k - 1].x;
+    return std::hypot(a[0] - b[0], a[1] - b[1]);
+  };
+  const FitResult constant = fit_adam(p, 8, 0.5, nullptr);
+  p.rate_decay = 0.01;
+  const FitResult decayed = fit_adam(p, 8, 0.5, nullptr);
+  EXPECT_EQ(step(decayed, 1), step(constant, 1));  // the first step at the full rate
+  EXPECT_LT(step(decayed, 8), 0.03 * step(constant, 8));
+  p.rate_decay = 1;
+  p.fresh_seeds = true;
+  const FitResult fresh = fit_adam(p, 8, 0.5, nullptr);
+  EXPECT_EQ(fresh.iterations[1].x, constant.iterations[1].x);        // stepped on seed 0's gradient
+  EXPECT_NE(fresh.iterations[1].loss, constant.iterations[1].loss);  // rendered with seed 1
+  EXPECT_NE(fresh.iterations[2].x, constant.iterations[2].x);
 }
 
 // Every shipped problem runs --quick through the command line and writes its curves and summary; a bad spec

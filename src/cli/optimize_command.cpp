@@ -27,7 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct OptimizeOptions {
-  std::string spec, out;
+  std::string spec, out, fit;
   std::vector<std::string> estimators;
   bool quick = false, quiet = false;
   int threads = 0;
@@ -82,8 +82,15 @@ std::string csv_of(const OptimizeSpec& spec, const Outcome& oc) {
 }
 
 void run_optimize(const OptimizeOptions& o) {
-  const OptimizeSpec spec = load_optimize_spec(o.spec, o.quick);
+  OptimizeSpec spec = load_optimize_spec(o.spec, o.quick);
   const bool surface = !spec.surface.object.empty();
+  if (!o.fit.empty()) {
+    if (!surface) throw std::runtime_error("--fit: " + o.spec + " is not a surface problem");
+    spec.surface.fitted = o.fit == "shape"     ? SurfaceStages::Fitted::kShape
+                          : o.fit == "texture" ? SurfaceStages::Fitted::kTexture
+                                               : SurfaceStages::Fitted::kBoth;
+    spec.settings["surface"]["fit"] = o.fit;
+  }
   const bool staged = !spec.heightfield.object.empty();
   // The truth: the scene as written, or for a surface problem the spec's truth grids on it.
   Scene truth = surface ? surface_truth_scene(spec.scene, spec.surface) : load_scene(spec.scene);
@@ -112,6 +119,8 @@ void run_optimize(const OptimizeOptions& o) {
                                       : problem.params.front();
   problem.spp = spec.spp;
   problem.seed = spec.seed;
+  problem.fresh_seeds = spec.fresh_seeds;
+  problem.rate_decay = spec.rate_decay;
   problem.tiles.threads = o.threads;
   const std::vector<std::string> estimators = o.estimators.empty() ? spec.estimators : o.estimators;
   for (const auto& name : estimators) {
@@ -227,9 +236,14 @@ void run_optimize(const OptimizeOptions& o) {
       surface ? "Parameter error: the RMS distance of the vertices of " + spec.surface.object +
                     " that a view sees from the truth's, over the start's (1 at the start, 0 at the truth); "
                     "texture "
-                    "error likewise for the albedo at those vertices' uvs. " +
+                    "error likewise for the albedo at the uvs of those vertices that the light reaches. " +
                     std::to_string(std::max<size_t>(1, spec.views.size())) +
-                    " views, stacked top to bottom in every image."
+                    " views, stacked top to bottom in every image." +
+                    (spec.surface.fitted == SurfaceStages::Fitted::kShape
+                         ? " Only the shape is fitted: the texture is held at the truth."
+                     : spec.surface.fitted == SurfaceStages::Fitted::kTexture
+                         ? " Only the texture is fitted: the shape is held at the truth."
+                         : "")
       : staged
           ? "Parameter error: the RMS distance of the heightfield's vertices from the truth's, over the flat "
             "start's (1 at the start, 0 at the truth); stages of " +
@@ -298,6 +312,11 @@ void add_optimize_command(CLI::App& app) {
   cmd->add_option("--out", o.out, "output folder (default results/optimize/NAME)");
   cmd->add_option("--threads", o.threads, "threads for each render, BVH build included (default: all cores)")
       ->check(CLI::Range(1, 1024));
+  cmd->add_option(
+         "--fit", o.fit,
+         "surface problems: fit both grids, or the shape or the texture alone with the other held at "
+         "the truth (default: the spec's \"fit\")")
+      ->check(CLI::IsMember({"both", "shape", "texture"}));
   cmd->add_flag("--quiet", o.quiet, "no progress on stderr");
   cmd->callback([] { run_optimize(o); });
 }

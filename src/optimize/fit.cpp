@@ -278,8 +278,10 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
   FitResult result;
   const auto t0 = Clock::now();
   for (int k = 0;; ++k) {
+    FitProblem step = p;  // the iteration's seed
+    if (p.fresh_seeds) step.seed = p.seed + uint64_t(k);
     const Scene at_x = scene_at(*p.base, p.params, x);
-    const Image img = render_for_fit(p, at_x);
+    const Image img = render_for_fit(step, at_x);
     FitIteration it;
     it.iteration = k;
     it.x = x;
@@ -289,18 +291,19 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
     result.iterations.push_back(it);
     if (observe) observe(it, at_x);
     if (k == iterations) break;
-    const std::vector<double> image_gradient = loss_gradient(p, at_x, x, residual_of(img, p.target));
+    const std::vector<double> image_gradient = loss_gradient(step, at_x, x, residual_of(img, p.target));
     Eigen::VectorXd prior_gradient = Eigen::VectorXd::Zero(Eigen::Index(n));  // Pᵀ P x
     if (p.prior.size() > 0)
       prior_gradient =
           p.prior.transpose() * (p.prior * Eigen::Map<const Eigen::VectorXd>(x.data(), Eigen::Index(n)));
+    const double rate = learning_rate * std::pow(p.rate_decay, double(k) / std::max(1, iterations - 1));
     for (size_t i = 0; i < n; ++i) {
       const double g = prior_gradient[Eigen::Index(i)] + image_gradient[i];
       m[i] = b1 * m[i] + (1 - b1) * g;
       v[i] = b2 * v[i] + (1 - b2) * g * g;
       const double mh = m[i] / (1 - std::pow(b1, k + 1)), vh = v[i] / (1 - std::pow(b2, k + 1));
       const double unit = p.scale.empty() ? std::abs(p.start[i]) : p.scale[i];
-      x[i] -= learning_rate * unit * mh / (std::sqrt(vh) + 1e-12);
+      x[i] -= rate * unit * mh / (std::sqrt(vh) + 1e-12);
     }
   }
   result.report =

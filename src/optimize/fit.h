@@ -30,7 +30,14 @@ struct FitProblem {
   Image target;                       ///< the image to match (views stacked)
   std::string estimator = "reparam";  ///< gives the Jacobian
   int spp = 16;                       ///< per evaluation, primal and each gradient
-  uint64_t seed = 0;                  ///< the same at every evaluation
+  uint64_t seed = 0;                  ///< the same at every evaluation (unless fresh_seeds)
+  /// Adam: seed + k at iteration k, so that the renders' noise changes from step to step and averages out
+  /// instead of being one fixed objective whose minimum fits that noise.
+  bool fresh_seeds = false;
+  /// Adam: the learning rate falls exponentially to this fraction of itself at the last iteration (1:
+  /// constant). A constant rate keeps stepping a fixed distance where the gradient is noise, and the fit
+  /// walks off after it came close.
+  double rate_decay = 1;
   EstimatorOptions options;
   TileOptions tiles;
 };

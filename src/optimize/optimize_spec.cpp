@@ -99,6 +99,20 @@ void read_surface_stages(JsonObject o, SurfaceStages& st) {
   if (st.iterations.size() != st.controls.size()) o.fail("iterations", "expected one count per stage");
   st.smoothness = o.number("smoothness", 0);
   if (!(st.smoothness >= 0 && st.smoothness < 1e6)) o.fail("smoothness", "expected a number in [0, 1e6)");
+  const std::string fit = o.string("fit", "both");
+  if (fit == "both")
+    st.fitted = SurfaceStages::Fitted::kBoth;
+  else if (fit == "shape")
+    st.fitted = SurfaceStages::Fitted::kShape;
+  else if (fit == "texture")
+    st.fitted = SurfaceStages::Fitted::kTexture;
+  else
+    o.fail("fit", "expected \"both\", \"shape\" (the texture held at the truth) or \"texture\"");
+  st.control_step = o.number("control_step", 0.1);
+  st.texel_step = o.number("texel_step", 0.02);
+  if (!(st.control_step > 0 && st.control_step < 100))
+    o.fail("control_step", "expected a number in (0, 100)");
+  if (!(st.texel_step > 0 && st.texel_step < 10)) o.fail("texel_step", "expected a number in (0, 10)");
   JsonObject t = o.object("truth");
   st.truth_controls = t.integer("controls", 0, 2, 64);
   st.truth_texture = t.integer("texture", 0, 1, 64);
@@ -111,14 +125,15 @@ void read_surface_stages(JsonObject o, SurfaceStages& st) {
 }  // namespace
 
 OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
-  json effective =
-      with_variant_settings(read_json_object(path), path, quick ? "quick" : "",
-                            {"size", "spp", "target_spp", "iterations", "estimators", "snapshots",
-                             "heightfield", "surface", "views", "learning_rate", "solver"});
+  json effective = with_variant_settings(
+      read_json_object(path), path, quick ? "quick" : "",
+      {"size", "spp", "target_spp", "iterations", "estimators", "snapshots", "heightfield", "surface",
+       "views", "learning_rate", "solver", "fresh_seeds", "rate_decay"});
   JsonObject o(effective, path, "");
-  o.allow_only({"name", "description", "scene", "params", "start", "heightfield", "size", "spp", "target",
-                "target_spp", "iterations", "seed", "solver", "learning_rate", "estimators", "snapshots",
-                "surface", "views", "novel_view"});
+  o.allow_only({"name",       "description",   "scene",      "params",     "start",      "heightfield",
+                "size",       "spp",           "target",     "target_spp", "iterations", "seed",
+                "solver",     "learning_rate", "estimators", "snapshots",  "surface",    "views",
+                "novel_view", "fresh_seeds",   "rate_decay"});
   OptimizeSpec s;
   s.file = path;
   s.name = o.string("name");
@@ -178,6 +193,12 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
     o.fail("solver", "expected \"levenberg_marquardt\", \"adam\" or \"lbfgs\"");
   s.learning_rate = o.number("learning_rate", 0.05);
   if (!(s.learning_rate > 0 && s.learning_rate < 10)) o.fail("learning_rate", "expected a number in (0, 10)");
+  s.fresh_seeds = o.boolean("fresh_seeds", false);
+  if (s.fresh_seeds && s.solver != "adam")
+    o.fail("fresh_seeds", "only Adam takes a new seed every iteration");
+  s.rate_decay = o.number("rate_decay", 1.0);
+  if (!(s.rate_decay > 0 && s.rate_decay <= 1)) o.fail("rate_decay", "expected a fraction in (0, 1]");
+  if (s.rate_decay != 1 && s.solver != "adam") o.fail("rate_decay", "only Adam has a learning rate");
   each_element(o, "estimators", "estimator names", [&](const json& e) {
     if (!e.is_string()) return false;
     s.estimators.push_back(e.get<std::string>());

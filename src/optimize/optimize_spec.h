@@ -41,6 +41,8 @@ struct OptimizeSpec {
   uint64_t seed = 0;
   std::string solver = "levenberg_marquardt";  ///< or "adam", "lbfgs" (both on the adjoint's gradient)
   double learning_rate = 0.05;                 ///< adam: step as a fraction of |start_i|
+  bool fresh_seeds = false;                    ///< adam: seed + k at iteration k (FitProblem::fresh_seeds)
+  double rate_decay = 1;  ///< adam: the rate's fraction at a stage's last iteration (FitProblem::rate_decay)
   std::vector<std::string> estimators;
   std::vector<int> snapshots;  ///< iterations whose image is written
   nlohmann::json settings;     ///< the effective spec, for summary.json

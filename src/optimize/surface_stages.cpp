@@ -14,30 +14,33 @@ namespace vg {
 namespace {
 
 // The stage's start values from the surface and texture the previous stage ended at (`coarse_at`, that
-// stage's scene at its final values `coarse_x`): each node's displacement and each texel's offset from the
-// file's value, evaluated where the new node or texel centre is.
+// stage's scene, whose fitted controls ended at `coarse_controls`): each node's displacement and each texel's
+// offset from the file's value, evaluated where the new node or texel centre is; for the fitted grids only.
 std::vector<double> refined_start(const Scene& coarse_at, const Scene& fine, const SurfaceStages& st,
-                                  const std::vector<double>& coarse_x, double texture_value) {
-  const Mesh& cm = coarse_at.meshes[coarse_at.require_mesh(st.object)];
-  const Mesh& fm = fine.meshes[fine.require_mesh(st.object)];
-  const DisplacementControls &cd = cm.displacement, &fd = fm.displacement;
+                                  const std::vector<double>& coarse_controls, double texture_value) {
   std::vector<double> x;
-  const int coarse_nodes = cd.nx * cd.ny;
-  for (int j = 0; j < fd.ny; ++j)
-    for (int i = 0; i < fd.nx; ++i) {
-      const Vec2d uv{double(i) / (fd.wrap_u ? fd.nx : fd.nx - 1), double(j) / (fd.ny - 1)};
-      double v = 0;
-      for (int k = 0; k < coarse_nodes; ++k) v += coarse_x[size_t(k)] * control_weight(cd, k, uv);
-      x.push_back(v);
-    }
-  const MaterialState<double> tex =
-      material_state<double>(coarse_at.materials[coarse_at.require_material(st.material)]);
-  const AlbedoTexture& ft = fine.materials[fine.require_material(st.material)].texture;
-  for (int j = 0; j < ft.ny; ++j)
-    for (int i = 0; i < ft.nx; ++i) {
-      const Vec3d a = albedo_at(tex, (i + 0.5) / ft.nx, (j + 0.5) / ft.ny);
-      x.push_back((a.x + a.y + a.z) / 3 - texture_value);  // texel parameters move every channel alike
-    }
+  if (st.fitted != SurfaceStages::Fitted::kTexture) {
+    const DisplacementControls& cd = coarse_at.meshes[coarse_at.require_mesh(st.object)].displacement;
+    const DisplacementControls& fd = fine.meshes[fine.require_mesh(st.object)].displacement;
+    const int coarse_nodes = cd.nx * cd.ny;
+    for (int j = 0; j < fd.ny; ++j)
+      for (int i = 0; i < fd.nx; ++i) {
+        const Vec2d uv{double(i) / (fd.wrap_u ? fd.nx : fd.nx - 1), double(j) / (fd.ny - 1)};
+        double v = 0;
+        for (int k = 0; k < coarse_nodes; ++k) v += coarse_controls[size_t(k)] * control_weight(cd, k, uv);
+        x.push_back(v);
+      }
+  }
+  if (st.fitted != SurfaceStages::Fitted::kShape) {
+    const MaterialState<double> tex =
+        material_state<double>(coarse_at.materials[coarse_at.require_material(st.material)]);
+    const AlbedoTexture& ft = fine.materials[fine.require_material(st.material)].texture;
+    for (int j = 0; j < ft.ny; ++j)
+      for (int i = 0; i < ft.nx; ++i) {
+        const Vec3d a = albedo_at(tex, (i + 0.5) / ft.nx, (j + 0.5) / ft.ny);
+        x.push_back((a.x + a.y + a.z) / 3 - texture_value);  // texel parameters move every channel alike
+      }
+  }
   return x;
 }
 
@@ -70,8 +73,13 @@ Eigen::MatrixXd surface_prior(const Scene& stage, const SurfaceStages& st, size_
   const DisplacementControls& d = stage.meshes[stage.require_mesh(st.object)].displacement;
   const AlbedoTexture& t = stage.materials[stage.require_material(st.material)].texture;
   std::vector<Eigen::VectorXd> rows;
-  add_laplacian_rows(rows, d.nx, d.ny, d.wrap_u, 0, columns, st.smoothness);
-  add_laplacian_rows(rows, t.nx, t.ny, false, size_t(d.nx) * d.ny, columns, st.smoothness);
+  size_t first = 0;
+  if (st.fitted != SurfaceStages::Fitted::kTexture) {
+    add_laplacian_rows(rows, d.nx, d.ny, d.wrap_u, 0, columns, st.smoothness);
+    first = size_t(d.nx) * d.ny;
+  }
+  if (st.fitted != SurfaceStages::Fitted::kShape)
+    add_laplacian_rows(rows, t.nx, t.ny, false, first, columns, st.smoothness);
   // A weak pull of every value towards the start (the sphere, the uniform albedo): the Laplacian leaves
   // linear ramps free, and what no view sees would follow them.
   for (size_t c = 0; c < columns; ++c) {
@@ -82,6 +90,20 @@ Eigen::MatrixXd surface_prior(const Scene& stage, const SurfaceStages& st, size_
   Eigen::MatrixXd P(Eigen::Index(rows.size()), Eigen::Index(columns));
   for (size_t r = 0; r < rows.size(); ++r) P.row(Eigen::Index(r)) = rows[r].transpose();
   return P;
+}
+
+// The stage's scene: the fitted grids at the stage's resolution and the file's values, a held grid at the
+// truth's resolution and values.
+Scene held_stage_scene(const std::string& scene_path, const SurfaceStages& st, size_t k) {
+  const bool shape = st.fitted != SurfaceStages::Fitted::kTexture;
+  const bool texture = st.fitted != SurfaceStages::Fitted::kShape;
+  const Scene grid = surface_stage_scene(scene_path, st, shape ? st.controls[k] : st.truth_controls,
+                                         texture ? st.texture[k] : st.truth_texture);
+  if (shape && texture) return grid;
+  std::vector<Parameter> held;
+  for (const Parameter& p : surface_parameters(grid, st))
+    if ((p.kind == ParamKind::kDisplaceControl) != shape) held.push_back(p);
+  return scene_at(grid, held, shape ? st.truth_albedo : st.truth_displace);
 }
 
 }  // namespace
@@ -104,7 +126,7 @@ Scene surface_stage_scene(const std::string& scene_path, const SurfaceStages& st
   return load_scene_from_text(root.dump(), scene_path);
 }
 
-std::vector<Parameter> surface_parameters(const Scene& stage, const SurfaceStages& st) {
+std::vector<Parameter> surface_parameters(const Scene& stage, const SurfaceStages& st, bool fitted_only) {
   const int m = stage.require_mesh(st.object), mat = stage.require_material(st.material);
   std::vector<Parameter> shape, texels;
   for (const Parameter& p : list_parameters(stage)) {
@@ -114,6 +136,8 @@ std::vector<Parameter> surface_parameters(const Scene& stage, const SurfaceStage
   if (shape.empty())
     throw std::runtime_error(stage.path + ": objects." + st.object + " has no displacement map");
   if (texels.empty()) throw std::runtime_error(stage.path + ": material " + st.material + " has no texture");
+  if (fitted_only && st.fitted == SurfaceStages::Fitted::kShape) return shape;
+  if (fitted_only && st.fitted == SurfaceStages::Fitted::kTexture) return texels;
   shape.insert(shape.end(), texels.begin(), texels.end());
   return shape;
 }
@@ -148,6 +172,30 @@ std::vector<char> seen_vertices(const Scene& truth, const std::vector<Camera>& v
     }
   }
   return seen;
+}
+
+std::vector<char> lit_vertices(const Scene& truth, const std::string& object) {
+  const Mesh& mesh = truth.meshes[truth.require_mesh(object)];
+  std::vector<Vec3d> centres;
+  for (const Emitter& e : truth.emitters) {
+    if (!e.is_area()) continue;
+    Vec3d c(0.0);
+    for (const Vec3d& p : truth.meshes[e.mesh].positions) c += p;
+    centres.push_back(c / double(truth.meshes[e.mesh].positions.size()));
+  }
+  std::vector<char> lit(mesh.positions.size(), 0);
+  const Accel accel(truth);
+  for (size_t v = 0; v < mesh.positions.size(); ++v) {
+    const Vec3d p = mesh.positions[v], n = mesh.normals.empty() ? Vec3d(0.0) : mesh.normals[v];
+    for (const Vec3d& c : centres) {
+      const Vec3d d = c - p;
+      const double dist = length(d);
+      if (!(dot(n, d) > 0.1 * dist)) continue;
+      const Vec3d w = d / dist;
+      if (!accel.occluded(p + n * (1e-4 * dist), w, 0.0, dist * (1 - 1e-4))) lit[v] = 1;
+    }
+  }
+  return lit;
 }
 
 double surface_shape_error(const Scene& truth, const Scene& start, const Scene& at, const std::string& object,
@@ -185,21 +233,23 @@ SurfaceFit fit_surface_stages(const FitProblem& common, const Scene& truth, cons
                               const SurfaceStages& st, const Solver& solve, const FitObserver& observe) {
   SurfaceFit out;
   const std::vector<char> seen = seen_vertices(truth, common.views, st.object);
-  std::vector<double> previous_x;
+  std::vector<char> seen_and_lit = lit_vertices(truth, st.object);
+  for (size_t v = 0; v < seen.size(); ++v) seen_and_lit[v] = seen_and_lit[v] && seen[v];
+  std::vector<double> previous_controls;
   for (size_t k = 0; k < st.controls.size(); ++k) {
-    Scene stage = surface_stage_scene(scene_path, st, st.controls[k], st.texture[k]);
+    Scene stage = held_stage_scene(scene_path, st, k);
     stage.camera.width = common.base->camera.width, stage.camera.height = common.base->camera.height;
-    const std::vector<Parameter> ps = surface_parameters(stage, st);
+    const std::vector<Parameter> ps = surface_parameters(stage, st, true);
     if (k == 0) out.start = stage;
     FitProblem p = common;
     p.base = &stage;
     p.params = ps;
     p.start = k == 0 ? std::vector<double>(ps.size(), 0.0)
-                     : refined_start(out.final, stage, st, previous_x, file_texture_value(stage, st));
+                     : refined_start(out.final, stage, st, previous_controls, file_texture_value(stage, st));
     p.prior = surface_prior(stage, st, ps.size());
-    // Adam's unit of step: a tenth of a control (units of the map's scale), a fiftieth of an albedo.
     p.scale.clear();
-    for (const Parameter& q : ps) p.scale.push_back(q.kind == ParamKind::kDisplaceControl ? 0.1 : 0.02);
+    for (const Parameter& q : ps)
+      p.scale.push_back(q.kind == ParamKind::kDisplaceControl ? st.control_step : st.texel_step);
     const Scene& start = out.start;
     p.error = [&](const std::vector<double>& x) {
       return surface_shape_error(truth, start, scene_at(stage, ps, x), st.object, seen);
@@ -210,13 +260,16 @@ SurfaceFit fit_surface_stages(const FitProblem& common, const Scene& truth, cons
     const FitResult r = fit_stage(solve, p, st.iterations[k], out.fit, observe);
     for (size_t q = before; q < out.fit.iterations.size(); ++q) {
       const Scene at_x = scene_at(stage, ps, out.fit.iterations[q].x);
-      out.texture_error.push_back(surface_texture_error(truth, start, at_x, st.object, seen));
+      out.texture_error.push_back(surface_texture_error(truth, start, at_x, st.object, seen_and_lit));
       out.controls.push_back(st.controls[k]);
       out.texture.push_back(st.texture[k]);
     }
     out.fit.report += (k ? "; " : "") + r.report;
-    previous_x = r.iterations.back().x;
-    out.final = scene_at(stage, ps, previous_x);
+    const std::vector<double>& end = r.iterations.back().x;
+    previous_controls.clear();
+    for (size_t i = 0; i < ps.size(); ++i)
+      if (ps[i].kind == ParamKind::kDisplaceControl) previous_controls.push_back(end[i]);
+    out.final = scene_at(stage, ps, end);
   }
   return out;
 }

@@ -18,6 +18,10 @@ struct SurfaceStages {
   std::vector<int> iterations;   ///< per stage
   /// Weight λ of a Laplacian smoothness penalty on both grids (0: none), added to the objective.
   double smoothness = 0;
+  /// Which grids are fitted: both, or one with the other held at the truth (each part measured alone).
+  enum class Fitted { kBoth, kShape, kTexture } fitted = Fitted::kBoth;
+  /// Adam's unit of step: of a control (units of the map's scale) and of a texel's albedo.
+  double control_step = 0.1, texel_step = 0.02;
   /// The truth: control values on a truth_controls² grid and texel offsets (added to every channel of the
   /// scene's texture value) on a truth_texture² texture, row-major (j · n + i).
   int truth_controls = 0, truth_texture = 0;
@@ -28,8 +32,10 @@ struct SurfaceStages {
 /// texture² texels of the file's value: every control and texel offset 0. Throws naming what is missing.
 Scene surface_stage_scene(const std::string& scene_path, const SurfaceStages& stages, int controls,
                           int texture);
-/// The stage's parameters: the object's displacement controls, then the material's texels, in node order.
-std::vector<Parameter> surface_parameters(const Scene& stage, const SurfaceStages& stages);
+/// The stage's parameters: the object's displacement controls, then the material's texels, in node order
+/// (only the fitted grids' when `fitted_only`).
+std::vector<Parameter> surface_parameters(const Scene& stage, const SurfaceStages& stages,
+                                          bool fitted_only = false);
 /// The truth scene: the truth grids with the truth values.
 Scene surface_truth_scene(const std::string& scene_path, const SurfaceStages& stages);
 
@@ -37,6 +43,11 @@ Scene surface_truth_scene(const std::string& scene_path, const SurfaceStages& st
 /// ray from the camera to it): what the images can tell, and all the errors below count.
 std::vector<char> seen_vertices(const Scene& truth, const std::vector<Camera>& views,
                                 const std::string& object);
+
+/// Per vertex of `object` in the truth, whether an area light's centre reaches it directly (unoccluded, at
+/// a cosine above 0.1 to its normal): where no light arrives the albedo changes no image, and the texture
+/// error leaves those vertices out.
+std::vector<char> lit_vertices(const Scene& truth, const std::string& object);
 
 /// RMS distance of the seen vertices of `object` in `at` from `truth`, over the same for `start` (1 at the
 /// start, 0 at the truth); the three scenes share the object's tessellation.

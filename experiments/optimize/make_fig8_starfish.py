@@ -1,0 +1,107 @@
+#!/usr/bin/env python3
+"""Writes experiments/scenes/fig8_starfish.json and experiments/optimize/fig8_starfish.json: paper Fig. 8's
+starfish-like problem. A flattened uv sphere on a floor whose truth displacement map pushes four thin arms out
+of its equator (a one-node ridge of a 16 × 16 map every fourth column), with a smooth albedo pattern on its top,
+under a smooth area light that makes the arms cast shadows; views around it at 50 degrees elevation."""
+import json
+import math
+import os
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+N_CONTROLS, N_TEXTURE = 16, 16
+
+
+def truth_displace():
+    band = {7: 1.0, 8: 1.0, 6: 0.4, 9: 0.4}  # rows of v around the equator (v = j / 15)
+    values = []
+    for j in range(N_CONTROLS):
+        for i in range(N_CONTROLS):
+            arm = 1.0 if i % 4 == 0 else 0.0  # u = i / 16: an arm every quarter turn, one node wide
+            values.append(round(1.6 * arm * band.get(j, 0.0), 4))
+    return values
+
+
+def truth_albedo():
+    values = []
+    for j in range(N_TEXTURE):
+        for i in range(N_TEXTURE):
+            u, v = (i + 0.5) / N_TEXTURE, (j + 0.5) / N_TEXTURE
+            # a two-lobed pattern over the top half, fading towards the equator and zero below it
+            top = max(0.0, math.cos(math.pi * v)) ** 0.5
+            values.append(round(0.3 * top * math.cos(2 * math.pi * 2 * u + 0.6), 4))
+    return values
+
+
+def view(angle_deg, radius=3.6, height=3.0):
+    a = math.radians(angle_deg)
+    return {"look_at": {"origin": [round(radius * math.cos(a), 4), round(radius * math.sin(a), 4), height],
+                        "target": [0, 0, 0.25], "up": [0, 0, 1]}, "fov": 40}
+
+
+scene = {
+    "camera": dict(view(-90), size=[32, 32]),
+    "render": {"spp": 16, "max_depth": 2},
+    "materials": {
+        "floor_white": {"type": "diffuse", "albedo": 0.7},
+        "star_albedo": {"type": "diffuse", "albedo": {"texture": {"resolution": [8, 8], "value": 0.5}}},
+    },
+    "objects": {
+        "floor": {"shape": {"generator": "rectangle"}, "transform": {"scale": 3.0}, "material": "floor_white"},
+        "star": {
+            "shape": {"generator": "uv_sphere", "segments": 128, "rings": 32,
+                      "displace": {"controls": [8, 8], "scale": 0.5}},
+            "transform": {"translate": [0, 0, 0.4], "scale": [0.8, 0.8, 0.25]},
+            "material": "star_albedo",
+        },
+        "light": {
+            "shape": {"generator": "rectangle"},
+            "transform": {"translate": [0.7, -0.5, 3.6], "rotate": [180, 0, 0], "scale": 0.7},
+            "emitter": {"type": "smooth_area", "radiance": 14, "band": 0.1},
+        },
+    },
+}
+
+spec = {
+    "name": "fig8_starfish",
+    "description": "Paper Fig. 8 (a): a starfish-like object (a flattened uv sphere whose truth displacement map "
+                   "pushes four thin arms out of its equator) with an albedo pattern on its top, on a floor under "
+                   "a smooth area light, so that the arms are thin silhouettes and cast shadows; shape and texture "
+                   "recovered coarse to fine from views around it, starting from the plain flattened sphere with a "
+                   "uniform albedo; Adam on the stacked views' residuals, a Laplacian smoothness penalty on both "
+                   "grids, a new seed every step and a rate falling to a tenth over each stage. Written by "
+                   "make_fig8_starfish.py.",
+    "scene": "../scenes/fig8_starfish.json",
+    "surface": {
+        "object": "star", "material": "star_albedo",
+        "controls": [8, 16], "texture": [8, 16], "iterations": [30, 30],
+        "truth": {"controls": N_CONTROLS, "displace": truth_displace(),
+                  "texture": N_TEXTURE, "albedo": truth_albedo()},
+        "smoothness": 0.3,
+    },
+    "views": [view(-90 + 60 * k) for k in range(6)],
+    "novel_view": view(-60, radius=3.2, height=2.2),
+    "size": [64, 64], "spp": 16, "target_spp": 256,
+    "solver": "adam", "learning_rate": 1.0, "fresh_seeds": True, "rate_decay": 0.1,
+    "estimators": ["naive", "reparam", "edge", "hybrid"],
+    "snapshots": [0, 30, 60],
+    "quick": {
+        "size": [32, 32], "spp": 16, "target_spp": 128,
+        "views": [view(-90 + 120 * k) for k in range(3)],
+        "surface": {
+            "object": "star", "material": "star_albedo",
+            "controls": [8], "texture": [8], "iterations": [30],
+            "truth": {"controls": N_CONTROLS, "displace": truth_displace(),
+                      "texture": N_TEXTURE, "albedo": truth_albedo()},
+            "smoothness": 0.3,
+        },
+        "estimators": ["naive", "reparam", "edge"],
+        "snapshots": [0, 30],
+    },
+}
+
+with open(os.path.join(HERE, "..", "scenes", "fig8_starfish.json"), "w") as f:
+    json.dump(scene, f, indent=1)
+    f.write("\n")
+with open(os.path.join(HERE, "fig8_starfish.json"), "w") as f:
+    json.dump(spec, f, indent=1)
+    f.write("\n")
