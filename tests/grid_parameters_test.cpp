@@ -125,7 +125,8 @@ TEST(GridParameters, TexelGradientsEqualFiniteDifferences) {
 // both (measured projections on fd: 0.004 against the sky, 0.19 over the floor, where the sphere's shading
 // changes too), edge and hybrid (its primary edges) match fd on the silhouette (1.005, 0.991), edge on the
 // shadow (0.938). Reparam's are printed, not asserted (0.62 and 0.68 here; 0.07 for a control of the 16 × 16
-// map: it follows local deformations poorly, results/README.md § many parameters).
+// map: it follows the point its rays hit, not the silhouette point, results/README.md § Reparam on local
+// deformations).
 Scene coarse_map(bool sky) {
   nlohmann::json j = nlohmann::json::parse(read_text_file(test::scene_path("many_params.json")));
   j["objects"]["object"]["shape"]["displace"]["controls"] = {4, 3};
