@@ -133,74 +133,75 @@ TEST(Multiview, SurfaceTruthStartAndErrors) {
 
 namespace vg {
 
+namespace {
+
+// `visgrad optimize experiments/optimize/SPEC --quick FLAGS` into a fresh folder: its exit and stderr, and
+// the summary.json it wrote (null when it failed).
+struct QuickRun {
+  std::string out;
+  test::CommandResult result;
+  nlohmann::json summary;
+};
+QuickRun optimize_quick(const std::string& spec, const std::string& flags, const std::string& tag) {
+  QuickRun q;
+  q.out = (std::filesystem::temp_directory_path() / ("visgrad-" + tag + "-" + std::to_string(::getpid())))
+              .string();
+  q.result = test::run_visgrad("optimize " + std::string(VISGRAD_SOURCE_DIR) + "/experiments/optimize/" +
+                               spec + " --quick --threads 2 --quiet " + flags + " --out " + q.out);
+  if (q.result.exit_code == 0) q.summary = nlohmann::json::parse(read_text_file(q.out + "/summary.json"));
+  return q;
+}
+
+}  // namespace
+
 // Fig. 8's claim at CI size (the spec's --quick: 4 views of 20×20 at 16 spp, 4×4 displacement and texture,
 // 15 Adam steps): the silhouettes and shadows carry the shape, so reparam, which differentiates them, ends
 // closer to the truth than naive, which sees only the shading and barely moves the shape.
 TEST(Multiview, ReparamRecoversTheShapeNaiveDoesNot) {
-  const std::string out =
-      (std::filesystem::temp_directory_path() / ("visgrad-multiview-" + std::to_string(::getpid()))).string();
-  const test::CommandResult r =
-      test::run_visgrad("optimize " + std::string(VISGRAD_SOURCE_DIR) +
-                        "/experiments/optimize/multiview_blob.json --quick --threads 2 --quiet --out " + out);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const nlohmann::json summary = nlohmann::json::parse(read_text_file(out + "/summary.json"));
+  const QuickRun q = optimize_quick("multiview_blob.json", "", "multiview");
+  ASSERT_EQ(q.result.exit_code, 0) << q.result.err;
   std::map<std::string, nlohmann::json> by;
-  for (const auto& row : summary.at("results")) by[row.at("estimator").get<std::string>()] = row;
+  for (const auto& row : q.summary.at("results")) by[row.at("estimator").get<std::string>()] = row;
   const double naive = by.at("naive").at("param_error_final"),
                reparam = by.at("reparam").at("param_error_final");
   EXPECT_GT(naive, 0.85) << "naive should barely recover the shape";
   EXPECT_LT(reparam, 0.8 * naive);
   EXPECT_LT(by.at("reparam").at("texture_error_final").get<double>(),
             by.at("naive").at("texture_error_final").get<double>());
-  EXPECT_TRUE(std::filesystem::exists(out + "/truth_novel_view.png"));
-  EXPECT_TRUE(std::filesystem::exists(out + "/reparam/final_novel_view.png"));
-  std::filesystem::remove_all(out);
+  EXPECT_TRUE(std::filesystem::exists(q.out + "/truth_novel_view.png"));
+  EXPECT_TRUE(std::filesystem::exists(q.out + "/reparam/final_novel_view.png"));
+  std::filesystem::remove_all(q.out);
 }
 
 // Each part alone (--fit): with the shape held at the truth, the texture the views see is recovered by naive
 // too (its texel gradients are smooth); the fault of the joint fit is the shape, whose shading error the
 // albedo absorbs (diffuse shading does not change with the view, so the views cannot tell them apart).
 TEST(Multiview, TextureAloneIsRecoveredByNaive) {
-  const std::string out =
-      (std::filesystem::temp_directory_path() / ("visgrad-multiview-tex-" + std::to_string(::getpid())))
-          .string();
-  const test::CommandResult r = test::run_visgrad("optimize " + std::string(VISGRAD_SOURCE_DIR) +
-                                                  "/experiments/optimize/multiview_blob.json --quick --fit "
-                                                  "texture --estimators naive --threads 2 --quiet "
-                                                  "--out " +
-                                                  out);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const nlohmann::json summary = nlohmann::json::parse(read_text_file(out + "/summary.json"));
-  const nlohmann::json& naive = summary.at("results").at(0);
+  const QuickRun q =
+      optimize_quick("multiview_blob.json", "--fit texture --estimators naive", "multiview-tex");
+  ASSERT_EQ(q.result.exit_code, 0) << q.result.err;
+  const nlohmann::json& naive = q.summary.at("results").at(0);
   const double texture = naive.at("texture_error_final"), shape = naive.at("param_error_final");
   std::printf("[ measured ] multiview quick, texture alone: naive texture error %.4f\n", texture);
   EXPECT_LT(texture, 0.5);
   EXPECT_EQ(shape, 0.0);  // held at the truth
-  EXPECT_EQ(summary.at("settings").at("surface").at("fit"), "texture");
-  std::filesystem::remove_all(out);
-  const test::CommandResult bad = test::run_visgrad("optimize " + std::string(VISGRAD_SOURCE_DIR) +
-                                                    "/experiments/optimize/shadow_pose.json --quick --fit "
-                                                    "texture --quiet --out " +
-                                                    out);
-  EXPECT_NE(bad.exit_code, 0);
-  EXPECT_NE(bad.err.find("not a surface problem"), std::string::npos) << bad.err;
-  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_EQ(q.summary.at("settings").at("surface").at("fit"), "texture");
+  std::filesystem::remove_all(q.out);
+  const QuickRun bad = optimize_quick("shadow_pose.json", "--fit texture", "multiview-tex");
+  EXPECT_NE(bad.result.exit_code, 0);
+  EXPECT_NE(bad.result.err.find("not a surface problem"), std::string::npos) << bad.result.err;
+  EXPECT_FALSE(std::filesystem::exists(bad.out));
 }
 
 // Paper Fig. 8 (a) at CI size (fig8_starfish.json --quick: 3 views of 32×32 at 16 spp, an 8 × 8 map and
-// texture, 20 Adam steps): the arms are thin silhouettes with shadows, which only the boundary-aware
+// texture, 30 Adam steps): the arms are thin silhouettes with shadows, which only the boundary-aware
 // estimators differentiate; the top's texture is seen flat-on, where a wrong shape changes the shading
-// little, so every estimator recovers it.
+// little, so every estimator recovers most of it.
 TEST(Multiview, StarfishShapeNeedsTheBoundaryTermAndEveryEstimatorRecoversTheTexture) {
-  const std::string out =
-      (std::filesystem::temp_directory_path() / ("visgrad-starfish-" + std::to_string(::getpid()))).string();
-  const test::CommandResult r =
-      test::run_visgrad("optimize " + std::string(VISGRAD_SOURCE_DIR) +
-                        "/experiments/optimize/fig8_starfish.json --quick --threads 2 --quiet --out " + out);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const nlohmann::json summary = nlohmann::json::parse(read_text_file(out + "/summary.json"));
+  const QuickRun q = optimize_quick("fig8_starfish.json", "", "starfish");
+  ASSERT_EQ(q.result.exit_code, 0) << q.result.err;
   std::map<std::string, std::pair<double, double>> by;  // shape, texture error
-  for (const auto& row : summary.at("results"))
+  for (const auto& row : q.summary.at("results"))
     by[row.at("estimator").get<std::string>()] = {row.at("param_error_final"), row.at("texture_error_final")};
   for (const auto& [estimator, e] : by)
     std::printf("[ measured ] starfish quick, %s: shape error %.4f, texture error %.4f\n", estimator.c_str(),
@@ -208,7 +209,7 @@ TEST(Multiview, StarfishShapeNeedsTheBoundaryTermAndEveryEstimatorRecoversTheTex
   EXPECT_LT(by.at("naive").second, 0.5);
   EXPECT_LT(by.at("reparam").first, by.at("naive").first);
   EXPECT_LT(by.at("edge").first, by.at("naive").first);
-  std::filesystem::remove_all(out);
+  std::filesystem::remove_all(q.out);
 }
 
 }  // namespace vg
