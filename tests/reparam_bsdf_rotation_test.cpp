@@ -29,30 +29,24 @@ double derivative_norm(const Vec3<Dual>& w) {
 
 }  // namespace
 
-// x moves along x (a point on a moving object); the kernel's rays meet a wall z = 3, still unless said.
+// x moves along x (a point on a moving object); the kernel's rays meet a still wall z = 3.
 TEST(ReparamBsdfRotation, NoneWhereTheOtherRaysMeetOnePlane) {
   Vec3<Dual> x;
   x.x = Dual(0.0), x.x.v[0] = 1.0, x.y = Dual(0.0), x.z = Dual(0.0);
   const Vec3d up(0, 0, -1), still(0.0);
   const Vec3<Dual> mu0(Vec3d(0.02, 0.01, 1.0) / length(Vec3d(0.02, 0.01, 1.0)));
-  const std::vector<char> moves(8, 0);  // per mesh: none moves (x is a point of a moving mesh, 7)
   // Sample 0 itself met another object: it does not take part in the choice (others()).
   std::vector<Hit> wall = {hit_at(7, {0.0, 0.0, 2.0}, up, still), hit_at(1, {0.05, 0.0, 3.0}, up, still),
                            hit_at(1, {0.0, 0.05, 3.0}, up, still), hit_at(1, {-0.04, -0.03, 3.0}, up, still)};
-  EXPECT_EQ(derivative_norm(rotation_of_sample0<Dual>(x, wall, moves).apply(mu0)), 0.0);
-  // The same plane on a moving mesh (a kernel inside a moving object, meeting its own faces): followed, as
-  // the rigidly moving surface carries what the kernel sees with it.
-  std::vector<char> moving = moves;
-  moving[1] = 1;
-  EXPECT_GT(derivative_norm(rotation_of_sample0<Dual>(x, wall, moving).apply(mu0)), 0.1);
+  EXPECT_EQ(derivative_norm(rotation_of_sample0<Dual>(x, wall).apply(mu0)), 0.0);
   // One of them on another object: an edge lies between them, and the rotation follows the occluder.
   std::vector<Hit> edge = wall;
   edge[3] = hit_at(2, {-0.04, -0.03, 2.5}, up, still);
-  EXPECT_GT(derivative_norm(rotation_of_sample0<Dual>(x, edge, moves).apply(mu0)), 0.1);
+  EXPECT_GT(derivative_norm(rotation_of_sample0<Dual>(x, edge).apply(mu0)), 0.1);
   // On one object but not one plane (a crease between them): followed too.
   std::vector<Hit> crease = wall;
   crease[3] = hit_at(1, {-0.04, -0.03, 3.0}, normalize(Vec3d(0.5, 0, -1)), still);
-  EXPECT_GT(derivative_norm(rotation_of_sample0<Dual>(x, crease, moves).apply(mu0)), 0.1);
+  EXPECT_GT(derivative_norm(rotation_of_sample0<Dual>(x, crease).apply(mu0)), 0.1);
 }
 
 // stab_many_bounces (8 diffuse bounces between a floor and a wall, the object translating): following a

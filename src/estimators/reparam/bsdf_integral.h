@@ -126,7 +126,7 @@ class BsdfIntegral {
   bool continue_in_lobe(const SurfaceHit<U>& hit, const ShadingFrame<U>& sf, const Bsdf<U>& bsdf,
                         const Vec3<U>& wo_world, std::span<const AuxHit<U>> aux, const Vec3d& dir0,
                         Step<U>& s) const {
-    const Vec3<U> wi = rotation_of_sample0(hit.p, aux, ctx_.moves).apply(Vec3<U>(dir0));
+    const Vec3<U> wi = rotation_of_sample0(hit.p, aux).apply(Vec3<U>(dir0));
     const Vec3<U> wi_local = sf.frame.to_local(wi);
     const U pdf = bsdf.pdf(sf.wo, wi_local);
     if (!(value(pdf) > 0)) return false;
@@ -152,7 +152,7 @@ class BsdfIntegral {
   bool continue_in_kernel(const SurfaceHit<U>& hit, const ShadingFrame<U>& sf, const Bsdf<U>& bsdf,
                           const Vec3<U>& wo_world, std::span<const AuxHit<U>> aux, const Kernel& k,
                           Step<U>& s) const {
-    const Vec3<U> wi = rotation_of_sample0(hit.p, aux, ctx_.moves).apply(Vec3<U>(k.mu0));
+    const Vec3<U> wi = rotation_of_sample0(hit.p, aux).apply(Vec3<U>(k.mu0));
     const Vec3<U> wi_local = sf.frame.to_local(wi);
     const U kernel = pdf_vmf(ctx_.opt.kappa, dot(wi, Vec3<U>(k.omega)));
     const double kernel0 = pdf_vmf(ctx_.opt.kappa, dot(k.mu0, k.omega));

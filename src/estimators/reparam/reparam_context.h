@@ -85,16 +85,12 @@ Rotation<U> follow(const Vec3<U>& x, const OccluderChoice<U>& c, const std::opti
 }
 
 /// The rotation of a BSDF integral's sample 0: the identity when the other rays all met one plane of one
-/// still object (on_one_plane: the kernel holds none of its edges, and following a point of it as x moves
-/// would only give the kernel's weight a derivative, κ (μ − ω) · ∂(Rμ), that is noise); else the occluder's
-/// motion. A plane of a moving object is still followed: a kernel inside a moving dielectric meets the
-/// object's own faces, which carry what it sees (fig3_dielectric's projections fell from 0.84 / 0.75 / 0.71
-/// to 0.67 / 0.45 / 0.67 when they were not followed).
+/// object (on_one_plane: the kernel holds none of its edges, and following a point of it as x moves would
+/// only give the kernel's weight a derivative, κ (μ − ω) · ∂(Rμ), that is noise); else the occluder's motion.
 template <class U>
-Rotation<U> rotation_of_sample0(const Vec3<U>& x, std::span<const AuxHit<U>> aux,
-                                const std::vector<char>& moves) {
+Rotation<U> rotation_of_sample0(const Vec3<U>& x, std::span<const AuxHit<U>> aux) {
   const std::span<const AuxHit<U>> finders = others(aux);
-  if (on_one_plane(finders) && !moves[size_t(finders[0].object)]) return Rotation<U>::identity();
+  if (on_one_plane(finders)) return Rotation<U>::identity();
   return follow(x, choose_occluder(x, finders));
 }
 
