@@ -95,6 +95,22 @@ TEST(Multiview, AdjointLossGradientIsTheJacobianContractedWithTheResidual) {
   }
 }
 
+// The texture error counts the vertices an area light reaches: on the blob under its one light, its top and
+// not its underside; with the light replaced by an environment, every vertex.
+TEST(Multiview, LitVerticesAreThoseTheAreaLightReaches) {
+  const std::string path = std::string(VISGRAD_SOURCE_DIR) + "/experiments/scenes/multiview_blob.json";
+  const Scene lit_scene = load_scene(path);
+  const std::vector<char> lit = lit_vertices(lit_scene, "blob");
+  const size_t count = size_t(std::count(lit.begin(), lit.end(), 1));
+  EXPECT_GT(count, lit.size() / 8);  // measured 485 of 2,145
+  EXPECT_LT(count, lit.size() * 3 / 4);
+  nlohmann::json j = nlohmann::json::parse(read_text_file(path));
+  j["objects"].erase("light");
+  j["emitters"] = {{"sky", {{"type", "constant"}, {"radiance", 1.0}}}};
+  const std::vector<char> all = lit_vertices(load_scene_from_text(j.dump(), path), "blob");
+  EXPECT_EQ(size_t(std::count(all.begin(), all.end(), 1)), all.size());
+}
+
 TEST(Multiview, SurfaceTruthStartAndErrors) {
   const OptimizeSpec spec =
       load_optimize_spec(std::string(VISGRAD_SOURCE_DIR) + "/experiments/optimize/multiview_blob.json", true);

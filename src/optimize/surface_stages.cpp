@@ -183,7 +183,9 @@ std::vector<char> lit_vertices(const Scene& truth, const std::string& object) {
     for (const Vec3d& p : truth.meshes[e.mesh].positions) c += p;
     centres.push_back(c / double(truth.meshes[e.mesh].positions.size()));
   }
-  std::vector<char> lit(mesh.positions.size(), 0);
+  // Lit by an environment alone (no area light): every vertex counts.
+  std::vector<char> lit(mesh.positions.size(), centres.empty() ? 1 : 0);
+  if (centres.empty()) return lit;
   const Accel accel(truth);
   for (size_t v = 0; v < mesh.positions.size(); ++v) {
     const Vec3d p = mesh.positions[v], n = mesh.normals.empty() ? Vec3d(0.0) : mesh.normals[v];

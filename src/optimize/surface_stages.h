@@ -46,7 +46,7 @@ std::vector<char> seen_vertices(const Scene& truth, const std::vector<Camera>& v
 
 /// Per vertex of `object` in the truth, whether an area light's centre reaches it directly (unoccluded, at
 /// a cosine above 0.1 to its normal): where no light arrives the albedo changes no image, and the texture
-/// error leaves those vertices out.
+/// error leaves those vertices out. Every vertex when the scene has no area light.
 std::vector<char> lit_vertices(const Scene& truth, const std::string& object);
 
 /// RMS distance of the seen vertices of `object` in `at` from `truth`, over the same for `start` (1 at the
