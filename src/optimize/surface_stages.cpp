@@ -19,7 +19,7 @@ namespace {
 std::vector<double> refined_start(const Scene& coarse_at, const Scene& fine, const SurfaceStages& st,
                                   const std::vector<double>& coarse_controls, double texture_value) {
   std::vector<double> x;
-  if (st.fitted != SurfaceStages::Fitted::kTexture) {
+  if (st.fits_shape()) {
     const DisplacementControls& cd = coarse_at.meshes[coarse_at.require_mesh(st.object)].displacement;
     const DisplacementControls& fd = fine.meshes[fine.require_mesh(st.object)].displacement;
     const int coarse_nodes = cd.nx * cd.ny;
@@ -31,7 +31,7 @@ std::vector<double> refined_start(const Scene& coarse_at, const Scene& fine, con
         x.push_back(v);
       }
   }
-  if (st.fitted != SurfaceStages::Fitted::kShape) {
+  if (st.fits_texture()) {
     const MaterialState<double> tex =
         material_state<double>(coarse_at.materials[coarse_at.require_material(st.material)]);
     const AlbedoTexture& ft = fine.materials[fine.require_material(st.material)].texture;
@@ -74,12 +74,11 @@ Eigen::MatrixXd surface_prior(const Scene& stage, const SurfaceStages& st, size_
   const AlbedoTexture& t = stage.materials[stage.require_material(st.material)].texture;
   std::vector<Eigen::VectorXd> rows;
   size_t first = 0;
-  if (st.fitted != SurfaceStages::Fitted::kTexture) {
+  if (st.fits_shape()) {
     add_laplacian_rows(rows, d.nx, d.ny, d.wrap_u, 0, columns, st.smoothness);
     first = size_t(d.nx) * d.ny;
   }
-  if (st.fitted != SurfaceStages::Fitted::kShape)
-    add_laplacian_rows(rows, t.nx, t.ny, false, first, columns, st.smoothness);
+  if (st.fits_texture()) add_laplacian_rows(rows, t.nx, t.ny, false, first, columns, st.smoothness);
   // A weak pull of every value towards the start (the sphere, the uniform albedo): the Laplacian leaves
   // linear ramps free, and what no view sees would follow them.
   for (size_t c = 0; c < columns; ++c) {
@@ -95,8 +94,8 @@ Eigen::MatrixXd surface_prior(const Scene& stage, const SurfaceStages& st, size_
 // The stage's scene: the fitted grids at the stage's resolution and the file's values, a held grid at the
 // truth's resolution and values.
 Scene held_stage_scene(const std::string& scene_path, const SurfaceStages& st, size_t k) {
-  const bool shape = st.fitted != SurfaceStages::Fitted::kTexture;
-  const bool texture = st.fitted != SurfaceStages::Fitted::kShape;
+  const bool shape = st.fits_shape();
+  const bool texture = st.fits_texture();
   const Scene grid = surface_stage_scene(scene_path, st, shape ? st.controls[k] : st.truth_controls,
                                          texture ? st.texture[k] : st.truth_texture);
   if (shape && texture) return grid;
@@ -136,8 +135,8 @@ std::vector<Parameter> surface_parameters(const Scene& stage, const SurfaceStage
   if (shape.empty())
     throw std::runtime_error(stage.path + ": objects." + st.object + " has no displacement map");
   if (texels.empty()) throw std::runtime_error(stage.path + ": material " + st.material + " has no texture");
-  if (fitted_only && st.fitted == SurfaceStages::Fitted::kShape) return shape;
-  if (fitted_only && st.fitted == SurfaceStages::Fitted::kTexture) return texels;
+  if (fitted_only && !st.fits_texture()) return shape;
+  if (fitted_only && !st.fits_shape()) return texels;
   shape.insert(shape.end(), texels.begin(), texels.end());
   return shape;
 }

@@ -20,6 +20,8 @@ struct SurfaceStages {
   double smoothness = 0;
   /// Which grids are fitted: both, or one with the other held at the truth (each part measured alone).
   enum class Fitted { kBoth, kShape, kTexture } fitted = Fitted::kBoth;
+  bool fits_shape() const { return fitted != Fitted::kTexture; }
+  bool fits_texture() const { return fitted != Fitted::kShape; }
   /// Adam's unit of step: of a control (units of the map's scale) and of a texel's albedo.
   double control_step = 0.1, texel_step = 0.02;
   /// The truth: control values on a truth_controls² grid and texel offsets (added to every channel of the
