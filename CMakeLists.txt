@@ -95,6 +95,7 @@ set(VISGRAD_SLOW_TESTS
   ReparamOutline.PlateEdgesMatchFdAcrossAndAlongThemselves
   ReparamLightSearch.SmallSphereLightPenumbraIsRecovered
   Multiview.StarfishShapeNeedsTheBoundaryTermAndEveryEstimatorRecoversTheTexture
+  Multiview.AppleShapeFromGlossyReflectionsNeedsTheBoundaryTerm
   Multiview.ReparamRecoversTheShapeNaiveDoesNot
   Hybrid.MatchesFdOnPrimaryAndSecondaryDiscontinuities
   NaiveVsFd.NaiveMissesTheBoundaryTermOfTheShadow

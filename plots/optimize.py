@@ -63,32 +63,55 @@ for name in problems:
     save(fig, f"optimize_{name.replace('-quick', '')}.png")
     fig.savefig(os.path.join(folder, "curves.png"), dpi=110, bbox_inches="tight")  # beside the CSVs it charts
 
-    # A multi-view problem with a novel view (Fig. 8-like): the target's views and each estimator's final
-    # scene from them, one column each, and below, the truth and each final scene from the view no residual
-    # used.
-    if os.path.exists(os.path.join(folder, "truth_novel_view.png")):
-        import matplotlib.image as mpimg
+    # A staged problem (Fig. 8 and 9b-like), as the paper's figure shows it: columns target, start and each
+    # estimator's result; rows two of the fitted views, the view no residual used (novel_view), and the
+    # recovered heights of a heightfield (on the truth's diverging scale).
+    import matplotlib.image as mpimg
 
-        columns = [("target", "target.png", "truth_novel_view.png")] + [
-            (est, os.path.join(est, "final.png"), os.path.join(est, "final_novel_view.png")) for est in estimators]
-        views = mpimg.imread(os.path.join(folder, "target.png"))
-        ratio = views.shape[0] / views.shape[1]
-        fig, axes = plt.subplots(2, len(columns), figsize=(1.6 * len(columns), 1.6 * (ratio + 1.2)),
-                                 gridspec_kw={"height_ratios": [ratio, 1]}, squeeze=False)
-        errors = {}
-        with open(os.path.join(folder, "summary.csv"), newline="") as f:
-            for r in csv.DictReader(f):
-                errors[r["estimator"]] = r
-        for j, (label, views_png, novel_png) in enumerate(columns):
-            for i, png in enumerate((views_png, novel_png)):
-                ax = axes[i][j]
-                ax.imshow(mpimg.imread(os.path.join(folder, png)), interpolation="nearest")
-                ax.set_xticks([]), ax.set_yticks([])
-            r = errors.get(label)
-            axes[0][j].set_title(label if r is None else f"{label}\nshape {float(r['param_error_final']):.2f}"
-                                 + (f", texture {float(r['texture_error_final']):.2f}" if r.get("texture_error_final")
-                                    else ""), fontsize=7)
-        axes[0][0].set_ylabel("the fitted views", fontsize=7)
-        axes[1][0].set_ylabel("a new view", fontsize=7)
-        fig.tight_layout()
-        save(fig, f"optimize_{name.replace('-quick', '')}_views.png")
+    start_png = os.path.join(estimators[0], "iteration_0.png") if estimators else ""
+    has_novel = os.path.exists(os.path.join(folder, "truth_novel_view.png"))
+    has_heights = os.path.exists(os.path.join(folder, "truth_heights.png"))
+    if not (has_novel or has_heights) or not os.path.exists(os.path.join(folder, start_png)):
+        continue
+    target = mpimg.imread(os.path.join(folder, "target.png"))
+    side = target.shape[1]
+    n_views = target.shape[0] // side
+    shown = sorted({0, n_views // 2})
+
+    def view_of(png, k):
+        return mpimg.imread(os.path.join(folder, png))[k * side:(k + 1) * side]
+
+    columns = [("target", "target.png", "truth_novel_view.png", "truth_heights.png"),
+               ("start", start_png, "start_novel_view.png", None)] + [
+        (est, os.path.join(est, "final.png"), os.path.join(est, "final_novel_view.png"),
+         os.path.join(est, "heights_final.png")) for est in estimators]
+    # (label, which of a column's images, the view to crop from a stacked image or None)
+    rows = [(f"view {k + 1} of {n_views}", 1, k) for k in shown]
+    if has_novel:
+        rows.append(("a new view", 2, None))
+    if has_heights:
+        rows.append(("heights", 3, None))
+    errors = {}
+    with open(os.path.join(folder, "summary.csv"), newline="") as f:
+        for r in csv.DictReader(f):
+            errors[r["estimator"]] = r
+    fig, axes = plt.subplots(len(rows), len(columns), figsize=(1.6 * len(columns), 1.75 * len(rows)),
+                             squeeze=False)
+    for j, column in enumerate(columns):
+        for i, (row_label, slot, k) in enumerate(rows):
+            ax = axes[i][j]
+            ax.set_xticks([]), ax.set_yticks([])
+            png = column[slot]
+            if png and os.path.exists(os.path.join(folder, png)):
+                ax.imshow(view_of(png, k) if k is not None else mpimg.imread(os.path.join(folder, png)),
+                          interpolation="nearest")
+            else:
+                ax.axis("off")  # the flat start's heights, a start never seen from the new view
+            if j == 0:
+                ax.set_ylabel(row_label, fontsize=7)
+        r = errors.get(column[0])
+        axes[0][j].set_title(column[0] if r is None else f"{column[0]}\nshape {float(r['param_error_final']):.2f}"
+                             + (f", texture {float(r['texture_error_final']):.2f}" if r.get("texture_error_final")
+                                else ""), fontsize=7)
+    fig.tight_layout()
+    save(fig, f"optimize_{name.replace('-quick', '')}_views.png")

@@ -228,4 +228,25 @@ TEST(Multiview, StarfishShapeNeedsTheBoundaryTermAndEveryEstimatorRecoversTheTex
   std::filesystem::remove_all(q.out);
 }
 
+// Fig. 8 (b) at CI size (3 views of 32×32, an 8×8 map, 30 Adam steps): an untextured rough conductor whose
+// silhouettes and reflections carry its shape, fitted as shape alone (no material named). Reparam and edge,
+// which differentiate the silhouettes, end closer to the truth than naive; no texture column is written.
+TEST(Multiview, AppleShapeFromGlossyReflectionsNeedsTheBoundaryTerm) {
+  const QuickRun q = optimize_quick("fig8_apple.json", "", "apple");
+  ASSERT_EQ(q.result.exit_code, 0) << q.result.err;
+  std::map<std::string, double> by;
+  for (const auto& row : q.summary.at("results")) {
+    by[row.at("estimator").get<std::string>()] = row.at("param_error_final");
+    EXPECT_TRUE(row.at("texture_error_final").is_null());
+  }
+  for (const auto& [estimator, e] : by)
+    std::printf("[ measured ] apple quick, %s: shape error %.4f\n", estimator.c_str(), e);
+  EXPECT_GT(by.at("naive"), 0.85);
+  EXPECT_LT(by.at("reparam"), 0.85 * by.at("naive"));
+  EXPECT_LT(by.at("edge"), 0.85 * by.at("naive"));
+  const std::string header = read_text_file(q.out + "/naive/iterations.csv").substr(0, 40);
+  EXPECT_EQ(header.find("texture"), std::string::npos) << header;
+  std::filesystem::remove_all(q.out);
+}
+
 }  // namespace vg

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "optimize/fit.h"
 #include "optimize/optimize_spec.h"
@@ -152,6 +154,60 @@ TEST(Optimize, AdamRateDecayAndFreshSeeds) {
   EXPECT_NE(fresh.iterations[2].x, constant.iterations[2].x);
 }
 
+// A time budget stops Adam at the first iteration that finds it spent; the observer's time (snapshots) is
+// not counted; a staged fit shares the budget among its stages as their iteration counts are.
+TEST(Optimize, AdamStopsOnItsTimeBudgetWithoutCountingTheObserver) {
+  const Scene truth = test::small_scene("opt_shadow_cube.json", 12);
+  FitProblem p = shadow_problem(truth, "naive");
+  p.scale = {0.1, 0.1};
+  p.time_budget_s = 0.5;
+  int observed = 0;
+  const FitResult r = fit_adam(p, 1000000, 0.5, [&](const FitIteration&, const Scene&) {
+    if (++observed <= 3) std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  });
+  const auto& its = r.iterations;
+  ASSERT_GE(its.size(), 3u);
+  EXPECT_GE(its.back().time_s, 0.5);
+  EXPECT_LT(its[its.size() - 2].time_s, 0.5);
+  EXPECT_EQ(observed, int(its.size()));
+  // Had the observer's 0.4 s counted, the first intervals would exceed it (a step here takes milliseconds).
+  for (size_t k = 1; k <= 2; ++k) EXPECT_LT(its[k].time_s - its[k - 1].time_s, 0.4) << k;
+
+  FitProblem stage;
+  EXPECT_EQ(stage_budget(stage, {30, 10}, 1), 10);  // no budget: the stage's own count
+  stage.time_budget_s = 10;
+  EXPECT_GT(stage_budget(stage, {30, 10}, 1), 100000);
+  EXPECT_DOUBLE_EQ(stage.time_budget_s, 2.5);
+}
+
+// Paper Fig. 9b's light from the mean luminance: each render scaled to the target's mean luminance makes the
+// target's brightness irrelevant (the same iterates for a target three times as bright, Adam being blind to
+// the gradient's scale), and recovers the pose where the unmatched fit of that target does not.
+TEST(Optimize, MeanLuminanceMatchingFitsATargetOfUnknownBrightness) {
+  const Scene truth = test::small_scene("opt_shadow_cube.json", 12);
+  FitProblem p = shadow_problem(truth, "reparam");
+  p.scale = {0.1, 0.1};
+  p.rate_decay = 0.1;
+  const FitResult plain = fit_adam(p, 12, 0.5, nullptr);  // the target as rendered, nothing matched
+  p.match_mean_luminance = true;
+  const FitResult matched = fit_adam(p, 12, 0.5, nullptr);
+  FitProblem bright = p;
+  for (double& v : bright.target.values()) v *= 3;
+  const FitResult matched_bright = fit_adam(bright, 12, 0.5, nullptr);
+  bright.match_mean_luminance = false;
+  const FitResult unmatched_bright = fit_adam(bright, 12, 0.5, nullptr);
+  for (size_t k = 0; k < matched.iterations.size(); ++k)
+    for (size_t i = 0; i < 2; ++i)
+      EXPECT_NEAR(matched_bright.iterations[k].x[i], matched.iterations[k].x[i], 1e-6) << k;
+  const double e_plain = plain.iterations.back().param_error, e = matched.iterations.back().param_error,
+               e_unmatched = unmatched_bright.iterations.back().param_error;
+  std::printf("[ measured ] parameter error: plain %.4f, matched %.4f, unmatched on the bright target %.4f\n",
+              e_plain, e, e_unmatched);
+  EXPECT_LT(e, 1.25 * e_plain + 0.05);  // matching costs the fit little where the brightness was right
+  EXPECT_LT(e, 0.4);
+  EXPECT_GT(e_unmatched, 2 * e);
+}
+
 // Every shipped problem runs --quick through the command line and writes its curves and summary; a bad spec
 // is one line on stderr, a non-zero exit and no output folder.
 TEST(Optimize, ShippedProblemsRunQuickAndBadSpecsWriteNothing) {
@@ -212,6 +268,11 @@ TEST(Optimize, SpecErrorsNameTheKey) {
   EXPECT_NE(message(R"(, "start": [0.1], "solver": "bfgs")").find("solver"), std::string::npos);
   EXPECT_NE(message(R"(, "start": [0.1], "iteratons": 3)").find("iteratons"), std::string::npos);
   EXPECT_EQ(message(R"(, "start": [0.1])"), "");
+  EXPECT_NE(message(R"(, "start": [0.1], "time_budget": 10)").find("time_budget"), std::string::npos);
+  EXPECT_NE(message(R"(, "start": [0.1], "solver": "adam", "time_budget": -1)").find("time_budget"),
+            std::string::npos);
+  EXPECT_EQ(message(R"(, "start": [0.1], "solver": "adam", "time_budget": 10)"), "");
+  EXPECT_NE(message(R"(, "start": [0.1], "target_scale": 0)").find("target_scale"), std::string::npos);
   // A parameter that is not a pose is refused by name when the problem is set up.
   const Scene truth = test::small_scene("opt_shadow_cube.json", 8);
   try {

@@ -2,7 +2,9 @@
 """Writes experiments/scenes/fig8_starfish.json and experiments/optimize/fig8_starfish.json: paper Fig. 8's
 starfish-like problem. A flattened uv sphere on a floor whose truth displacement map pushes four thin arms out
 of its equator (a one-node ridge of a 16 × 16 map every fourth column), with a smooth albedo pattern on its top,
-under a smooth area light that makes the arms cast shadows; views around it at 50 degrees elevation."""
+under a smooth area light that makes the arms cast shadows; views around it at 50 degrees elevation. At the
+paper's scale: 6 views of 128 × 128 at 16 spp, the displacement map refined to 64 × 64 and the texture to
+128 × 128, every estimator given the same seconds of stepping."""
 import json
 import math
 import os
@@ -48,7 +50,7 @@ scene = {
     "objects": {
         "floor": {"shape": {"generator": "rectangle"}, "transform": {"scale": 3.0}, "material": "floor_white"},
         "star": {
-            "shape": {"generator": "uv_sphere", "segments": 128, "rings": 32,
+            "shape": {"generator": "uv_sphere", "segments": 128, "rings": 64,
                       "displace": {"controls": [8, 8], "scale": 0.5}},
             "transform": {"translate": [0, 0, 0.4], "scale": [0.8, 0.8, 0.25]},
             "material": "star_albedo",
@@ -68,24 +70,25 @@ spec = {
                    "a smooth area light, so that the arms are thin silhouettes and cast shadows; shape and texture "
                    "recovered coarse to fine from views around it, starting from the plain flattened sphere with a "
                    "uniform albedo; Adam on the stacked views' residuals, a Laplacian smoothness penalty on both "
-                   "grids, a new seed every step and a rate falling to a tenth over each stage. Written by "
+                   "grids, a new seed every step and a rate falling to a tenth over each stage; every estimator gets "
+                   "300 s of stepping, shared among the stages as their iteration counts are. Written by "
                    "make_fig8_starfish.py.",
     "scene": "../scenes/fig8_starfish.json",
     "surface": {
         "object": "star", "material": "star_albedo",
-        "controls": [8, 16], "texture": [8, 16], "iterations": [30, 30],
+        "controls": [8, 16, 32, 64], "texture": [8, 16, 32, 128], "iterations": [30, 30, 20, 20],
         "truth": {"controls": N_CONTROLS, "displace": truth_displace(),
                   "texture": N_TEXTURE, "albedo": truth_albedo()},
         "smoothness": 0.3,
     },
     "views": [view(-90 + 60 * k) for k in range(6)],
     "novel_view": view(-60, radius=3.2, height=2.2),
-    "size": [64, 64], "spp": 16, "target_spp": 256,
-    "solver": "adam", "learning_rate": 1.0, "fresh_seeds": True, "rate_decay": 0.1,
+    "size": [128, 128], "spp": 16, "target_spp": 256,
+    "solver": "adam", "learning_rate": 1.0, "fresh_seeds": True, "rate_decay": 0.1, "time_budget": 300,
     "estimators": ["naive", "reparam", "edge", "hybrid"],
-    "snapshots": [0, 30, 60],
+    "snapshots": [0],
     "quick": {
-        "size": [32, 32], "spp": 16, "target_spp": 128,
+        "size": [32, 32], "spp": 16, "target_spp": 128, "time_budget": 0,
         "views": [view(-90 + 120 * k) for k in range(3)],
         "surface": {
             "object": "star", "material": "star_albedo",

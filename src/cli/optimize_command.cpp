@@ -60,10 +60,11 @@ Camera view_camera(const OptimizeSpec& spec, const nlohmann::json& view, const s
 
 std::string csv_of(const OptimizeSpec& spec, const Outcome& oc) {
   const bool surface = !spec.surface.object.empty();
+  const bool textured = surface && spec.surface.textured();
   const bool staged = !spec.heightfield.object.empty() || surface;
   std::ostringstream csv;
-  csv << "iteration," << (staged ? "controls," : "") << (surface ? "texture," : "")
-      << "time_s,loss,param_error" << (surface ? ",texture_error" : "");
+  csv << "iteration," << (staged ? "controls," : "") << (textured ? "texture," : "")
+      << "time_s,loss,param_error" << (textured ? ",texture_error" : "");
   if (!staged)
     for (const auto& p : spec.params) csv << ',' << p;
   csv << "\n";
@@ -71,9 +72,9 @@ std::string csv_of(const OptimizeSpec& spec, const Outcome& oc) {
     const FitIteration& it = oc.fit.iterations[r];
     csv << it.iteration << ',';
     if (staged) csv << oc.controls[r] << ',';
-    if (surface) csv << oc.texture[r] << ',';
+    if (textured) csv << oc.texture[r] << ',';
     csv << it.time_s << ',' << it.loss << ',' << it.param_error;
-    if (surface) csv << ',' << oc.texture_error[r];
+    if (textured) csv << ',' << oc.texture_error[r];
     if (!staged)
       for (double v : it.x) csv << ',' << v;
     csv << "\n";
@@ -84,8 +85,11 @@ std::string csv_of(const OptimizeSpec& spec, const Outcome& oc) {
 void run_optimize(const OptimizeOptions& o) {
   OptimizeSpec spec = load_optimize_spec(o.spec, o.quick);
   const bool surface = !spec.surface.object.empty();
+  const bool textured = surface && spec.surface.textured();
   if (!o.fit.empty()) {
     if (!surface) throw std::runtime_error("--fit: " + o.spec + " is not a surface problem");
+    if (!textured && o.fit != "shape")
+      throw std::runtime_error("--fit: " + o.spec + " has no textured material; only the shape is fitted");
     spec.surface.fitted = o.fit == "shape"     ? SurfaceStages::Fitted::kShape
                           : o.fit == "texture" ? SurfaceStages::Fitted::kTexture
                                                : SurfaceStages::Fitted::kBoth;
@@ -121,6 +125,8 @@ void run_optimize(const OptimizeOptions& o) {
   problem.seed = spec.seed;
   problem.fresh_seeds = spec.fresh_seeds;
   problem.rate_decay = spec.rate_decay;
+  problem.time_budget_s = spec.time_budget;
+  problem.match_mean_luminance = spec.match_mean_luminance;
   problem.tiles.threads = o.threads;
   const std::vector<std::string> estimators = o.estimators.empty() ? spec.estimators : o.estimators;
   for (const auto& name : estimators) {
@@ -149,6 +155,7 @@ void run_optimize(const OptimizeOptions& o) {
     target_render.seed = spec.seed + 7919;
     problem.target = render_for_fit(target_render, truth);
   }
+  for (double& v : problem.target.values()) v *= spec.target_scale;
 
   // The final shape seen from a camera no residual was taken in, at the target's spp.
   auto render_novel = [&](const Scene& at) {
@@ -182,6 +189,7 @@ void run_optimize(const OptimizeOptions& o) {
     Outcome oc{name, {}, {}, {}, {}, {}, {}};
     if (surface) {
       SurfaceFit fit = fit_surface_stages(problem, truth, spec.scene, spec.surface, solve, observe);
+      if (novel && outcomes.empty()) snapshots.emplace_back("start_novel_view.png", render_novel(fit.start));
       snapshots.emplace_back(name + "/final.png", render_for_fit(problem, fit.final));
       if (novel) snapshots.emplace_back(name + "/final_novel_view.png", render_novel(fit.final));
       oc.fit = std::move(fit.fit);
@@ -191,6 +199,8 @@ void run_optimize(const OptimizeOptions& o) {
     } else if (staged) {
       StagedFit staged_fit =
           fit_heightfield_stages(problem, truth, spec.scene, spec.heightfield, solve, observe);
+      if (novel && outcomes.empty())
+        snapshots.emplace_back("start_novel_view.png", render_novel(staged_fit.flat));
       snapshots.emplace_back(name + "/final.png", render_for_fit(problem, staged_fit.final));
       if (novel) snapshots.emplace_back(name + "/final_novel_view.png", render_novel(staged_fit.final));
       oc.fit = std::move(staged_fit.fit);
@@ -229,21 +239,23 @@ void run_optimize(const OptimizeOptions& o) {
   nlohmann::json summary = {
       {"spec", spec.file}, {"settings", spec.settings}, {"results", nlohmann::json::array()}};
   csv << "estimator,iterations,time_s,loss_start,loss_final,param_error_final"
-      << (surface ? ",texture_error_final" : "");
+      << (textured ? ",texture_error_final" : "");
   for (const auto& p : spec.params) csv << ',' << p;  // a heightfield's final controls are in summary.json
   csv << "\n";
   const std::string error_definition =
-      surface ? "Parameter error: the RMS distance of the vertices of " + spec.surface.object +
-                    " that a view sees from the truth's, over the start's (1 at the start, 0 at the truth); "
-                    "texture "
-                    "error likewise for the albedo at the uvs of those vertices that the light reaches. " +
-                    std::to_string(std::max<size_t>(1, spec.views.size())) +
-                    " views, stacked top to bottom in every image." +
-                    (spec.surface.fitted == SurfaceStages::Fitted::kShape
-                         ? " Only the shape is fitted: the texture is held at the truth."
-                     : spec.surface.fitted == SurfaceStages::Fitted::kTexture
-                         ? " Only the texture is fitted: the shape is held at the truth."
-                         : "")
+      surface
+          ? "Parameter error: the RMS distance of the vertices of " + spec.surface.object +
+                " that a view sees from the truth's, over the start's (1 at the start, 0 at the truth)" +
+                (textured ? "; texture error likewise for the albedo at the uvs of those vertices that the "
+                            "light reaches. "
+                          : "; no texture is fitted. ") +
+                std::to_string(std::max<size_t>(1, spec.views.size())) +
+                " views, stacked top to bottom in every image." +
+                (spec.surface.fitted == SurfaceStages::Fitted::kShape
+                     ? " Only the shape is fitted: the texture is held at the truth."
+                 : spec.surface.fitted == SurfaceStages::Fitted::kTexture
+                     ? " Only the texture is fitted: the shape is held at the truth."
+                     : "")
       : staged
           ? "Parameter error: the RMS distance of the heightfield's vertices from the truth's, over the flat "
             "start's (1 at the start, 0 at the truth); stages of " +
@@ -253,16 +265,20 @@ void run_optimize(const OptimizeOptions& o) {
      << spec.description << "\n\n"
      << spec.width << "×" << spec.height << ", " << spec.spp << " spp per render, target "
      << (spec.target.empty() ? std::to_string(spec.target_spp) + " spp" : spec.target) << ", " << spec.solver
-     << ", " << spec.iterations << " iterations at most. " << error_definition
-     << " Snapshots are written for the "
+     << ", "
+     << (spec.time_budget > 0 ? std::to_string(int(std::lround(spec.time_budget))) +
+                                    " s of stepping per estimator (stages share it as their iterations do)"
+                              : std::to_string(spec.iterations) + " iterations at most")
+     << (spec.match_mean_luminance ? ", each render scaled to the target's mean luminance" : "") << ". "
+     << error_definition << " Snapshots are written for the "
      << "iterations a fit reached (Levenberg–Marquardt stops early when it cannot decrease the loss).\n\n"
      << "| estimator | iterations | time (s) | loss start | loss final | parameter error |"
-     << (surface ? " texture error |\n|---|---|---|---|---|---|---|\n" : "\n|---|---|---|---|---|---|\n");
+     << (textured ? " texture error |\n|---|---|---|---|---|---|---|\n" : "\n|---|---|---|---|---|---|\n");
   for (const auto& oc : outcomes) {
     const FitIteration &first = oc.fit.iterations.front(), &last = oc.fit.iterations.back();
     csv << oc.estimator << ',' << last.iteration << ',' << last.time_s << ',' << first.loss << ','
         << last.loss << ',' << last.param_error;
-    if (surface) csv << ',' << oc.texture_error.back();
+    if (textured) csv << ',' << oc.texture_error.back();
     if (!staged && !surface)  // a staged problem's final values are in summary.json
       for (double v : last.x) csv << ',' << v;
     csv << "\n";
@@ -270,21 +286,21 @@ void run_optimize(const OptimizeOptions& o) {
     std::snprintf(line, sizeof line, "| %s | %d | %.1f | %.4g | %.4g | %.4f |", oc.estimator.c_str(),
                   last.iteration, last.time_s, first.loss, last.loss, last.param_error);
     md << line;
-    if (surface) {
+    if (textured) {
       std::snprintf(line, sizeof line, " %.4f |", oc.texture_error.back());
       md << line;
     }
     md << "\n";
-    summary["results"].push_back(
-        {{"estimator", oc.estimator},
-         {"iterations", last.iteration},
-         {"time_s", last.time_s},
-         {"loss_start", first.loss},
-         {"loss_final", last.loss},
-         {"param_error_final", last.param_error},
-         {"texture_error_final", surface ? nlohmann::json(oc.texture_error.back()) : nlohmann::json(nullptr)},
-         {"x_final", staged ? oc.grid : last.x},
-         {"solver", oc.fit.report}});
+    summary["results"].push_back({{"estimator", oc.estimator},
+                                  {"iterations", last.iteration},
+                                  {"time_s", last.time_s},
+                                  {"loss_start", first.loss},
+                                  {"loss_final", last.loss},
+                                  {"param_error_final", last.param_error},
+                                  {"texture_error_final", textured ? nlohmann::json(oc.texture_error.back())
+                                                                   : nlohmann::json(nullptr)},
+                                  {"x_final", staged ? oc.grid : last.x},
+                                  {"solver", oc.fit.report}});
   }
   write_text_file((fs::path(staging) / "summary.csv").string(), csv.str());
   write_text_file((fs::path(staging) / "summary.md").string(), md.str());

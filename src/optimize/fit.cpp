@@ -81,6 +81,28 @@ std::vector<double> loss_gradient(const FitProblem& p, const Scene& at_x, const 
   return g;
 }
 
+// Mean luminance (Rec. 709 weights) of an RGB image.
+double mean_luminance(const Image& img) {
+  double s = 0;
+  const auto& v = img.values();
+  for (size_t i = 0; i + 2 < v.size(); i += 3) s += 0.2126 * v[i] + 0.7152 * v[i + 1] + 0.0722 * v[i + 2];
+  return s / double(v.size() / 3);
+}
+
+// The render the residuals compare: with match_mean_luminance, scaled so that its mean luminance is the
+// target's (`scale` receives the factor, 1 otherwise).
+Image compared_render(const FitProblem& p, const Scene& at_x, double* scale = nullptr) {
+  Image img = render_for_fit(p, at_x);
+  double s = 1;
+  if (p.match_mean_luminance) {
+    const double m = mean_luminance(img);
+    s = m > 0 ? mean_luminance(p.target) / m : 1.0;
+    for (double& v : img.values()) v *= s;
+  }
+  if (scale) *scale = s;
+  return img;
+}
+
 // The residual image at_x's render less the target.
 Image residual_of(const Image& img, const Image& target) {
   Image r = img;
@@ -98,14 +120,15 @@ class RenderCost : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const std::vector<double> x(parameters[0], parameters[0] + p_.params.size());
     const Scene at_x = scene_at(*p_.base, p_.params, x);
-    const Image img = render_for_fit(p_, at_x);
+    double scale = 1;
+    const Image img = compared_render(p_, at_x, &scale);
     const auto& t = p_.target.values();
     for (size_t r = 0; r < t.size(); ++r) residuals[r] = img.values()[r] - t[r];
     if (jacobians && jacobians[0]) {
       const std::vector<Image> J = jacobian_images(p_, at_x, x);
       const size_t n = p_.params.size();
       for (size_t r = 0; r < t.size(); ++r)
-        for (size_t i = 0; i < n; ++i) jacobians[0][r * n + i] = J[i].values()[r];
+        for (size_t i = 0; i < n; ++i) jacobians[0][r * n + i] = scale * J[i].values()[r];
     }
     return true;
   }
@@ -117,7 +140,7 @@ class RenderCost : public ceres::CostFunction {
 // The prior's residuals P·x, linear: the Jacobian is P itself.
 class PriorCost : public ceres::CostFunction {
  public:
-  explicit PriorCost(const Eigen::MatrixXd& P) : P_(P) {
+  explicit PriorCost(const Eigen::SparseMatrix<double>& P) : P_(P) {
     set_num_residuals(int(P.rows()));
     mutable_parameter_block_sizes()->push_back(int(P.cols()));
   }
@@ -127,12 +150,12 @@ class PriorCost : public ceres::CostFunction {
     Eigen::Map<Eigen::VectorXd>(residuals, P_.rows()) = P_ * x;
     if (jacobians && jacobians[0])
       Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
-          jacobians[0], P_.rows(), P_.cols()) = P_;
+          jacobians[0], P_.rows(), P_.cols()) = Eigen::MatrixXd(P_);
     return true;
   }
 
  private:
-  const Eigen::MatrixXd& P_;
+  const Eigen::SparseMatrix<double>& P_;
 };
 
 class Recorder : public ceres::IterationCallback {
@@ -192,9 +215,21 @@ FitResult fit_stage(const Solver& solve, const FitProblem& stage, int iterations
   return r;
 }
 
+int stage_budget(FitProblem& stage, const std::vector<int>& iterations, size_t k) {
+  if (!(stage.time_budget_s > 0)) return iterations.at(k);
+  double total = 0;
+  for (int n : iterations) total += n;
+  stage.time_budget_s *= iterations.at(k) / total;
+  return 1000000;
+}
+
 std::vector<double> fit_loss_gradient(const FitProblem& p, const std::vector<double>& x) {
   const Scene at_x = scene_at(*p.base, p.params, x);
-  return loss_gradient(p, at_x, x, residual_of(render_for_fit(p, at_x), p.target));
+  double scale = 1;
+  const Image img = compared_render(p, at_x, &scale);
+  Image adjoint = residual_of(img, p.target);
+  for (double& v : adjoint.values()) v *= scale;  // ∂(s·img)/∂x with s held
+  return loss_gradient(p, at_x, x, adjoint);
 }
 
 std::vector<Image> fit_jacobian(const FitProblem& p, const std::vector<double>& x) {
@@ -277,26 +312,36 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
   const double b1 = 0.9, b2 = 0.999;
   FitResult result;
   const auto t0 = Clock::now();
+  double observed_s = 0;  // spent in the observer, not stepping
   for (int k = 0;; ++k) {
     FitProblem step = p;  // the iteration's seed
     if (p.fresh_seeds) step.seed = p.seed + uint64_t(k);
     const Scene at_x = scene_at(*p.base, p.params, x);
-    const Image img = render_for_fit(step, at_x);
+    double scale = 1;
+    const Image img = compared_render(step, at_x, &scale);
     FitIteration it;
     it.iteration = k;
     it.x = x;
     it.loss = mean_square(img, p.target);
     it.param_error = parameter_error(p, x);
-    it.time_s = seconds_since(t0);
+    it.time_s = seconds_since(t0) - observed_s;
     result.iterations.push_back(it);
+    const auto observe_start = Clock::now();
     if (observe) observe(it, at_x);
-    if (k == iterations) break;
-    const std::vector<double> image_gradient = loss_gradient(step, at_x, x, residual_of(img, p.target));
+    observed_s += seconds_since(observe_start);
+    const bool over_budget = p.time_budget_s > 0 && it.time_s >= p.time_budget_s;
+    if (k == iterations || over_budget) break;
+    Image adjoint = residual_of(img, p.target);
+    for (double& a : adjoint.values()) a *= scale;  // ∂(s·img)/∂x with the luminance scale s held
+    const std::vector<double> image_gradient = loss_gradient(step, at_x, x, adjoint);
     Eigen::VectorXd prior_gradient = Eigen::VectorXd::Zero(Eigen::Index(n));  // Pᵀ P x
     if (p.prior.size() > 0)
       prior_gradient =
           p.prior.transpose() * (p.prior * Eigen::Map<const Eigen::VectorXd>(x.data(), Eigen::Index(n)));
-    const double rate = learning_rate * std::pow(p.rate_decay, double(k) / std::max(1, iterations - 1));
+    // The rate's progress through its decay: over the time budget if there is one, else the iterations.
+    const double progress = p.time_budget_s > 0 ? std::min(1.0, it.time_s / p.time_budget_s)
+                                                : double(k) / std::max(1, iterations - 1);
+    const double rate = learning_rate * std::pow(p.rate_decay, progress);
     for (size_t i = 0; i < n; ++i) {
       const double g = prior_gradient[Eigen::Index(i)] + image_gradient[i];
       m[i] = b1 * m[i] + (1 - b1) * g;
@@ -306,8 +351,9 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
       x[i] -= rate * unit * mh / (std::sqrt(vh) + 1e-12);
     }
   }
-  result.report =
-      "Adam, " + std::to_string(iterations) + " iterations, learning rate " + std::to_string(learning_rate);
+  result.report = "Adam, " + std::to_string(result.iterations.back().iteration) + " iterations" +
+                  (p.time_budget_s > 0 ? " in a budget of " + std::to_string(p.time_budget_s) + " s" : "") +
+                  ", learning rate " + std::to_string(learning_rate);
   return result;
 }
 
@@ -321,13 +367,15 @@ class LossFunction : public ceres::FirstOrderFunction {
   bool Evaluate(const double* parameters, double* cost, double* gradient) const override {
     const std::vector<double> x(parameters, parameters + p_.params.size());
     const Scene at_x = scene_at(*p_.base, p_.params, x);
-    const Image r = residual_of(render_for_fit(p_, at_x), p_.target);
+    double scale = 1;
+    Image r = residual_of(compared_render(p_, at_x, &scale), p_.target);
     double c = 0;
     for (double v : r.values()) c += 0.5 * v * v;
     const Eigen::Map<const Eigen::VectorXd> xv(parameters, Eigen::Index(x.size()));
     if (p_.prior.size() > 0) c += 0.5 * (p_.prior * xv).squaredNorm();
     *cost = c;
     if (gradient) {
+      for (double& v : r.values()) v *= scale;  // ∂(s·img)/∂x with the luminance scale s held
       const std::vector<double> g = loss_gradient(p_, at_x, x, r);
       Eigen::VectorXd prior_gradient = Eigen::VectorXd::Zero(Eigen::Index(x.size()));
       if (p_.prior.size() > 0) prior_gradient = p_.prior.transpose() * (p_.prior * xv);

@@ -4,6 +4,7 @@
 // image per parameter from the chosen estimator, so the solver gets the derivatives that estimator gives
 // (naive's miss the boundary term, reparam's and edge's do not).
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 #include <functional>
 #include <string>
 #include <vector>
@@ -21,8 +22,9 @@ struct FitProblem {
   /// The parameter error at x; empty: sqrt(mean_i (x_i / start_i)²), for poses whose truth is x = 0.
   std::function<double(const std::vector<double>&)> error;
   /// Extra residuals prior · x added to the objective (a smoothness penalty); none if empty. The reported
-  /// loss stays the image term.
-  Eigen::MatrixXd prior;
+  /// loss stays the image term. Sparse: a Laplacian row has five entries, and a 64² map with a 128² texture
+  /// would make a dense one gigabytes.
+  Eigen::SparseMatrix<double> prior;
   /// The views the residuals are taken in (each the scene's camera replaced, at the scene's size); empty: the
   /// scene's own camera. Images of several views are stacked top to bottom, view 0 first, so the target, the
   /// residuals and each Jacobian column are one tall image.
@@ -38,6 +40,16 @@ struct FitProblem {
   /// constant). A constant rate keeps stepping a fixed distance where the gradient is noise, and the fit
   /// walks off after it came close.
   double rate_decay = 1;
+  /// Adam: stop at the first iteration that finds this many seconds of stepping spent (0: no limit but
+  /// `iterations`), and let rate_decay run over this time instead of over the iterations, so that estimators
+  /// of different cost per step are compared at the same wall time. The observer's time (snapshots) does not
+  /// count.
+  double time_budget_s = 0;
+  /// Scale each render by mean luminance(target) / mean luminance(render) before comparing (paper Fig. 9b:
+  /// the light's intensity estimated from the mean luminance): the image is linear in the emitters'
+  /// intensity, so this fits the shape whatever intensity the scene gives its lights. The gradient holds the
+  /// scale constant, as a re-estimated intensity.
+  bool match_mean_luminance = false;
   EstimatorOptions options;
   TileOptions tiles;
 };
@@ -78,6 +90,11 @@ FitResult fit_lbfgs(const FitProblem& problem, int iterations, const FitObserver
 /// stage's own result, numbered from 0.
 FitResult fit_stage(const Solver& solve, const FitProblem& stage, int iterations, FitResult& all,
                     const FitObserver& observe);
+
+/// With a time budget, stage k of a staged fit is given the share iterations[k] / Σ iterations of it
+/// (stage.time_budget_s becomes that share) and runs until it is spent; returns the iteration cap to solve
+/// with: iterations[k] without a budget, else one the budget reaches first.
+int stage_budget(FitProblem& stage, const std::vector<int>& iterations, size_t k);
 
 /// ∂(½‖r‖²)/∂x_i at x, r the residual image (without the prior), from one adjoint pass per view: the gradient
 /// Adam and L-BFGS step on; Σ_r r · fit_jacobian's column i, to rounding.

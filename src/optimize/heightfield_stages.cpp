@@ -15,20 +15,22 @@ namespace {
 // 0): with residuals λ (n − 1) (Σ neighbours − 4 c), their sum of squares approximates λ² ∫|∇²h|² du dv on
 // the uv square whatever the grid (the Laplacian scales as (n − 1)², a node's area as (n − 1)⁻²), so one
 // weight serves every stage.
-Eigen::MatrixXd smoothness_prior(int n, const std::vector<size_t>& fitted, double lambda) {
+Eigen::SparseMatrix<double> smoothness_prior(int n, const std::vector<size_t>& fitted, double lambda) {
   if (!(lambda > 0)) return {};
   std::vector<int> column(size_t(n) * n, -1);
   for (size_t q = 0; q < fitted.size(); ++q) column[fitted[q]] = int(q);
-  Eigen::MatrixXd P = Eigen::MatrixXd::Zero((n - 2) * (n - 2), Eigen::Index(fitted.size()));
+  std::vector<Eigen::Triplet<double>> entries;
   const double w = lambda * (n - 1);
   for (int j = 1; j + 1 < n; ++j)
     for (int i = 1; i + 1 < n; ++i) {
-      const Eigen::Index row = (j - 1) * (n - 2) + (i - 1);
+      const int row = (j - 1) * (n - 2) + (i - 1);
       auto add = [&](int a, int b, double c) {
-        if (const int col = column[size_t(b) * n + a]; col >= 0) P(row, col) += w * c;
+        if (const int col = column[size_t(b) * n + a]; col >= 0) entries.emplace_back(row, col, w * c);
       };
       add(i, j, -4), add(i - 1, j, 1), add(i + 1, j, 1), add(i, j - 1, 1), add(i, j + 1, 1);
     }
+  Eigen::SparseMatrix<double> P((n - 2) * (n - 2), Eigen::Index(fitted.size()));
+  P.setFromTriplets(entries.begin(), entries.end());  // sums duplicates, as += did
   return P;
 }
 
@@ -126,12 +128,17 @@ StagedFit fit_heightfield_stages(const FitProblem& common, const Scene& truth, c
       stage.start.push_back(grid[size_t(p.axis)]);
       fitted.push_back(size_t(p.axis));
     }
-    stage.scale.assign(stage.params.size(), stages.height_scale);
+    // Adam's unit of step shrinks with the node spacing: a finer grid adds finer, smaller relief, and Adam's
+    // first steps move every node by about the full rate whatever its gradient, which at the coarse grid's
+    // unit would undo the coarse fit at each refinement.
+    stage.scale.assign(stage.params.size(),
+                       stages.height_scale * (stages.controls.front() - 1) / double(n - 1));
     stage.prior = smoothness_prior(n, fitted, stages.smoothness);
     stage.error = [&](const std::vector<double>& v) {
       return surface_error(truth, flat, scene_at(flat, stage.params, v), stages.object);
     };
-    const FitResult r = fit_stage(solve, stage, stages.iterations[k], out.fit, observe);
+    const int cap = stage_budget(stage, stages.iterations, k);
+    const FitResult r = fit_stage(solve, stage, cap, out.fit, observe);
     out.controls.resize(out.fit.iterations.size(), n);
     out.fit.report += (k ? "; " : "") + std::to_string(n) + "×" + std::to_string(n) + ": " + r.report;
     x = grid;

@@ -87,9 +87,14 @@ std::vector<double> value_list(JsonObject& o, const std::string& key, size_t cou
 
 void read_surface_stages(JsonObject o, SurfaceStages& st) {
   st.object = o.string("object");
-  st.material = o.string("material");
+  st.material = o.string("material", "");
   st.controls = grid_list(o, "controls", 2, 64);
-  st.texture = grid_list(o, "texture", 1, 64);
+  if (st.textured())
+    st.texture = grid_list(o, "texture", 1, 128);
+  else if (o.has("texture"))
+    o.fail("texture", "a surface problem without a \"material\" fits no texture");
+  else
+    st.texture.assign(st.controls.size(), 0);
   each_element(o, "iterations", "iteration counts (1–10000)", [&](const json& e) {
     if (!e.is_number_integer() || e.get<int>() < 1 || e.get<int>() > 10000) return false;
     st.iterations.push_back(e.get<int>());
@@ -99,7 +104,9 @@ void read_surface_stages(JsonObject o, SurfaceStages& st) {
   if (st.iterations.size() != st.controls.size()) o.fail("iterations", "expected one count per stage");
   st.smoothness = o.number("smoothness", 0);
   if (!(st.smoothness >= 0 && st.smoothness < 1e6)) o.fail("smoothness", "expected a number in [0, 1e6)");
-  const std::string fit = o.string("fit", "both");
+  const std::string fit = o.string("fit", st.textured() ? "both" : "shape");
+  if (!st.textured() && fit != "shape")
+    o.fail("fit", "without a \"material\" only the shape is fitted (\"shape\")");
   if (fit == "both")
     st.fitted = SurfaceStages::Fitted::kBoth;
   else if (fit == "shape")
@@ -115,9 +122,11 @@ void read_surface_stages(JsonObject o, SurfaceStages& st) {
   if (!(st.texel_step > 0 && st.texel_step < 10)) o.fail("texel_step", "expected a number in (0, 10)");
   JsonObject t = o.object("truth");
   st.truth_controls = t.integer("controls", 0, 2, 64);
-  st.truth_texture = t.integer("texture", 0, 1, 64);
   st.truth_displace = value_list(t, "displace", size_t(st.truth_controls) * st.truth_controls);
-  st.truth_albedo = value_list(t, "albedo", size_t(st.truth_texture) * st.truth_texture);
+  if (st.textured()) {
+    st.truth_texture = t.integer("texture", 0, 1, 128);
+    st.truth_albedo = value_list(t, "albedo", size_t(st.truth_texture) * st.truth_texture);
+  }
   t.finish();
   o.finish();
 }
@@ -125,15 +134,36 @@ void read_surface_stages(JsonObject o, SurfaceStages& st) {
 }  // namespace
 
 OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
-  json effective = with_variant_settings(
-      read_json_object(path), path, quick ? "quick" : "",
-      {"size", "spp", "target_spp", "iterations", "estimators", "snapshots", "heightfield", "surface",
-       "views", "learning_rate", "solver", "fresh_seeds", "rate_decay"});
+  json effective =
+      with_variant_settings(read_json_object(path), path, quick ? "quick" : "",
+                            {"size", "spp", "target_spp", "iterations", "estimators", "snapshots",
+                             "heightfield", "surface", "views", "learning_rate", "solver", "fresh_seeds",
+                             "rate_decay", "time_budget", "match_mean_luminance", "target_scale"});
   JsonObject o(effective, path, "");
-  o.allow_only({"name",       "description",   "scene",      "params",     "start",      "heightfield",
-                "size",       "spp",           "target",     "target_spp", "iterations", "seed",
-                "solver",     "learning_rate", "estimators", "snapshots",  "surface",    "views",
-                "novel_view", "fresh_seeds",   "rate_decay"});
+  o.allow_only({"name",
+                "description",
+                "scene",
+                "params",
+                "start",
+                "heightfield",
+                "size",
+                "spp",
+                "target",
+                "target_spp",
+                "iterations",
+                "seed",
+                "solver",
+                "learning_rate",
+                "estimators",
+                "snapshots",
+                "surface",
+                "views",
+                "novel_view",
+                "fresh_seeds",
+                "rate_decay",
+                "time_budget",
+                "match_mean_luminance",
+                "target_scale"});
   OptimizeSpec s;
   s.file = path;
   s.name = o.string("name");
@@ -199,6 +229,14 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
   s.rate_decay = o.number("rate_decay", 1.0);
   if (!(s.rate_decay > 0 && s.rate_decay <= 1)) o.fail("rate_decay", "expected a fraction in (0, 1]");
   if (s.rate_decay != 1 && s.solver != "adam") o.fail("rate_decay", "only Adam has a learning rate");
+  s.time_budget = o.number("time_budget", 0.0);
+  if (!(s.time_budget >= 0 && s.time_budget <= 1e6))
+    o.fail("time_budget", "expected seconds per estimator in [0, 1e6] (0: none)");
+  if (s.time_budget > 0 && s.solver != "adam")
+    o.fail("time_budget", "only Adam stops on time (Ceres' solvers stop on iterations)");
+  s.match_mean_luminance = o.boolean("match_mean_luminance", false);
+  s.target_scale = o.number("target_scale", 1.0);
+  if (!(s.target_scale > 0 && s.target_scale <= 1e6)) o.fail("target_scale", "expected a factor in (0, 1e6]");
   each_element(o, "estimators", "estimator names", [&](const json& e) {
     if (!e.is_string()) return false;
     s.estimators.push_back(e.get<std::string>());

@@ -43,6 +43,13 @@ struct OptimizeSpec {
   double learning_rate = 0.05;                 ///< adam: step as a fraction of |start_i|
   bool fresh_seeds = false;                    ///< adam: seed + k at iteration k (FitProblem::fresh_seeds)
   double rate_decay = 1;  ///< adam: the rate's fraction at a stage's last iteration (FitProblem::rate_decay)
+  /// adam: seconds of stepping per estimator (0: none), shared among stages as their iterations are
+  /// (FitProblem::time_budget_s): estimators compared at the same wall time.
+  double time_budget = 0;
+  bool match_mean_luminance = false;  ///< the light's intensity from the mean luminance (FitProblem)
+  /// The target's brightness relative to the scene's own lights (an image is linear in its emitters'
+  /// intensity): a photograph whose light is not known.
+  double target_scale = 1;
   std::vector<std::string> estimators;
   std::vector<int> snapshots;  ///< iterations whose image is written
   nlohmann::json settings;     ///< the effective spec, for summary.json

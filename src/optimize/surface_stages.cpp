@@ -54,40 +54,37 @@ double file_texture_value(const Scene& stage, const SurfaceStages& st) {
 // finer stage's penalty is weaker per unit of curvature) over each grid (the displacement map's with u
 // wrapping, the texture's without), rows at the nodes with both v neighbours, columns offset by `first` for
 // the texture's block: what no view sees (the underside, the poles) stays smooth instead of wandering.
-void add_laplacian_rows(std::vector<Eigen::VectorXd>& rows, int nx, int ny, bool wrap_u, size_t first,
-                        size_t columns, double lambda) {
+void add_laplacian_rows(std::vector<Eigen::Triplet<double>>& entries, int& rows, int nx, int ny, bool wrap_u,
+                        int first, double lambda) {
   for (int j = 1; j + 1 < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       if (!wrap_u && (i == 0 || i + 1 == nx)) continue;
-      Eigen::VectorXd r = Eigen::VectorXd::Zero(Eigen::Index(columns));
-      auto at = [&](int a, int b) { return Eigen::Index(first + size_t(b) * nx + size_t((a + nx) % nx)); };
-      r[at(i, j)] -= 4 * lambda;
-      r[at(i - 1, j)] += lambda, r[at(i + 1, j)] += lambda, r[at(i, j - 1)] += lambda,
-          r[at(i, j + 1)] += lambda;
-      rows.push_back(std::move(r));
+      auto at = [&](int a, int b) { return first + b * nx + (a + nx) % nx; };
+      entries.emplace_back(rows, at(i, j), -4 * lambda);
+      for (const int c : {at(i - 1, j), at(i + 1, j), at(i, j - 1), at(i, j + 1)})
+        entries.emplace_back(rows, c, lambda);
+      ++rows;
     }
 }
 
-Eigen::MatrixXd surface_prior(const Scene& stage, const SurfaceStages& st, size_t columns) {
+Eigen::SparseMatrix<double> surface_prior(const Scene& stage, const SurfaceStages& st, size_t columns) {
   if (!(st.smoothness > 0)) return {};
-  const DisplacementControls& d = stage.meshes[stage.require_mesh(st.object)].displacement;
-  const AlbedoTexture& t = stage.materials[stage.require_material(st.material)].texture;
-  std::vector<Eigen::VectorXd> rows;
-  size_t first = 0;
+  std::vector<Eigen::Triplet<double>> entries;
+  int rows = 0, first = 0;
   if (st.fits_shape()) {
-    add_laplacian_rows(rows, d.nx, d.ny, d.wrap_u, 0, columns, st.smoothness);
-    first = size_t(d.nx) * d.ny;
+    const DisplacementControls& d = stage.meshes[stage.require_mesh(st.object)].displacement;
+    add_laplacian_rows(entries, rows, d.nx, d.ny, d.wrap_u, 0, st.smoothness);
+    first = d.nx * d.ny;
   }
-  if (st.fits_texture()) add_laplacian_rows(rows, t.nx, t.ny, false, first, columns, st.smoothness);
+  if (st.fits_texture()) {
+    const AlbedoTexture& t = stage.materials[stage.require_material(st.material)].texture;
+    add_laplacian_rows(entries, rows, t.nx, t.ny, false, first, st.smoothness);
+  }
   // A weak pull of every value towards the start (the sphere, the uniform albedo): the Laplacian leaves
   // linear ramps free, and what no view sees would follow them.
-  for (size_t c = 0; c < columns; ++c) {
-    Eigen::VectorXd r = Eigen::VectorXd::Zero(Eigen::Index(columns));
-    r[Eigen::Index(c)] = 0.1 * st.smoothness;
-    rows.push_back(std::move(r));
-  }
-  Eigen::MatrixXd P(Eigen::Index(rows.size()), Eigen::Index(columns));
-  for (size_t r = 0; r < rows.size(); ++r) P.row(Eigen::Index(r)) = rows[r].transpose();
+  for (size_t c = 0; c < columns; ++c) entries.emplace_back(rows++, int(c), 0.1 * st.smoothness);
+  Eigen::SparseMatrix<double> P(rows, Eigen::Index(columns));
+  P.setFromTriplets(entries.begin(), entries.end());  // a node its own neighbour (nx ≤ 2) sums, as += did
   return P;
 }
 
@@ -117,16 +114,18 @@ Scene surface_stage_scene(const std::string& scene_path, const SurfaceStages& st
                              "shape", "objects." + st.object + ".shape");
   nlohmann::json& displace = at(shape, "displace", "objects." + st.object + ".shape.displace");
   displace["controls"] = {controls, controls};
-  nlohmann::json& albedo =
-      at(at(at(root, "materials", "materials"), st.material, "material '" + st.material + "'"), "albedo",
-         "materials." + st.material + ".albedo");
-  nlohmann::json& tex = at(albedo, "texture", "materials." + st.material + ".albedo.texture");
-  tex["resolution"] = {texture, texture};
+  if (st.textured()) {
+    nlohmann::json& albedo =
+        at(at(at(root, "materials", "materials"), st.material, "material '" + st.material + "'"), "albedo",
+           "materials." + st.material + ".albedo");
+    nlohmann::json& tex = at(albedo, "texture", "materials." + st.material + ".albedo.texture");
+    tex["resolution"] = {texture, texture};
+  }
   return load_scene_from_text(root.dump(), scene_path);
 }
 
 std::vector<Parameter> surface_parameters(const Scene& stage, const SurfaceStages& st, bool fitted_only) {
-  const int m = stage.require_mesh(st.object), mat = stage.require_material(st.material);
+  const int m = stage.require_mesh(st.object), mat = st.textured() ? stage.require_material(st.material) : -1;
   std::vector<Parameter> shape, texels;
   for (const Parameter& p : list_parameters(stage)) {
     if (p.kind == ParamKind::kDisplaceControl && p.target == m) shape.push_back(p);
@@ -134,7 +133,8 @@ std::vector<Parameter> surface_parameters(const Scene& stage, const SurfaceStage
   }
   if (shape.empty())
     throw std::runtime_error(stage.path + ": objects." + st.object + " has no displacement map");
-  if (texels.empty()) throw std::runtime_error(stage.path + ": material " + st.material + " has no texture");
+  if (st.textured() && texels.empty())
+    throw std::runtime_error(stage.path + ": material " + st.material + " has no texture");
   if (fitted_only && !st.fits_texture()) return shape;
   if (fitted_only && !st.fits_shape()) return texels;
   shape.insert(shape.end(), texels.begin(), texels.end());
@@ -246,11 +246,15 @@ SurfaceFit fit_surface_stages(const FitProblem& common, const Scene& truth, cons
     p.base = &stage;
     p.params = ps;
     p.start = k == 0 ? std::vector<double>(ps.size(), 0.0)
-                     : refined_start(out.final, stage, st, previous_controls, file_texture_value(stage, st));
+                     : refined_start(out.final, stage, st, previous_controls,
+                                     st.fits_texture() ? file_texture_value(stage, st) : 0.0);
     p.prior = surface_prior(stage, st, ps.size());
     p.scale.clear();
+    // A control's unit of step shrinks with the map's node spacing, as a heightfield's does
+    // (heightfield_stages.cpp): finer nodes carry smaller detail.
+    const double control_step = st.control_step * st.controls.front() / double(st.controls[k]);
     for (const Parameter& q : ps)
-      p.scale.push_back(q.kind == ParamKind::kDisplaceControl ? st.control_step : st.texel_step);
+      p.scale.push_back(q.kind == ParamKind::kDisplaceControl ? control_step : st.texel_step);
     const Scene& start = out.start;
     p.error = [&](const std::vector<double>& x) {
       return surface_shape_error(truth, start, scene_at(stage, ps, x), st.object, seen);
@@ -258,10 +262,13 @@ SurfaceFit fit_surface_stages(const FitProblem& common, const Scene& truth, cons
     // A later stage's iteration 0 is the previous stage's end, already recorded (where the grids do not
     // nest, the refined start is its nearest bilinear surface, not exactly it).
     const size_t before = out.fit.iterations.size();
-    const FitResult r = fit_stage(solve, p, st.iterations[k], out.fit, observe);
+    const int cap = stage_budget(p, st.iterations, k);
+    const FitResult r = fit_stage(solve, p, cap, out.fit, observe);
     for (size_t q = before; q < out.fit.iterations.size(); ++q) {
-      const Scene at_x = scene_at(stage, ps, out.fit.iterations[q].x);
-      out.texture_error.push_back(surface_texture_error(truth, start, at_x, st.object, seen_and_lit));
+      if (st.textured()) {
+        const Scene at_x = scene_at(stage, ps, out.fit.iterations[q].x);
+        out.texture_error.push_back(surface_texture_error(truth, start, at_x, st.object, seen_and_lit));
+      }
       out.controls.push_back(st.controls[k]);
       out.texture.push_back(st.texture[k]);
     }

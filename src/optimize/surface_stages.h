@@ -12,16 +12,19 @@
 namespace vg {
 
 struct SurfaceStages {
-  std::string object, material;  ///< the displaced object and its textured (diffuse) material
-  std::vector<int> controls;     ///< displacement grid per stage (n × n nodes)
-  std::vector<int> texture;      ///< texture resolution per stage (n × n texels)
-  std::vector<int> iterations;   ///< per stage
+  /// The displaced object and its textured (diffuse) material; no material: the shape alone is fitted (an
+  /// object of an untextured material, e.g. a rough conductor whose reflections carry its shape).
+  std::string object, material;
+  std::vector<int> controls;    ///< displacement grid per stage (n × n nodes)
+  std::vector<int> texture;     ///< texture resolution per stage (n × n texels)
+  std::vector<int> iterations;  ///< per stage
   /// Weight λ of a Laplacian smoothness penalty on both grids (0: none), added to the objective.
   double smoothness = 0;
   /// Which grids are fitted: both, or one with the other held at the truth (each part measured alone).
   enum class Fitted { kBoth, kShape, kTexture } fitted = Fitted::kBoth;
   bool fits_shape() const { return fitted != Fitted::kTexture; }
   bool fits_texture() const { return fitted != Fitted::kShape; }
+  bool textured() const { return !material.empty(); }
   /// Adam's unit of step: of a control (units of the map's scale) and of a texel's albedo.
   double control_step = 0.1, texel_step = 0.02;
   /// The truth: control values on a truth_controls² grid and texel offsets (added to every channel of the
@@ -63,7 +66,7 @@ double surface_texture_error(const Scene& truth, const Scene& start, const Scene
 struct SurfaceFit {
   FitResult fit;
   std::vector<int> controls, texture;  ///< per entry of fit.iterations: the stage's grids
-  std::vector<double> texture_error;   ///< per entry of fit.iterations
+  std::vector<double> texture_error;   ///< per entry of fit.iterations (none without a material)
   Scene start, final;                  ///< the first stage's start, and the last stage's end
 };
 /// Fits the stages one after another with `solve`; `common` gives target, views, estimator, spp, seed and
