@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <string_view>
+#include <unordered_map>
 
 #include "optimize/scene_at.h"
 
@@ -33,7 +35,16 @@ double mean_square(const Image& a, const Image& b) {
 EstimateRequest view_request(const FitProblem& p, const Scene& in_view, size_t k) {
   EstimateRequest req;
   req.scene = &in_view;
-  for (const Parameter& base_param : p.params) req.params.push_back(find_parameter(in_view, base_param.name));
+  // By name through one index: find_parameter lists the scene's parameters at every call, which for a
+  // 64² map with a 128² texture (20,480 parameters) made this lookup O(K²), minutes per step.
+  const std::vector<Parameter> all = list_parameters(in_view);
+  std::unordered_map<std::string_view, size_t> index;
+  for (size_t i = 0; i < all.size(); ++i) index.emplace(all[i].name, i);
+  for (const Parameter& base_param : p.params) {
+    const auto found = index.find(base_param.name);
+    req.params.push_back(found != index.end() ? all[found->second]
+                                              : find_parameter(in_view, base_param.name));
+  }
   req.spp = p.spp;
   req.seed = p.seed + k;
   req.tiles = p.tiles;
