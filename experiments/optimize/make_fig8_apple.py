@@ -6,11 +6,10 @@ sphere whose truth displacement map gives it an apple's dimpled top, a narrower 
 on a floor under two smooth area lights whose highlights and whose reflected floor move over its surface as the
 shape changes. 6 views of 128 x 128 at 16 spp, the map refined from 8 x 8 to 64 x 64, every estimator given the
 same seconds of stepping."""
-import json
 import math
-import os
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+from fig8_common import orbit_view, write_problem
+
 N_CONTROLS = 16
 
 
@@ -29,9 +28,7 @@ def truth_displace():
 
 
 def view(angle_deg, radius=3.4, height=1.6):
-    a = math.radians(angle_deg)
-    return {"look_at": {"origin": [round(radius * math.cos(a), 4), round(radius * math.sin(a), 4), height],
-                        "target": [0, 0, 0.55], "up": [0, 0, 1]}, "fov": 32}
+    return orbit_view(angle_deg, radius, height, target_z=0.55, fov=32)
 
 
 scene = {
@@ -100,9 +97,4 @@ spec = {
     },
 }
 
-with open(os.path.join(HERE, "..", "scenes", "fig8_apple.json"), "w") as f:
-    json.dump(scene, f, indent=1)
-    f.write("\n")
-with open(os.path.join(HERE, "fig8_apple.json"), "w") as f:
-    json.dump(spec, f, indent=1)
-    f.write("\n")
+write_problem("fig8_apple", scene, spec)

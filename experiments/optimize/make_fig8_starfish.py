@@ -5,11 +5,10 @@ of its equator (a one-node ridge of a 16 × 16 map every fourth column), with a 
 under a smooth area light that makes the arms cast shadows; views around it at 50 degrees elevation. At the
 paper's scale: 6 views of 128 × 128 at 16 spp, the displacement map refined to 64 × 64 and the texture to
 128 × 128, every estimator given the same seconds of stepping."""
-import json
 import math
-import os
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+from fig8_common import orbit_view, write_problem
+
 N_CONTROLS, N_TEXTURE = 16, 16
 
 
@@ -35,9 +34,7 @@ def truth_albedo():
 
 
 def view(angle_deg, radius=3.6, height=3.0):
-    a = math.radians(angle_deg)
-    return {"look_at": {"origin": [round(radius * math.cos(a), 4), round(radius * math.sin(a), 4), height],
-                        "target": [0, 0, 0.25], "up": [0, 0, 1]}, "fov": 40}
+    return orbit_view(angle_deg, radius, height, target_z=0.25, fov=40)
 
 
 scene = {
@@ -102,9 +99,4 @@ spec = {
     },
 }
 
-with open(os.path.join(HERE, "..", "scenes", "fig8_starfish.json"), "w") as f:
-    json.dump(scene, f, indent=1)
-    f.write("\n")
-with open(os.path.join(HERE, "fig8_starfish.json"), "w") as f:
-    json.dump(spec, f, indent=1)
-    f.write("\n")
+write_problem("fig8_starfish", scene, spec)
