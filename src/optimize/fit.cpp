@@ -121,6 +121,14 @@ Image residual_of(const Image& img, const Image& target) {
   return r;
 }
 
+// The adjoint the loss gradient contracts with: the residual of a render compared_render scaled by `scale`,
+// times that scale (∂(s·img)/∂x with the luminance scale s held, as a re-estimated intensity).
+Image scaled_adjoint(const Image& residual, double scale) {
+  Image a = residual;
+  for (double& v : a.values()) v *= scale;
+  return a;
+}
+
 class RenderCost : public ceres::CostFunction {
  public:
   explicit RenderCost(const FitProblem& p) : p_(p) {
@@ -238,9 +246,7 @@ std::vector<double> fit_loss_gradient(const FitProblem& p, const std::vector<dou
   const Scene at_x = scene_at(*p.base, p.params, x);
   double scale = 1;
   const Image img = compared_render(p, at_x, &scale);
-  Image adjoint = residual_of(img, p.target);
-  for (double& v : adjoint.values()) v *= scale;  // ∂(s·img)/∂x with s held
-  return loss_gradient(p, at_x, x, adjoint);
+  return loss_gradient(p, at_x, x, scaled_adjoint(residual_of(img, p.target), scale));
 }
 
 std::vector<Image> fit_jacobian(const FitProblem& p, const std::vector<double>& x) {
@@ -342,9 +348,8 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
     observed_s += seconds_since(observe_start);
     const bool over_budget = p.time_budget_s > 0 && it.time_s >= p.time_budget_s;
     if (k == iterations || over_budget) break;
-    Image adjoint = residual_of(img, p.target);
-    for (double& a : adjoint.values()) a *= scale;  // ∂(s·img)/∂x with the luminance scale s held
-    const std::vector<double> image_gradient = loss_gradient(step, at_x, x, adjoint);
+    const std::vector<double> image_gradient =
+        loss_gradient(step, at_x, x, scaled_adjoint(residual_of(img, p.target), scale));
     Eigen::VectorXd prior_gradient = Eigen::VectorXd::Zero(Eigen::Index(n));  // Pᵀ P x
     if (p.prior.size() > 0)
       prior_gradient =
@@ -379,15 +384,14 @@ class LossFunction : public ceres::FirstOrderFunction {
     const std::vector<double> x(parameters, parameters + p_.params.size());
     const Scene at_x = scene_at(*p_.base, p_.params, x);
     double scale = 1;
-    Image r = residual_of(compared_render(p_, at_x, &scale), p_.target);
+    const Image r = residual_of(compared_render(p_, at_x, &scale), p_.target);
     double c = 0;
     for (double v : r.values()) c += 0.5 * v * v;
     const Eigen::Map<const Eigen::VectorXd> xv(parameters, Eigen::Index(x.size()));
     if (p_.prior.size() > 0) c += 0.5 * (p_.prior * xv).squaredNorm();
     *cost = c;
     if (gradient) {
-      for (double& v : r.values()) v *= scale;  // ∂(s·img)/∂x with the luminance scale s held
-      const std::vector<double> g = loss_gradient(p_, at_x, x, r);
+      const std::vector<double> g = loss_gradient(p_, at_x, x, scaled_adjoint(r, scale));
       Eigen::VectorXd prior_gradient = Eigen::VectorXd::Zero(Eigen::Index(x.size()));
       if (p_.prior.size() > 0) prior_gradient = p_.prior.transpose() * (p_.prior * xv);
       for (size_t i = 0; i < x.size(); ++i) gradient[i] = g[i] + prior_gradient[Eigen::Index(i)];
