@@ -9,6 +9,7 @@
 #include <string>
 #include <type_traits>
 
+#include "core/reverse_scalar.h"
 #include "core/sparse_scalar.h"
 
 namespace vg {
@@ -46,6 +47,9 @@ inline constexpr bool is_jet_v = is_jet<T>::value;
 /// Whether T is the adjoint pass's sparse dual (core/sparse_scalar.h).
 template <class T>
 inline constexpr bool is_sparse_v = std::is_same_v<T, Sparse>;
+/// Whether T is reparam's adjoint-pass scalar, recorded on a tape (core/reverse_scalar.h).
+template <class T>
+inline constexpr bool is_reverse_v = std::is_same_v<T, Reverse>;
 
 // Number of derivative components carried by T (0 for double; Sparse has no fixed number: see its partials).
 template <class T>
@@ -61,6 +65,7 @@ inline double value(const ceres::Jet<double, N>& x) {
 }
 
 inline double value(const Sparse& x) { return x.a; }
+inline double value(const Reverse& x) { return x.a; }
 
 /// Derivative component k (0 for double).
 inline double derivative(double, int) { return 0.0; }
@@ -83,7 +88,7 @@ inline T detach(const T& x) {
 /// A scalar that is θ itself in derivative slot k (for T = double: just the value).
 template <class T>
 inline T seed_variable(double v, int k) {
-  if constexpr (is_jet_v<T> || is_sparse_v<T>)
+  if constexpr (is_jet_v<T> || is_sparse_v<T> || is_reverse_v<T>)
     return T(v, k);
   else
     return T(v);
@@ -103,6 +108,9 @@ inline bool has_derivative(const Sparse& x) {
     if (p.d != 0) return true;
   return false;
 }
+/// For Reverse: whether x depends on a parameter through some operation (its derivative may still be zero:
+/// the tape does not know until the sweep). Leaves whose partials are all zero are constants.
+inline bool has_derivative(const Reverse& x) { return !x.constant(); }
 
 /// x's derivative with value zero: what θ adds to x to first order.
 template <class T>
@@ -118,6 +126,8 @@ inline bool all_finite(const Sparse& x) {
     if (!std::isfinite(p.d)) return false;
   return true;
 }
+/// For Reverse, the value only: its derivatives exist after the sweep, which drops non-finite ones itself.
+inline bool all_finite(const Reverse& x) { return std::isfinite(x.a); }
 template <int N>
 inline bool all_finite(const ceres::Jet<double, N>& x) {
   if (!std::isfinite(x.a)) return false;

@@ -68,16 +68,27 @@ void for_each_seeded_pass(const Scene& scene, std::span<const Parameter> params,
 }
 
 /// The adjoint request's one pass (docs/design.md § Adjoint gradients): f(state, target, tiles) with the θ₀
-/// scene carrying every parameter of `params` in its own slot (a SceneState<Sparse>), what the pass contracts
-/// its samples with, and the tile options labelled.
-template <class F>
+/// scene carrying every parameter of `params` in its own slot, what the pass contracts its samples with, and
+/// the tile options labelled. T is the pass's scalar: Sparse (the state a SceneState<Sparse>), or Reverse,
+/// whose state's values are leaves holding those Sparse partials (the leaf table lives as long as f runs,
+/// and values f computes outside samples become leaves of it too).
+template <class T = Sparse, class F>
 decltype(auto) with_adjoint_pass(const Scene& scene, std::span<const Parameter> params, const Image& adjoint,
                                  const TileOptions& tiles, const std::string& label, F&& f) {
-  const SceneState<Sparse> state = scene_state_seeded<Sparse>(scene, params);
-  const AdjointTarget target{&adjoint, params.size()};
   TileOptions labelled = tiles;
   labelled.label = label + "adjoint of " + std::to_string(params.size()) + " parameters";
-  return f(state, target, labelled);
+  if constexpr (is_reverse_v<T>) {
+    ReverseLeaves leaves;
+    const ReverseLeafScope building(leaves);
+    const SceneState<Reverse> state = convert_state<Reverse>(
+        scene_state_seeded<Sparse>(scene, params), [](const Sparse& x) { return Reverse::from_sparse(x); });
+    const AdjointTarget target{&adjoint, params.size(), &leaves};
+    return f(state, target, labelled);
+  } else {
+    const SceneState<Sparse> state = scene_state_seeded<Sparse>(scene, params);
+    const AdjointTarget target{&adjoint, params.size()};
+    return f(state, target, labelled);
+  }
 }
 
 }  // namespace vg

@@ -16,10 +16,12 @@
 
 namespace vg {
 
-/// What an adjoint pass is asked for: A = ∂L/∂I (the camera's size, RGB) and the request's parameter count.
+/// What an adjoint pass is asked for: A = ∂L/∂I (the camera's size, RGB) and the request's parameter count;
+/// for a pass in Reverse, the partials of the leaves its samples read.
 struct AdjointTarget {
   const Image* adjoint = nullptr;
   size_t params = 0;
+  const ReverseLeaves* leaves = nullptr;
 };
 
 /// Where a boundary pass of the adjoint request adds its terms: the target, and the gradient to add into.
@@ -113,6 +115,15 @@ inline void add_weighted_partials(const Vec3<Sparse>& c, const Color& a, Gradien
       nonfinite.add(k);
   }
 }
+
+/// The same for a sample c computed in Reverse on `tape` (core/reverse_scalar.h): one backward sweep from
+/// c's channels seeded with a gives each leaf's ⟨a, ∂c/∂leaf⟩, which its partials carry to the parameters.
+/// A parameter whose sum is not finite is counted in nonfinite instead of added (this sample only).
+void add_weighted_reverse(const Vec3<Reverse>& c, const Color& a, const ReverseTape& tape,
+                          const ReverseLeaves& leaves, GradientScratch& scratch, NonfiniteCounts& nonfinite);
+
+/// This thread's tape, reused from sample to sample.
+ReverseTape& local_tape();
 
 /// Σ_pixels ⟨A, J_k⟩ for forward gradient images J_k: what the adjoint pass computes, from the forward one
 /// (the exactness tests' reference and fd's adjoint).

@@ -83,13 +83,17 @@ Color sum_pixel_samples(int x, int y, uint64_t pixel, int spp, const BatchFn& sa
 }
 
 /// The adjoint pass's pixel loop: as below, but each sample's partials, weighted by the adjoint of its pixel,
-/// go to the gradient of the parameters they belong to (render/adjoint.h) instead of to images.
-template <int Batch, class BatchFn>
+/// go to the gradient of the parameters they belong to (render/adjoint.h) instead of to images. T = Sparse
+/// carries them forward; T = Reverse records each batch of samples on the thread's tape, which is swept back
+/// from each sample.
+template <class T, int Batch, class BatchFn>
 RenderOutput render_adjoint_batches(const Scene& scene, int spp, const TileOptions& tiles,
                                     const BatchFn& sample, const AdjointTarget& target) {
   const int w = scene.camera.width, h = scene.camera.height;
   if (!target.adjoint || target.adjoint->width() != w || target.adjoint->height() != h)
     throw std::logic_error("render_adjoint_batches: the adjoint image must have the camera's size");
+  if (is_reverse_v<T> && !target.leaves)
+    throw std::logic_error("render_adjoint_batches: a Reverse pass needs its leaves");
   RenderOutput out;
   out.primal = Image(w, h);
   const int ts = tiles.tile_size, tiles_x = (w + ts - 1) / ts;
@@ -100,15 +104,33 @@ RenderOutput render_adjoint_batches(const Scene& scene, int spp, const TileOptio
     GradientScratch& scratch = GradientScratch::local();
     scratch.clear();
     uint64_t tile_rays = 0, tile_nonfinite = 0;
-    for (int y = tile.y0; y < tile.y1; ++y)
-      for (int x = tile.x0; x < tile.x1; ++x) {
-        const uint64_t pixel = uint64_t(y) * w + x;
-        const Color a = target.adjoint->get(x, y);
-        const Color sum = sum_pixel_samples<Sparse, Batch>(
-            x, y, pixel, spp, sample, tile_rays, tile_nonfinite,
-            [&](const Vec3<Sparse>& c) { add_weighted_partials(c, a, scratch, nonfinite_partial); });
-        out.primal.set(x, y, sum * (1.0 / spp));
-      }
+    auto pixels = [&](const auto& begin_pixel, const auto& batch, const auto& on_sample) {
+      for (int y = tile.y0; y < tile.y1; ++y)
+        for (int x = tile.x0; x < tile.x1; ++x) {
+          begin_pixel();
+          const uint64_t pixel = uint64_t(y) * w + x;
+          const Color a = target.adjoint->get(x, y);
+          const Color sum = sum_pixel_samples<T, Batch>(x, y, pixel, spp, batch, tile_rays, tile_nonfinite,
+                                                        [&](const Vec3<T>& c) { on_sample(c, a); });
+          out.primal.set(x, y, sum * (1.0 / spp));
+        }
+    };
+    if constexpr (is_reverse_v<T>) {
+      ReverseTape& tape = local_tape();
+      const ReverseTapeScope recording(tape);
+      pixels([&] { tape.begin_pixel(); },
+             [&](int x, int y, uint64_t pixel, int s0, int count, Vec3<T>* c, uint64_t& r) {
+               tape.begin_sample();  // a batch is recorded after what the pixel's samples share
+               sample(x, y, pixel, s0, count, c, r);
+             },
+             [&](const Vec3<T>& c, const Color& a) {
+               add_weighted_reverse(c, a, tape, *target.leaves, scratch, nonfinite_partial);
+             });
+    } else {
+      pixels(
+          [] {}, sample,
+          [&](const Vec3<T>& c, const Color& a) { add_weighted_partials(c, a, scratch, nonfinite_partial); });
+    }
     parts.set(size_t(tile.y0 / ts) * tiles_x + tile.x0 / ts, scratch.take());
     rays += tile_rays;
     nonfinite += tile_nonfinite;
@@ -121,13 +143,10 @@ RenderOutput render_adjoint_batches(const Scene& scene, int spp, const TileOptio
   return out;
 }
 
+/// The forward pass's pixel loop: the primal and T's N derivative images.
 template <class T, int Batch, class BatchFn>
-RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOptions& tiles,
-                                   const BatchFn& sample, const AdjointTarget* adjoint) {
-  if constexpr (is_sparse_v<T>) {
-    if (!adjoint) throw std::logic_error("render_sample_batches: a Sparse render needs an adjoint");
-    return render_adjoint_batches<Batch>(scene, spp, tiles, sample, *adjoint);
-  }
+RenderOutput render_forward_batches(const Scene& scene, int spp, const TileOptions& tiles,
+                                    const BatchFn& sample) {
   constexpr int N = derivative_count<T>::value;
   const int w = scene.camera.width, h = scene.camera.height;
   RenderOutput out;
@@ -163,6 +182,17 @@ RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOption
   out.stats.nonfinite = nonfinite;
   for (int d = 0; d < N; ++d) out.stats.nonfinite_derivative.push_back(nonfinite_derivative[d]);
   return out;
+}
+
+template <class T, int Batch, class BatchFn>
+RenderOutput render_sample_batches(const Scene& scene, int spp, const TileOptions& tiles,
+                                   const BatchFn& sample, const AdjointTarget* adjoint) {
+  if constexpr (is_sparse_v<T> || is_reverse_v<T>) {
+    if (!adjoint) throw std::logic_error("render_sample_batches: an adjoint-pass render needs an adjoint");
+    return render_adjoint_batches<T, Batch>(scene, spp, tiles, sample, *adjoint);
+  } else {
+    return render_forward_batches<T, Batch>(scene, spp, tiles, sample);
+  }
 }
 
 /// The pixel loop shared by every integrator: sample(x, y, pixel_index, sample_index, rays) returns one

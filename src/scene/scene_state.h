@@ -60,18 +60,9 @@ inline CameraState<double> camera_basis(const Camera& c) {
 template <class T>
 std::vector<char> moving_meshes(const SceneState<T>& s) {
   std::vector<char> moves(s.positions.size(), 0);
-  if constexpr (is_sparse_v<T>) {
-    for (size_t m = 0; m < s.positions.size(); ++m)
-      for (size_t i = 0; i < s.positions[m].size() && !moves[m]; ++i)
-        moves[m] = has_derivative(s.positions[m][i]);
-    return moves;
-  }
   for (size_t m = 0; m < s.positions.size(); ++m)
     for (size_t i = 0; i < s.positions[m].size() && !moves[m]; ++i)
-      for (int k = 0; k < derivative_count<T>::value && !moves[m]; ++k) {
-        const Vec3<T>& p = s.positions[m][i];
-        moves[m] = derivative(p.x, k) != 0 || derivative(p.y, k) != 0 || derivative(p.z, k) != 0;
-      }
+      moves[m] = has_derivative(s.positions[m][i]);
   return moves;
 }
 
@@ -129,28 +120,32 @@ SceneState<T> lift(const Scene& scene) {
   return s;
 }
 
-/// The values of s without their derivatives: for T a Jet, the scene at the θ where s was taken.
-template <class T>
-SceneState<double> values_of(const SceneState<T>& s) {
-  SceneState<double> v;
-  auto vec = [](const std::vector<Vec3<T>>& a) {
-    std::vector<Vec3d> out(a.size());
-    for (size_t i = 0; i < a.size(); ++i) out[i] = value(a[i]);
+/// s with every scalar mapped by f (T → U): the camera's orientation, fields of view and texture sizes kept.
+template <class U, class T, class F>
+SceneState<U> convert_state(const SceneState<T>& s, const F& f) {
+  SceneState<U> v;
+  auto vec3 = [&](const Vec3<T>& a) { return Vec3<U>(f(a.x), f(a.y), f(a.z)); };
+  auto vec = [&](const std::vector<Vec3<T>>& a) {
+    std::vector<Vec3<U>> out(a.size());
+    for (size_t i = 0; i < a.size(); ++i) out[i] = vec3(a[i]);
     return out;
   };
   for (const auto& m : s.positions) v.positions.push_back(vec(m));
   for (const auto& m : s.normals) v.normals.push_back(vec(m));
-  for (const MaterialState<T>& m : s.materials) {
-    std::vector<Vec3d> texels;
-    for (const Vec3<T>& t : m.texels) texels.push_back(value(t));
-    v.materials.push_back({value(m.albedo), value(m.specular), value(m.roughness), value(m.ior),
-                           m.distribution, std::move(texels), m.texture_nx, m.texture_ny});
-  }
-  for (const EmitterState<T>& e : s.emitters) v.emitters.push_back({value(e.radiance), value(e.position)});
-  v.camera.origin = value(s.camera.origin);
+  for (const MaterialState<T>& m : s.materials)
+    v.materials.push_back({vec3(m.albedo), vec3(m.specular), f(m.roughness), f(m.ior), m.distribution,
+                           vec(m.texels), m.texture_nx, m.texture_ny});
+  for (const EmitterState<T>& e : s.emitters) v.emitters.push_back({vec3(e.radiance), vec3(e.position)});
+  v.camera.origin = vec3(s.camera.origin);
   v.camera.forward = s.camera.forward, v.camera.right = s.camera.right, v.camera.up = s.camera.up;
   v.camera.tan_half_fov_x = s.camera.tan_half_fov_x, v.camera.tan_half_fov_y = s.camera.tan_half_fov_y;
   return v;
+}
+
+/// The values of s without their derivatives: for T a Jet, the scene at the θ where s was taken.
+template <class T>
+SceneState<double> values_of(const SceneState<T>& s) {
+  return convert_state<double>(s, [](const T& x) { return value(x); });
 }
 
 }  // namespace vg

@@ -118,6 +118,7 @@ class PixelIntegral {
   struct PixelProbes {
     uint64_t tracer = 0;  ///< which pixel integral filled it (its id_)
     int px = -1, py = -1;
+    uint64_t tape_pixel = 0;  ///< T = Reverse: the tape's pixel count when the probes were recorded
     Scratch<AuxHit<T>> aux;
     Scratch<AuxHit<double>> aux0;  ///< aux's values, for the pixels whose camera rays see nothing move
     Scratch<RayHit> hits;
@@ -134,9 +135,13 @@ class PixelIntegral {
   };
   const PixelProbes& probes_of(int px, int py, uint64_t& rays) const {
     // One pixel's samples are traced one after another by one thread: a per-thread cache of its probes.
+    // In Reverse the probes' values are on the tape: valid while it holds this pixel (core/reverse_scalar.h).
     static thread_local PixelProbes cache;
-    if (cache.tracer == id_ && cache.px == px && cache.py == py) return cache;
-    cache.tracer = id_, cache.px = px, cache.py = py;
+    uint64_t tape_pixel = 0;
+    if constexpr (is_reverse_v<T>) tape_pixel = recording_tape() ? recording_tape()->pixel : 0;
+    if (cache.tracer == id_ && cache.px == px && cache.py == py && cache.tape_pixel == tape_pixel)
+      return cache;
+    cache.tracer = id_, cache.px = px, cache.py = py, cache.tape_pixel = tape_pixel;
     constexpr int m = kProbesPerSide * kProbesPerSide;
     cache.aux.assign(m, AuxHit<T>{});
     cache.hits.assign(m, RayHit{});
@@ -151,6 +156,8 @@ class PixelIntegral {
     ctx_.trace_aux_rays(batch, cache.aux, cache.hits, rays);
     cache.aux0 = values_of(view(cache.aux));
     cache.edge_tangent = edge_tangent_of(px, py, cache, reach, rays);
+    if constexpr (is_reverse_v<T>)
+      if (ReverseTape* tape = recording_tape()) tape->share_so_far();
     return cache;
   }
 

@@ -85,19 +85,21 @@ Estimate run_reparam(const EstimateRequest& r, const ReparamOptions& opt, const 
   const SceneState<double> state0 = lift<double>(scene);
   const char* label = opt.pixel ? "reparam " : "reparam (no pixel) ";
   if (r.adjoint)
-    return with_adjoint_pass(scene, r.params, *r.adjoint, r.tiles, label,
-                             [&](const auto& state, const AdjointTarget& target, const TileOptions& tiles) {
-                               const ReparamTracer<Sparse> tracer(scene, state, state0, accel, filter, opt,
-                                                                  correction_for(opt.kappa));
-                               return estimate_from_adjoint(
-                                   render_samples<Sparse>(
-                                       scene, r.spp, tiles,
-                                       [&](int x, int y, uint64_t pixel, int s, uint64_t& rays) {
-                                         return tracer.sample_pixel(x, y, r.seed, pixel, s, rays);
-                                       },
-                                       &target),
-                                   r.params.size());
-                             });
+    // Reverse: a reparameterized sample's rotations mix the partials of every triangle its auxiliary rays
+    // met, which Sparse would carry through every later operation (core/reverse_scalar.h).
+    return with_adjoint_pass<Reverse>(
+        scene, r.params, *r.adjoint, r.tiles, label,
+        [&](const auto& state, const AdjointTarget& target, const TileOptions& tiles) {
+          const ReparamTracer<Reverse> tracer(scene, state, state0, accel, filter, opt,
+                                              correction_for(opt.kappa));
+          return estimate_from_adjoint(render_samples<Reverse>(
+                                           scene, r.spp, tiles,
+                                           [&](int x, int y, uint64_t pixel, int s, uint64_t& rays) {
+                                             return tracer.sample_pixel(x, y, r.seed, pixel, s, rays);
+                                           },
+                                           &target),
+                                       r.params.size());
+        });
   Estimate e = estimate_for(r.params.size());
   for_each_seeded_pass(
       scene, r.params, r.tiles, label,
