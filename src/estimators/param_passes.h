@@ -67,6 +67,12 @@ void for_each_seeded_pass(const Scene& scene, std::span<const Parameter> params,
   });
 }
 
+/// The adjoint-pass state in Reverse: each value of `state` a leaf of `leaves` holding its partials.
+inline SceneState<Reverse> reverse_state_of(const SceneState<Sparse>& state, ReverseLeaves& leaves) {
+  const ReverseLeafScope building(leaves);
+  return convert_state<Reverse>(state, [](const Sparse& x) { return Reverse::from_sparse(x); });
+}
+
 /// The adjoint request's one pass (docs/design.md § Adjoint gradients): f(state, target, tiles) with the θ₀
 /// scene carrying every parameter of `params` in its own slot, what the pass contracts its samples with, and
 /// the tile options labelled. T is the pass's scalar: Sparse (the state a SceneState<Sparse>), or Reverse,
@@ -80,8 +86,7 @@ decltype(auto) with_adjoint_pass(const Scene& scene, std::span<const Parameter> 
   if constexpr (is_reverse_v<T>) {
     ReverseLeaves leaves;
     const ReverseLeafScope building(leaves);
-    const SceneState<Reverse> state = convert_state<Reverse>(
-        scene_state_seeded<Sparse>(scene, params), [](const Sparse& x) { return Reverse::from_sparse(x); });
+    const SceneState<Reverse> state = reverse_state_of(scene_state_seeded<Sparse>(scene, params), leaves);
     const AdjointTarget target{&adjoint, params.size(), &leaves};
     return f(state, target, labelled);
   } else {

@@ -34,6 +34,8 @@ template RenderOutput render_image<Jet<4>>(const Scene&, const SceneState<Jet<4>
                                            uint64_t, const TileOptions&, bool, const AdjointTarget*);
 template RenderOutput render_image<Sparse>(const Scene&, const SceneState<Sparse>&, const Accel&, int,
                                            uint64_t, const TileOptions&, bool, const AdjointTarget*);
+template RenderOutput render_image<Reverse>(const Scene&, const SceneState<Reverse>&, const Accel&, int,
+                                            uint64_t, const TileOptions&, bool, const AdjointTarget*);
 template RenderOutput render_image<Jet<16>>(const Scene&, const SceneState<Jet<16>>&, const Accel&, int,
                                             uint64_t, const TileOptions&, bool, const AdjointTarget*);
 

@@ -43,8 +43,18 @@ Estimate EdgeEstimator::run(const EstimateRequest& r) const {
           RenderStats boundary;
           std::vector<double> boundary_gradient(r.params.size(), 0.0);
           const AdjointSink sink{target, &boundary_gradient};
+          // The interior term is naive's path tracer, in Reverse as naive's adjoint (docs/design.md § Adjoint
+          // gradients); the boundary terms stay in Sparse: their samples carry few partials each.
+          ReverseLeaves leaves;
+          const SceneState<Reverse> interior_state = reverse_state_of(state, leaves);
+          AdjointTarget interior_target = target;
+          interior_target.leaves = &leaves;
           tbb::parallel_invoke(
-              [&] { interior = render_image(scene, state, accel, r.spp, r.seed, tiles, true, &target); },
+              [&] {
+                const ReverseLeafScope building(leaves);  // this task's thread: what the tracer precomputes
+                interior =
+                    render_image(scene, interior_state, accel, r.spp, r.seed, tiles, true, &interior_target);
+              },
               [&] {
                 set_up();
                 if (opt.primary)
