@@ -7,6 +7,7 @@
 
 #include <map>
 
+#include "core/adjoint_functions.h"
 #include "render/adjoint.h"
 
 namespace vg {
@@ -78,8 +79,8 @@ TEST(Reverse, ValuesMadeOutsideSamplesAreLeavesAndConstantsStayConstant) {
   EXPECT_EQ(leaves[y.leaf()][0].index, 0u);
   EXPECT_DOUBLE_EQ(leaves[y.leaf()][0].d, 4.0);
   EXPECT_TRUE((c * c + 1.0).constant());
-  EXPECT_TRUE((x * 0.0).constant());       // a zero slope carries nothing
-  EXPECT_EQ((x + 3.0).id, x.id);           // x + c has x's tangent
+  EXPECT_TRUE((x * 0.0).constant());  // a zero slope carries nothing
+  EXPECT_EQ((x + 3.0).id, x.id);      // x + c has x's tangent
   EXPECT_FALSE(has_derivative(detach(y)));
 }
 

@@ -77,33 +77,24 @@ inline ThreadContext& context() {
 /// The tape this thread records into, if it is inside a sample.
 inline ReverseTape* recording_tape() { return reverse_detail::context().tape; }
 
-/// Makes leaves into `leaves` on this thread for its lifetime (values computed outside samples).
-class ReverseLeafScope {
+/// Points one of this thread's ThreadContext pointers at a value for the scope's lifetime, then restores it.
+template <class V, V* reverse_detail::ThreadContext::*kMember>
+class ReverseScope {
  public:
-  explicit ReverseLeafScope(ReverseLeaves& leaves) : saved_(reverse_detail::context().building) {
-    reverse_detail::context().building = &leaves;
+  explicit ReverseScope(V& v) : saved_(reverse_detail::context().*kMember) {
+    reverse_detail::context().*kMember = &v;
   }
-  ~ReverseLeafScope() { reverse_detail::context().building = saved_; }
-  ReverseLeafScope(const ReverseLeafScope&) = delete;
-  ReverseLeafScope& operator=(const ReverseLeafScope&) = delete;
+  ~ReverseScope() { reverse_detail::context().*kMember = saved_; }
+  ReverseScope(const ReverseScope&) = delete;
+  ReverseScope& operator=(const ReverseScope&) = delete;
 
  private:
-  ReverseLeaves* saved_;
+  V* saved_;
 };
-
-/// Records Reverse arithmetic on this thread into `tape` for its lifetime (a tile of samples).
-class ReverseTapeScope {
- public:
-  explicit ReverseTapeScope(ReverseTape& tape) : saved_(reverse_detail::context().tape) {
-    reverse_detail::context().tape = &tape;
-  }
-  ~ReverseTapeScope() { reverse_detail::context().tape = saved_; }
-  ReverseTapeScope(const ReverseTapeScope&) = delete;
-  ReverseTapeScope& operator=(const ReverseTapeScope&) = delete;
-
- private:
-  ReverseTape* saved_;
-};
+/// Makes leaves into the table on this thread (values computed outside samples).
+using ReverseLeafScope = ReverseScope<ReverseLeaves, &reverse_detail::ThreadContext::building>;
+/// Records Reverse arithmetic on this thread into the tape (a tile of samples).
+using ReverseTapeScope = ReverseScope<ReverseTape, &reverse_detail::ThreadContext::tape>;
 
 class Reverse {
  public:
@@ -228,66 +219,6 @@ VG_REVERSE_COMPARE(==)
 VG_REVERSE_COMPARE(!=)
 #undef VG_REVERSE_COMPARE
 
-// Elementary functions: f(a) and f'(a), as ceres/jet.h (and Sparse) define them.
-inline Reverse sqrt(const Reverse& x) {
-  const double s = std::sqrt(x.a);
-  return unary(x, s, 0.5 / s);
-}
-inline Reverse cbrt(const Reverse& x) {
-  const double c = std::cbrt(x.a);
-  return unary(x, c, 1.0 / (3.0 * c * c));
-}
-inline Reverse exp(const Reverse& x) {
-  const double e = std::exp(x.a);
-  return unary(x, e, e);
-}
-inline Reverse expm1(const Reverse& x) { return unary(x, std::expm1(x.a), std::exp(x.a)); }
-inline Reverse log(const Reverse& x) { return unary(x, std::log(x.a), 1.0 / x.a); }
-inline Reverse log1p(const Reverse& x) { return unary(x, std::log1p(x.a), 1.0 / (1.0 + x.a)); }
-inline Reverse cos(const Reverse& x) { return unary(x, std::cos(x.a), -std::sin(x.a)); }
-inline Reverse sin(const Reverse& x) { return unary(x, std::sin(x.a), std::cos(x.a)); }
-inline Reverse tan(const Reverse& x) {
-  const double t = std::tan(x.a);
-  return unary(x, t, 1.0 + t * t);
-}
-inline Reverse acos(const Reverse& x) { return unary(x, std::acos(x.a), -1.0 / std::sqrt(1.0 - x.a * x.a)); }
-inline Reverse asin(const Reverse& x) { return unary(x, std::asin(x.a), 1.0 / std::sqrt(1.0 - x.a * x.a)); }
-inline Reverse atan(const Reverse& x) { return unary(x, std::atan(x.a), 1.0 / (1.0 + x.a * x.a)); }
-inline Reverse erf(const Reverse& x) {
-  return unary(x, std::erf(x.a), 2.0 / std::sqrt(3.14159265358979323846) * std::exp(-x.a * x.a));
-}
-// As Jet: the slope is copysign(1, a), so −1 at −0.
-inline Reverse abs(const Reverse& x) { return std::signbit(x.a) ? -x : x; }
-inline Reverse fabs(const Reverse& x) { return abs(x); }
-inline Reverse floor(const Reverse& x) { return Reverse(std::floor(x.a)); }
-inline Reverse ceil(const Reverse& x) { return Reverse(std::ceil(x.a)); }
-inline Reverse atan2(const Reverse& y, const Reverse& x) {
-  // d atan2(y, x) = (x dy − y dx) / (x² + y²)
-  const double r2 = x.a * x.a + y.a * y.a;
-  return binary(y, x, std::atan2(y.a, x.a), x.a / r2, -y.a / r2);
-}
-inline Reverse hypot(const Reverse& x, const Reverse& y) {
-  const double h = std::hypot(x.a, y.a);
-  return binary(x, y, h, x.a / h, y.a / h);
-}
-inline Reverse pow(const Reverse& x, double p) {
-  return unary(x, std::pow(x.a, p), p * std::pow(x.a, p - 1.0));
-}
-inline Reverse pow(double b, const Reverse& x) {
-  const double v = std::pow(b, x.a);
-  if (b == 0 && x.a > 0) return Reverse(0.0);  // as Jet: 0^x is 0, and flat, for x > 0
-  return unary(x, v, std::log(b) * v);
-}
-inline Reverse pow(const Reverse& x, const Reverse& p) {
-  const double v = std::pow(x.a, p.a);
-  if (x.a == 0 && p.a >= 1)  // as Jet: the exponent's term (its log 0) drops out
-    return unary(x, v, p.a * std::pow(x.a, p.a - 1.0));
-  return binary(x, p, v, p.a * std::pow(x.a, p.a - 1.0), std::log(x.a) * v);
-}
-// As Jet: a NaN second argument gives the first; a tie gives the second.
-inline Reverse fmin(const Reverse& x, const Reverse& y) { return (std::isnan(y.a) || x.a < y.a) ? x : y; }
-inline Reverse fmax(const Reverse& x, const Reverse& y) { return (std::isnan(y.a) || x.a > y.a) ? x : y; }
-inline bool isfinite(const Reverse& x) { return std::isfinite(x.a); }
-inline bool isnan(const Reverse& x) { return std::isnan(x.a); }
+// The elementary functions: core/adjoint_functions.h.
 
 }  // namespace vg

@@ -9,8 +9,7 @@
 #include <string>
 #include <type_traits>
 
-#include "core/reverse_scalar.h"
-#include "core/sparse_scalar.h"
+#include "core/adjoint_functions.h"
 
 namespace vg {
 

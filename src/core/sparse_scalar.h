@@ -352,66 +352,6 @@ VG_SPARSE_COMPARE(==)
 VG_SPARSE_COMPARE(!=)
 #undef VG_SPARSE_COMPARE
 
-// Elementary functions: f(a) and f'(a) times the partials, as ceres/jet.h defines them.
-inline Sparse sqrt(const Sparse& x) {
-  const double s = std::sqrt(x.a);
-  return scaled(x, s, 0.5 / s);
-}
-inline Sparse cbrt(const Sparse& x) {
-  const double c = std::cbrt(x.a);
-  return scaled(x, c, 1.0 / (3.0 * c * c));
-}
-inline Sparse exp(const Sparse& x) {
-  const double e = std::exp(x.a);
-  return scaled(x, e, e);
-}
-inline Sparse expm1(const Sparse& x) { return scaled(x, std::expm1(x.a), std::exp(x.a)); }
-inline Sparse log(const Sparse& x) { return scaled(x, std::log(x.a), 1.0 / x.a); }
-inline Sparse log1p(const Sparse& x) { return scaled(x, std::log1p(x.a), 1.0 / (1.0 + x.a)); }
-inline Sparse cos(const Sparse& x) { return scaled(x, std::cos(x.a), -std::sin(x.a)); }
-inline Sparse sin(const Sparse& x) { return scaled(x, std::sin(x.a), std::cos(x.a)); }
-inline Sparse tan(const Sparse& x) {
-  const double t = std::tan(x.a);
-  return scaled(x, t, 1.0 + t * t);
-}
-inline Sparse acos(const Sparse& x) { return scaled(x, std::acos(x.a), -1.0 / std::sqrt(1.0 - x.a * x.a)); }
-inline Sparse asin(const Sparse& x) { return scaled(x, std::asin(x.a), 1.0 / std::sqrt(1.0 - x.a * x.a)); }
-inline Sparse atan(const Sparse& x) { return scaled(x, std::atan(x.a), 1.0 / (1.0 + x.a * x.a)); }
-inline Sparse erf(const Sparse& x) {
-  return scaled(x, std::erf(x.a), 2.0 / std::sqrt(3.14159265358979323846) * std::exp(-x.a * x.a));
-}
-// As Jet: the slope is copysign(1, a), so −1 at −0.
-inline Sparse abs(const Sparse& x) { return std::signbit(x.a) ? -x : x; }
-inline Sparse fabs(const Sparse& x) { return abs(x); }
-inline Sparse floor(const Sparse& x) { return Sparse(std::floor(x.a)); }
-inline Sparse ceil(const Sparse& x) { return Sparse(std::ceil(x.a)); }
-inline Sparse atan2(const Sparse& y, const Sparse& x) {
-  // d atan2(y, x) = (x dy − y dx) / (x² + y²)
-  const double r2 = x.a * x.a + y.a * y.a;
-  return Sparse(std::atan2(y.a, x.a), combine(x.a / r2, y.v, -y.a / r2, x.v));
-}
-inline Sparse hypot(const Sparse& x, const Sparse& y) {
-  const double h = std::hypot(x.a, y.a);
-  return Sparse(h, combine(x.a / h, x.v, y.a / h, y.v));
-}
-inline Sparse pow(const Sparse& x, double p) {
-  return scaled(x, std::pow(x.a, p), p * std::pow(x.a, p - 1.0));
-}
-inline Sparse pow(double b, const Sparse& x) {
-  const double v = std::pow(b, x.a);
-  if (b == 0 && x.a > 0) return Sparse(0.0);  // as Jet: 0^x is 0, and flat, for x > 0
-  return scaled(x, v, std::log(b) * v);
-}
-inline Sparse pow(const Sparse& x, const Sparse& p) {
-  const double v = std::pow(x.a, p.a);
-  if (x.a == 0 && p.a >= 1)  // as Jet: the exponent's term (its log 0) drops out
-    return scaled(x, v, p.a * std::pow(x.a, p.a - 1.0));
-  return Sparse(v, combine(p.a * std::pow(x.a, p.a - 1.0), x.v, std::log(x.a) * v, p.v));
-}
-// As Jet: a NaN second argument gives the first; a tie gives the second.
-inline Sparse fmin(const Sparse& x, const Sparse& y) { return (std::isnan(y.a) || x.a < y.a) ? x : y; }
-inline Sparse fmax(const Sparse& x, const Sparse& y) { return (std::isnan(y.a) || x.a > y.a) ? x : y; }
-inline bool isfinite(const Sparse& x) { return std::isfinite(x.a); }
-inline bool isnan(const Sparse& x) { return std::isnan(x.a); }
+// The elementary functions: core/adjoint_functions.h.
 
 }  // namespace vg
