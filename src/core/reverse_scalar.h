@@ -1,15 +1,15 @@
 #pragma once
-// Reverse: a scalar that records each sample's arithmetic on a per-thread tape, for reparam's adjoint pass
-// (docs/design.md § Adjoint gradients). Sparse carries every partial of every intermediate value forward: in
-// reparam a rotation built from auxiliary hits on several triangles carries the partials of all their
-// displacement controls into every later product, and its lists' merges and allocations were 72 % of a step.
-// A Reverse value is its number and the id of the tape node that made it; an operation records its operands'
-// ids and its two local slopes (the same slopes Sparse's operations use, so the chain rule is the same, only
-// summed in the other order). At the end of a sample one backward sweep seeded with the pixel's adjoint gives
-// ⟨A, ∂c/∂x⟩ for every value x the sample read from the scene state; those values ("leaves") keep their
-// Sparse partials with respect to the request's parameters, and the sweep's leaf adjoints are chained through
-// them (reverse_sweep.cpp). The cost of a sample is then a constant per operation instead of a merge of
-// lists.
+// Reverse: a scalar that records each sample's arithmetic on a per-thread tape, for the adjoint pass of
+// naive, reparam and edge's interior term (docs/design.md § Adjoint gradients). Sparse carries every partial
+// of every intermediate value forward: in reparam a rotation built from auxiliary hits on several triangles
+// carries the partials of all their displacement controls into every later product, and its lists' merges and
+// allocations were 72 % of a step. A Reverse value is its number and the id of the tape node that made it; an
+// operation records its operands' ids and its two local slopes (the same slopes Sparse's operations use, so
+// the chain rule is the same, only summed in the other order). At the end of a sample one backward sweep
+// seeded with the pixel's adjoint gives ⟨A, ∂c/∂x⟩ for every value x the sample read from the scene state;
+// those values ("leaves") keep their Sparse partials with respect to the request's parameters, and the
+// sweep's leaf adjoints are chained through them (render/adjoint_reverse.cpp). The cost of a sample is then a
+// constant per operation instead of a merge of lists.
 //
 // Values computed outside any sample (the scene state, what a tracer precomputes from it) are leaves
 // themselves: their partials are computed with Sparse's arithmetic and kept in the ReverseLeaves being built
