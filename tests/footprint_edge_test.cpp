@@ -113,3 +113,58 @@ TEST(FootprintEdge, ALargeCircleIsStraightEnough) {
 }
 
 }  // namespace vg
+
+namespace vg {
+namespace {
+
+// The silhouette point the probes bracket for the picture, with the depths of depth_of.
+std::optional<Vec2d> silhouette_of(const Picture& picture) {
+  auto seen = [&](double x, double y) {
+    const int id = picture(x, y);
+    return FootprintHit{id, id < 0 ? 0.0 : depth_of(id)};
+  };
+  std::vector<FootprintHit> probes(kSide * kSide);
+  for (int j = 0; j < kSide; ++j)
+    for (int i = 0; i < kSide; ++i)
+      probes[j * kSide + i] =
+          seen(footprint_probe_offset(i, kSide, kReach), footprint_probe_offset(j, kSide, kReach));
+  return footprint_silhouette(probes.data(), kSide, kReach, seen);
+}
+
+}  // namespace
+
+// The pixel integral's rotation follows the occluder's point at the silhouette (pixel_integral.h): the point
+// must lie on the nearer object's side, within the bisection's 2^−6 of a probe spacing of the outline, on the
+// part of the outline nearest the footprint's centre; and there is none without a depth step.
+TEST(FootprintEdge, SilhouettePointIsOnTheOccludersSideOfTheOutlineNearestTheCentre) {
+  const double spacing = 2 * kReach / (kSide - 1), bracket = spacing / 64;
+  // A disc of object 0 (the nearest) over object 2, over nothing, and a far object 3 beside a near plane 0.
+  const Vec2d c{1.3, 0.2};
+  const double r = 1.0;
+  auto in_disc = [&](double x, double y) { return std::hypot(x - c.x, y - c.y) < r; };
+  for (const int behind : {2, -1}) {
+    SCOPED_TRACE(behind);
+    const std::optional<Vec2d> p =
+        silhouette_of([&](double x, double y) { return in_disc(x, y) ? 0 : behind; });
+    ASSERT_TRUE(p);
+    const double from_centre = std::hypot(p->x - c.x, p->y - c.y);
+    EXPECT_LT(from_centre, r);
+    EXPECT_GT(from_centre, r - bracket - 1e-12);
+    // The outline's nearest point to (0, 0) is |c| − r = 0.32 from it; the bracket comes from the probe pair
+    // nearest the centre, which lies within a probe spacing of it.
+    EXPECT_LT(std::hypot(p->x, p->y), std::hypot(c.x, c.y) - r + spacing);
+  }
+  const std::optional<Vec2d> p = silhouette_of([](double x, double) { return x > 0.2 ? 0 : 3; });
+  ASSERT_TRUE(p);
+  EXPECT_GT(p->x, 0.2);
+  EXPECT_LT(p->x, 0.2 + bracket + 1e-12);
+
+  EXPECT_FALSE(silhouette_of([](double, double) { return 1; }));  // one object: no outline
+  // Three objects (the disc over a half-plane of 2 and nothing): two outlines that may move differently.
+  EXPECT_FALSE(silhouette_of([&](double x, double y) { return in_disc(x, y) ? 0 : y > 0 ? 2 : -1; }));
+  touching = {0, 3};  // two surfaces meeting at the line: no depth step, no silhouette
+  EXPECT_FALSE(silhouette_of([](double x, double) { return x > 0.2 ? 0 : 3; }));
+  touching.clear();
+}
+
+}  // namespace vg

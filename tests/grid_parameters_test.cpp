@@ -3,6 +3,7 @@
 // a 16×16 displacement map on the sphere that shadows it).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -124,20 +125,21 @@ TEST(GridParameters, TexelGradientsEqualFiniteDifferences) {
 // to measure: against the sky it moves the silhouette, over the floor also the shadow's outline. Naive misses
 // both (measured projections on fd: 0.004 against the sky, 0.19 over the floor, where the sphere's shading
 // changes too), edge and hybrid (its primary edges) match fd on the silhouette (1.005, 0.991), edge on the
-// shadow (0.938). Reparam's are printed, not asserted (0.62 and 0.68 here; 0.07 for a control of the 16 × 16
-// map: it follows the point its rays hit, not the silhouette point, results/README.md § Reparam on local
-// deformations).
-Scene coarse_map(bool sky) {
+// shadow (0.938). Reparam's are printed, not asserted (0.62 and 0.68 here before its camera rays followed
+// the silhouette point; the shadow is the emitter integral's, which follows the occluders its light samples
+// hit).
+Scene many_params_with(std::array<int, 2> controls, int size, bool sky) {
   nlohmann::json j = nlohmann::json::parse(read_text_file(test::scene_path("many_params.json")));
-  j["objects"]["object"]["shape"]["displace"]["controls"] = {4, 3};
+  j["objects"]["object"]["shape"]["displace"]["controls"] = controls;
   if (sky) {
     j["objects"].erase("floor");
     j["objects"].erase("light");
     j["emitters"] = {{"sky", {{"type", "constant"}, {"radiance", 1.0}}}};
   }
-  j["camera"]["size"] = {24, 24};
+  j["camera"]["size"] = {size, size};
   return load_scene_from_text(j.dump(), test::scene_path("many_params.json"));
 }
+Scene coarse_map(bool sky) { return many_params_with({4, 3}, 24, sky); }
 
 TEST(GridParameters, DisplacementGradientsMatchFdWhereNaiveFails) {
   struct Case {
@@ -159,6 +161,26 @@ TEST(GridParameters, DisplacementGradientsMatchFdWhereNaiveFails) {
     EXPECT_LT(std::abs(proj("naive")), c.naive_at_most);
     for (const char* estimator : c.recovering) EXPECT_NEAR(proj(estimator), 1.0, 0.15) << estimator;
     proj("reparam");
+  }
+}
+
+// A local deformation's silhouette (results/README.md § Reparam on local deformations): two controls of the
+// 16 × 16 map on the limb, at 128×128 (each moves about 12 pixels of outline), against the sky. The camera
+// rays' rotation follows the occluder's point at the silhouette the pixel's probes bracket
+// (footprint_silhouette). Following the point that a camera ray or probe hit, up to a pixel or two inside the
+// outline where the bump moves the surface less, reparam recovered 0.29 and 0.27 of fd's projection here;
+// now 0.86–0.98 (4 seeds). Naive's gradient has none of it.
+TEST(GridParameters, ReparamFollowsALocalDeformationsSilhouette) {
+  const Scene scene = many_params_with({16, 16}, 128, true);
+  for (const char* control : {"object.displace.8.7", "object.displace.0.7"}) {
+    SCOPED_TRACE(control);
+    const Parameter p = find_parameter(scene, control);
+    const Image ref = test::fd_reference_image(scene, p, 2048, 0.02);
+    const double reparam = projection(test::estimate(scene, "reparam", &p, 128, 1).gradient(), ref);
+    const double naive = projection(test::estimate(scene, "naive", &p, 32, 1).gradient(), ref);
+    std::printf("[ measured ] %s: reparam proj %.3f, naive %.3f\n", control, reparam, naive);
+    EXPECT_NEAR(reparam, 1.0, 0.15);
+    EXPECT_LT(std::abs(naive), 0.1);
   }
 }
 

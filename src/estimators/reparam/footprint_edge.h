@@ -53,6 +53,48 @@ inline double footprint_probe_offset(int k, int n, double reach) {
   return (double(k) / (n - 1) * 2 - 1) * reach;
 }
 
+/// Whether the n × n probes saw at most two objects (nothing counting as one).
+inline bool at_most_two_objects(const FootprintHit* probes, int n) {
+  for (int k = 1, other = probes[0].id; k < n * n; ++k) {
+    if (probes[k].id == probes[0].id) continue;
+    if (other != probes[0].id && probes[k].id != other) return false;
+    other = probes[k].id;
+  }
+  return true;
+}
+
+/// Where the segment between two offsets that saw different objects crosses from one to the other: its two
+/// ends after bisection, lo on the side of the first object and hi on the other's, and what each saw.
+struct FootprintBracket {
+  Vec2d lo, hi;
+  FootprintHit at_lo, at_hi;
+  /// Whether the two sides are a silhouette over what lies behind it (or over nothing), not two surfaces
+  /// meeting (the depth continuous across the edge, within `contact` of the larger distance).
+  bool depth_step(double contact) const {
+    return at_lo.id < 0 || at_hi.id < 0 ||
+           std::abs(at_lo.distance - at_hi.distance) >= contact * std::max(at_lo.distance, at_hi.distance);
+  }
+};
+
+/// Bisects the segment from lo (which saw at_lo) to hi (which saw at_hi, another object) `steps` times with
+/// hit_at; none where a ray between them saw a third object.
+template <class HitAt>
+std::optional<FootprintBracket> bisect_crossing(Vec2d lo, FootprintHit at_lo, Vec2d hi, FootprintHit at_hi,
+                                                const HitAt& hit_at, int steps) {
+  const int id0 = at_lo.id, id1 = at_hi.id;
+  for (int s = 0; s < steps; ++s) {
+    const Vec2d mid{0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y)};
+    const FootprintHit h = hit_at(mid.x, mid.y);
+    if (h.id == id0)
+      lo = mid, at_lo = h;
+    else if (h.id == id1)
+      hi = mid, at_hi = h;
+    else
+      return std::nullopt;
+  }
+  return FootprintBracket{lo, hi, at_lo, at_hi};
+}
+
 /// The one straight edge between the probes' objects, or none.
 /// probes[j · n + i] is what the probe at offset (o_i, o_j) saw, o_k = footprint_probe_offset(k, n, reach);
 /// hit_at(dx, dy) traces one more camera ray through the offset and returns what it saw. An edge where
@@ -66,37 +108,20 @@ std::optional<FootprintEdge> footprint_edge(const FootprintHit* probes, int n, d
   auto offset = [&](int k) { return footprint_probe_offset(k, n, reach); };
   auto id = [&](int i, int j) { return probes[j * n + i].id; };
   // Two objects at most: a and b.
+  if (!at_most_two_objects(probes, n)) return std::nullopt;
   const int a = probes[0].id;
   int b = a;
-  for (int k = 0; k < n * n; ++k) {
-    if (probes[k].id == a) continue;
-    if (b != a && probes[k].id != b) return std::nullopt;
-    b = probes[k].id;
-  }
+  for (int k = 0; k < n * n && b == a; ++k) b = probes[k].id;
   if (b == a) return std::nullopt;  // one object over the whole footprint: no edge
 
   std::vector<Vec2d> crossings;
   auto cross = [&](int i0, int j0, int i1, int j1) -> bool {
-    const int id0 = id(i0, j0), id1 = id(i1, j1);
-    if (id0 == id1) return true;
-    Vec2d lo{offset(i0), offset(j0)}, hi{offset(i1), offset(j1)};
-    FootprintHit at_lo = probes[j0 * n + i0], at_hi = probes[j1 * n + i1];  // what lo and hi saw
-    for (int s = 0; s < settings.bisection_steps; ++s) {
-      const Vec2d mid{0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y)};
-      const FootprintHit h = hit_at(mid.x, mid.y);
-      if (h.id == id0)
-        lo = mid, at_lo = h;
-      else if (h.id == id1)
-        hi = mid, at_hi = h;
-      else
-        return false;  // a third object between two probes
-    }
-    // Both sides hit: a depth step, or two surfaces meeting?
-    if (id0 >= 0 && id1 >= 0 &&
-        std::abs(at_lo.distance - at_hi.distance) <
-            settings.contact * std::max(at_lo.distance, at_hi.distance))
-      return false;
-    crossings.push_back({0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y)});
+    if (id(i0, j0) == id(i1, j1)) return true;
+    const std::optional<FootprintBracket> b =
+        bisect_crossing({offset(i0), offset(j0)}, probes[j0 * n + i0], {offset(i1), offset(j1)},
+                        probes[j1 * n + i1], hit_at, settings.bisection_steps);
+    if (!b || !b->depth_step(settings.contact)) return false;
+    crossings.push_back({0.5 * (b->lo.x + b->hi.x), 0.5 * (b->lo.y + b->hi.y)});
     return true;
   };
   for (int j = 0; j < n; ++j)
@@ -147,6 +172,52 @@ std::optional<FootprintEdge> footprint_edge(const FootprintHit* probes, int n, d
       if ((d > 0 ? 1 : -1) * (id == a ? 1 : -1) != side_a) return std::nullopt;
     }
   return FootprintEdge{normal, mean};
+}
+
+/// The occluding side of the footprint's silhouette nearest its centre, as a pixel offset: of the pairs of
+/// neighbouring probes that saw different objects, nearest (0, 0) first, the first whose bisection shows a
+/// depth step; the end of its bracket (within 2^−bisection_steps of a probe spacing of the edge) on the side
+/// that saw the nearer object, or the only one that saw any. None where no pair qualifies, and where the
+/// probes saw three objects or more (counting nothing as one): two outlines in one footprint (a still
+/// occluder's over a moving plate's border) move differently, and following either one's point drags the
+/// other (the plate's border sliding along itself got noise up to 0.050 of the peak, against 0.03).
+///
+/// Why (results/README.md § Reparam on local deformations): the camera rays' rotation follows one point of
+/// the occluder, and a camera ray d pixels inside a curved outline r pixels across meets the surface about
+/// √(2d/r) radians from the limb, where a local deformation (one control of a displacement map) moves the
+/// surface less than it moves the outline. The point this bracket gives lies at the outline.
+template <class HitAt>
+std::optional<Vec2d> footprint_silhouette(const FootprintHit* probes, int n, double reach,
+                                          const HitAt& hit_at, const FootprintEdgeSettings& settings = {}) {
+  struct Pair {
+    int k0, k1;
+    double distance2;  ///< of the pair's midpoint from the centre
+  };
+  if (!at_most_two_objects(probes, n)) return std::nullopt;
+  auto offset = [&](int k) { return footprint_probe_offset(k, n, reach); };
+  std::vector<Pair> pairs;
+  auto consider = [&](int i0, int j0, int i1, int j1) {
+    const int k0 = j0 * n + i0, k1 = j1 * n + i1;
+    if (probes[k0].id == probes[k1].id) return;
+    const double x = 0.5 * (offset(i0) + offset(i1)), y = 0.5 * (offset(j0) + offset(j1));
+    pairs.push_back({k0, k1, x * x + y * y});
+  };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      if (i + 1 < n) consider(i, j, i + 1, j);
+      if (j + 1 < n) consider(i, j, i, j + 1);
+    }
+  std::stable_sort(pairs.begin(), pairs.end(),
+                   [](const Pair& a, const Pair& b) { return a.distance2 < b.distance2; });
+  for (const Pair& pair : pairs) {
+    const Vec2d at0{offset(pair.k0 % n), offset(pair.k0 / n)}, at1{offset(pair.k1 % n), offset(pair.k1 / n)};
+    const std::optional<FootprintBracket> b =
+        bisect_crossing(at0, probes[pair.k0], at1, probes[pair.k1], hit_at, settings.bisection_steps);
+    if (!b || !b->depth_step(settings.contact)) continue;
+    const bool lo_occludes = b->at_hi.id < 0 || (b->at_lo.id >= 0 && b->at_lo.distance < b->at_hi.distance);
+    return lo_occludes ? b->lo : b->hi;
+  }
+  return std::nullopt;
 }
 
 }  // namespace vg

@@ -31,7 +31,8 @@ enum class OccluderCase {
   kFirstMasksSecond,
   kSecondMasksFirst,
   kParallel,
-  kPlaneIntersection
+  kPlaneIntersection,
+  kSilhouette  ///< the pixel integral's point at the silhouette its probes found (footprint_silhouette)
 };
 
 template <class T>

@@ -72,7 +72,8 @@ class PixelIntegral {
       finders.insert(finders.end(), probes_u.begin(), probes_u.end());
       Vec3<U> d;
       U w;
-      rotate_camera_ray<U>(in_scalar<U>(origin), dir0, view(finders), probes.edge_tangent, px, py, d, w);
+      rotate_camera_ray<U>(in_scalar<U>(origin), dir0, view(finders), probes.template silhouette_in<U>(),
+                           probes.edge_tangent, px, py, d, w);
       s.dir = Vec3<T>(d), s.W = T(w);
     });
   }
@@ -87,18 +88,22 @@ class PixelIntegral {
     return ctx_.filter.eval_normalized(fx - U(px + 0.5), fy - U(py + 0.5)) / (c * c * c);
   }
 
-  // The camera ray dir0 rotated to follow the occluder that `finders` (the other camera rays and the
-  // pixel's probes) found, and its weight: Eq. 15 with the filter as kernel, W = density(Rω, θ) /
-  // density(ω, θ₀).
+  // The camera ray dir0 rotated to follow the occluder, and its weight: Eq. 15 with the filter as kernel,
+  // W = density(Rω, θ) / density(ω, θ₀). The occluder's point is the one at the silhouette the probes
+  // found, else the one that `finders` (the other camera rays and the pixel's probes) chose (App. C).
   template <class U>
   void rotate_camera_ray(const Vec3<U>& origin, const Vec3d& dir0, std::span<const AuxHit<U>> finders,
-                         const std::optional<Vec3d>& edge_tangent, int px, int py, Vec3<U>& dir, U& W) const {
+                         const std::optional<AuxHit<U>>& silhouette, const std::optional<Vec3d>& edge_tangent,
+                         int px, int py, Vec3<U>& dir, U& W) const {
     // A pixel whose rays and probes all met one plane of one object holds no edge of it: nothing to follow.
     // Where the probes found one straight edge, only the occluder's motion across it is followed.
     if (on_one_plane(finders)) {
       dir = Vec3<U>(dir0);
     } else {
-      dir = follow(origin, choose_occluder(origin, finders), edge_tangent).apply(Vec3<U>(dir0));
+      const OccluderChoice<U> occluder = silhouette
+                                             ? OccluderChoice<U>{OccluderCase::kSilhouette, silhouette->p}
+                                             : choose_occluder(origin, finders);
+      dir = follow(origin, occluder, edge_tangent).apply(Vec3<U>(dir0));
     }
     const U density0 = pixel_density(Vec3<U>(dir0), px, py);
     W = value(density0) > 0 ? pixel_density(dir, px, py) / detach(density0) : U(1.0);
@@ -125,12 +130,23 @@ class PixelIntegral {
     /// The direction of the one straight edge the probes found (footprint_edge.h), as a direction at the
     /// camera through the pixel's centre; none where they found no single edge.
     std::optional<Vec3d> edge_tangent;
+    /// The occluder's point at the silhouette nearest the pixel's centre (footprint_silhouette), and its
+    /// value; none where the probes found no silhouette.
+    std::optional<AuxHit<T>> silhouette;
+    std::optional<AuxHit<double>> silhouette0;
     template <class U>
     const Scratch<AuxHit<U>>& in() const {
       if constexpr (std::is_same_v<U, T>)
         return aux;
       else
         return aux0;
+    }
+    template <class U>
+    const std::optional<AuxHit<U>>& silhouette_in() const {
+      if constexpr (std::is_same_v<U, T>)
+        return silhouette;
+      else
+        return silhouette0;
     }
   };
   const PixelProbes& probes_of(int px, int py, uint64_t& rays) const {
@@ -155,24 +171,53 @@ class PixelIntegral {
       }
     ctx_.trace_aux_rays(batch, cache.aux, cache.hits, rays);
     cache.aux0 = values_of(view(cache.aux));
-    cache.edge_tangent = edge_tangent_of(px, py, cache, reach, rays);
+    FootprintHit seen_by_probe[kProbesPerSide * kProbesPerSide];
+    for (int k = 0; k < m; ++k) seen_by_probe[k] = footprint_hit(cache.hits[k]);
+    cache.edge_tangent = edge_tangent_of(px, py, cache, seen_by_probe, reach, rays);
+    cache.silhouette = silhouette_of(px, py, seen_by_probe, reach, rays);
+    cache.silhouette0.reset();
+    if (const auto& h = cache.silhouette)
+      cache.silhouette0 = AuxHit<double>{h->hit, h->object, value(h->p), value(h->n)};
     if constexpr (is_reverse_v<T>)
       if (ReverseTape* tape = recording_tape()) tape->share_so_far();
     return cache;
   }
 
-  // The footprint's one straight edge from the probes' hits, refined by bisection rays: its direction in 3D.
-  std::optional<Vec3d> edge_tangent_of(int px, int py, const PixelProbes& probes, double reach,
-                                       uint64_t& rays) const {
-    auto seen = [](const RayHit& h) { return h.hit() ? FootprintHit{h.mesh, h.t} : FootprintHit{}; };
-    FootprintHit seen_by_probe[kProbesPerSide * kProbesPerSide];
-    for (int k = 0; k < kProbesPerSide * kProbesPerSide; ++k) seen_by_probe[k] = seen(probes.hits[k]);
-    const Vec3d origin = value(ctx_.state.camera.origin);
-    auto hit_at = [&](double dx, double dy) {
+  static FootprintHit footprint_hit(const RayHit& h) {
+    return h.hit() ? FootprintHit{h.mesh, h.t} : FootprintHit{};
+  }
+
+  // What a camera ray through offset (dx, dy) of pixel (px, py) sees, for the footprint's bisections.
+  auto footprint_rays(int px, int py, uint64_t& rays) const {
+    return [this, px, py, &rays](double dx, double dy) {
       ++rays;
-      return seen(ctx_.accel.intersect(origin, camera_direction_at(px, py, dx, dy)));
+      return footprint_hit(
+          ctx_.accel.intersect(value(ctx_.state.camera.origin), camera_direction_at(px, py, dx, dy)));
     };
-    const std::optional<FootprintEdge> edge = footprint_edge(seen_by_probe, kProbesPerSide, reach, hit_at);
+  }
+
+  // The occluder's point at the footprint's silhouette nearest the centre, attached to its surface (an
+  // auxiliary hit in T).
+  std::optional<AuxHit<T>> silhouette_of(int px, int py, const FootprintHit* seen_by_probe, double reach,
+                                         uint64_t& rays) const {
+    const std::optional<Vec2d> at =
+        footprint_silhouette(seen_by_probe, kProbesPerSide, reach, footprint_rays(px, py, rays));
+    if (!at) return std::nullopt;
+    Scratch<AuxRay> batch{
+        {Ray{value(ctx_.state.camera.origin), camera_direction_at(px, py, at->x, at->y)}, 0}};
+    Scratch<AuxHit<T>> aux(1);
+    Scratch<RayHit> hits(1);
+    ctx_.trace_aux_rays(batch, aux, hits, rays);
+    if (!aux[0].hit) return std::nullopt;
+    return aux[0];
+  }
+
+  // The footprint's one straight edge from the probes' hits, refined by bisection rays: its direction in 3D.
+  std::optional<Vec3d> edge_tangent_of(int px, int py, const PixelProbes& probes,
+                                       const FootprintHit* seen_by_probe, double reach,
+                                       uint64_t& rays) const {
+    const std::optional<FootprintEdge> edge =
+        footprint_edge(seen_by_probe, kProbesPerSide, reach, footprint_rays(px, py, rays));
     if (!edge) return std::nullopt;
     // Each side on one plane of one object (or seeing nothing): a crease of the occluder (a cube's two
     // faces, shaded differently) is a discontinuity that moves with it along the edge too.
