@@ -14,6 +14,28 @@ namespace vg {
 template <class S>
 concept AdjointScalar = std::is_same_v<S, Sparse> || std::is_same_v<S, Reverse>;
 
+// Comparisons look at values only, as Jet's do: a branch is taken at θ₀.
+#define VG_ADJOINT_COMPARE(op)               \
+  template <AdjointScalar S>                 \
+  bool operator op(const S& x, const S& y) { \
+    return x.a op y.a;                       \
+  }                                          \
+  template <AdjointScalar S>                 \
+  bool operator op(const S& x, double s) {   \
+    return x.a op s;                         \
+  }                                          \
+  template <AdjointScalar S>                 \
+  bool operator op(double s, const S& y) {   \
+    return s op y.a;                         \
+  }
+VG_ADJOINT_COMPARE(<)
+VG_ADJOINT_COMPARE(>)
+VG_ADJOINT_COMPARE(<=)
+VG_ADJOINT_COMPARE(>=)
+VG_ADJOINT_COMPARE(==)
+VG_ADJOINT_COMPARE(!=)
+#undef VG_ADJOINT_COMPARE
+
 inline Sparse with_slope(const Sparse& x, double value, double slope) { return scaled(x, value, slope); }
 inline Sparse with_slopes(const Sparse& x, const Sparse& y, double value, double wx, double wy) {
   return Sparse(value, combine(wx, x.v, wy, y.v));

@@ -109,10 +109,11 @@ class Reverse {
     p.push_back({uint32_t(k), 1.0});
     id = leaf_id(building().add(std::move(p)));
   }
-  /// A Sparse value made a leaf of the table being built.
-  static Reverse from_sparse(const Sparse& x) {
+  /// A Sparse value made a leaf of the table being built (its partials copied, or moved from an rvalue).
+  static Reverse from_sparse(const Sparse& x) { return from_sparse(Sparse(x)); }
+  static Reverse from_sparse(Sparse&& x) {
     Reverse r(x.a);
-    if (!x.v.empty()) r.id = leaf_id(building().add(Sparse::Partials(x.v)));
+    if (!x.v.empty()) r.id = leaf_id(building().add(std::move(x.v)));
     return r;
   }
   static Reverse with_id(double value, int32_t id) {
@@ -206,19 +207,6 @@ inline Reverse& Reverse::operator*=(const Reverse& o) { return *this = *this * o
 inline Reverse& Reverse::operator/=(const Reverse& o) { return *this = *this / o; }
 inline Reverse& Reverse::operator*=(double s) { return *this = *this * s; }
 
-// Comparisons look at values only (as Jet's).
-#define VG_REVERSE_COMPARE(op)                                                       \
-  inline bool operator op(const Reverse& x, const Reverse& y) { return x.a op y.a; } \
-  inline bool operator op(const Reverse& x, double s) { return x.a op s; }           \
-  inline bool operator op(double s, const Reverse& y) { return s op y.a; }
-VG_REVERSE_COMPARE(<)
-VG_REVERSE_COMPARE(>)
-VG_REVERSE_COMPARE(<=)
-VG_REVERSE_COMPARE(>=)
-VG_REVERSE_COMPARE(==)
-VG_REVERSE_COMPARE(!=)
-#undef VG_REVERSE_COMPARE
-
-// The elementary functions: core/adjoint_functions.h.
+// Comparisons (of values) and the elementary functions: core/adjoint_functions.h.
 
 }  // namespace vg

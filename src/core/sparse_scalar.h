@@ -339,19 +339,6 @@ inline Sparse operator/(double s, const Sparse& y) {
   return scaled(y, q, -q * inv);
 }
 
-// Comparisons look at values only (as Jet's).
-#define VG_SPARSE_COMPARE(op)                                                      \
-  inline bool operator op(const Sparse& x, const Sparse& y) { return x.a op y.a; } \
-  inline bool operator op(const Sparse& x, double s) { return x.a op s; }          \
-  inline bool operator op(double s, const Sparse& y) { return s op y.a; }
-VG_SPARSE_COMPARE(<)
-VG_SPARSE_COMPARE(>)
-VG_SPARSE_COMPARE(<=)
-VG_SPARSE_COMPARE(>=)
-VG_SPARSE_COMPARE(==)
-VG_SPARSE_COMPARE(!=)
-#undef VG_SPARSE_COMPARE
-
-// The elementary functions: core/adjoint_functions.h.
+// Comparisons (of values) and the elementary functions: core/adjoint_functions.h.
 
 }  // namespace vg

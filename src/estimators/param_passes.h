@@ -67,10 +67,15 @@ void for_each_seeded_pass(const Scene& scene, std::span<const Parameter> params,
   });
 }
 
-/// The adjoint-pass state in Reverse: each value of `state` a leaf of `leaves` holding its partials.
+/// The adjoint-pass state in Reverse: each value of `state` a leaf of `leaves` holding its partials (copied;
+/// from an rvalue state, moved, so that the two do not hold them at once).
 inline SceneState<Reverse> reverse_state_of(const SceneState<Sparse>& state, ReverseLeaves& leaves) {
   const ReverseLeafScope building(leaves);
   return convert_state<Reverse>(state, [](const Sparse& x) { return Reverse::from_sparse(x); });
+}
+inline SceneState<Reverse> reverse_state_of(SceneState<Sparse>&& state, ReverseLeaves& leaves) {
+  const ReverseLeafScope building(leaves);
+  return convert_state<Reverse>(state, [](Sparse& x) { return Reverse::from_sparse(std::move(x)); });
 }
 
 /// The adjoint request's one pass (docs/design.md § Adjoint gradients): f(state, target, tiles) with the θ₀

@@ -121,21 +121,22 @@ SceneState<T> lift(const Scene& scene) {
 }
 
 /// s with every scalar mapped by f (T → U): the camera's orientation, fields of view and texture sizes kept.
-template <class U, class T, class F>
-SceneState<U> convert_state(const SceneState<T>& s, const F& f) {
+/// Given s as an rvalue, f is handed each scalar as a non-const reference and may move from it.
+template <class U, class State, class F>
+SceneState<U> convert_state(State&& s, const F& f) {
   SceneState<U> v;
-  auto vec3 = [&](const Vec3<T>& a) { return Vec3<U>(f(a.x), f(a.y), f(a.z)); };
-  auto vec = [&](const std::vector<Vec3<T>>& a) {
+  auto vec3 = [&](auto& a) { return Vec3<U>(f(a.x), f(a.y), f(a.z)); };
+  auto vec = [&](auto& a) {
     std::vector<Vec3<U>> out(a.size());
     for (size_t i = 0; i < a.size(); ++i) out[i] = vec3(a[i]);
     return out;
   };
-  for (const auto& m : s.positions) v.positions.push_back(vec(m));
-  for (const auto& m : s.normals) v.normals.push_back(vec(m));
-  for (const MaterialState<T>& m : s.materials)
+  for (auto& m : s.positions) v.positions.push_back(vec(m));
+  for (auto& m : s.normals) v.normals.push_back(vec(m));
+  for (auto& m : s.materials)
     v.materials.push_back({vec3(m.albedo), vec3(m.specular), f(m.roughness), f(m.ior), m.distribution,
                            vec(m.texels), m.texture_nx, m.texture_ny});
-  for (const EmitterState<T>& e : s.emitters) v.emitters.push_back({vec3(e.radiance), vec3(e.position)});
+  for (auto& e : s.emitters) v.emitters.push_back({vec3(e.radiance), vec3(e.position)});
   v.camera.origin = vec3(s.camera.origin);
   v.camera.forward = s.camera.forward, v.camera.right = s.camera.right, v.camera.up = s.camera.up;
   v.camera.tan_half_fov_x = s.camera.tan_half_fov_x, v.camera.tan_half_fov_y = s.camera.tan_half_fov_y;

@@ -31,6 +31,9 @@ struct FootprintEdgeSettings {
   double tolerance = 0.03;  ///< largest distance of a crossing from the fitted line, pixels
   int check_side = 9;       ///< the grid of rays that must agree with the line: check_side² over the support
   double contact = 1e-2;    ///< relative depth step below which two surfaces meet at the edge (no silhouette)
+  /// footprint_silhouette: largest relative spread of the distances at which the probes saw the occluder
+  /// (a smooth object's limb over a 3-pixel footprint: 2 % at 64×64, 4–5 % at 32×32)
+  double one_surface = 0.1;
 };
 
 /// What one camera ray through the footprint saw: the object (−1: nothing) and how far.
@@ -180,7 +183,10 @@ std::optional<FootprintEdge> footprint_edge(const FootprintHit* probes, int n, d
 /// that saw the nearer object, or the only one that saw any. None where no pair qualifies, and where the
 /// probes saw three objects or more (counting nothing as one): two outlines in one footprint (a still
 /// occluder's over a moving plate's border) move differently, and following either one's point drags the
-/// other (the plate's border sliding along itself got noise up to 0.050 of the peak, against 0.03).
+/// other (the plate's border sliding along itself got noise up to 0.050 of the peak, against 0.03). None
+/// either where the probes saw the occluder's object at distances more than `one_surface` apart: many small
+/// pieces of one mesh at different depths (a tree's leaves) have outlines that turn at different rates, and
+/// following the one at the bracket made fig10_tree's gradient noisier than App. C's choice does.
 ///
 /// Why (results/README.md § Reparam on local deformations): the camera rays' rotation follows one point of
 /// the occluder, and a camera ray d pixels inside a curved outline r pixels across meets the surface about
@@ -215,6 +221,11 @@ std::optional<Vec2d> footprint_silhouette(const FootprintHit* probes, int n, dou
         bisect_crossing(at0, probes[pair.k0], at1, probes[pair.k1], hit_at, settings.bisection_steps);
     if (!b || !b->depth_step(settings.contact)) continue;
     const bool lo_occludes = b->at_hi.id < 0 || (b->at_lo.id >= 0 && b->at_lo.distance < b->at_hi.distance);
+    const FootprintHit& occluder = lo_occludes ? b->at_lo : b->at_hi;
+    for (int k = 0; k < n * n; ++k)
+      if (probes[k].id == occluder.id &&
+          std::abs(probes[k].distance - occluder.distance) > settings.one_surface * occluder.distance)
+        return std::nullopt;
     return lo_occludes ? b->lo : b->hi;
   }
   return std::nullopt;
