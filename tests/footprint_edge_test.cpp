@@ -26,26 +26,41 @@ double depth_of(int id) {
   return 1.0 + id;
 }
 
-// The probes of a 4 × 4 grid over [−1, 1]² and the edge normal they give for the picture.
-std::optional<Vec2d> normal_of(const Picture& picture, int* rays = nullptr) {
-  auto seen = [&](double x, double y) {
-    const int id = picture(x, y);
-    return FootprintHit{id, depth_of(id)};
-  };
+// What a camera ray through (x, y) sees in the picture (nothing at distance 0).
+FootprintHit seen(const Picture& picture, double x, double y) {
+  const int id = picture(x, y);
+  return FootprintHit{id, depth_of(id)};
+}
+
+// The probes of a 4 × 4 grid over [−1, 1]² for the picture.
+std::vector<FootprintHit> probes_of(const Picture& picture) {
   std::vector<FootprintHit> probes(kSide * kSide);
   for (int j = 0; j < kSide; ++j)
     for (int i = 0; i < kSide; ++i)
       probes[j * kSide + i] =
-          seen(footprint_probe_offset(i, kSide, kReach), footprint_probe_offset(j, kSide, kReach));
+          seen(picture, footprint_probe_offset(i, kSide, kReach), footprint_probe_offset(j, kSide, kReach));
+  return probes;
+}
+
+// The edge normal the probes give for the picture.
+std::optional<Vec2d> normal_of(const Picture& picture, int* rays = nullptr) {
+  const std::vector<FootprintHit> probes = probes_of(picture);
   int traced = 0;
   auto hit_at = [&](double x, double y) {
     ++traced;
-    return seen(x, y);
+    return seen(picture, x, y);
   };
   const std::optional<FootprintEdge> e = footprint_edge(probes.data(), kSide, kReach, hit_at);
   if (rays) *rays = traced;
   if (!e) return std::nullopt;
   return e->normal;
+}
+
+// The silhouette point the probes bracket for the picture.
+std::optional<Vec2d> silhouette_of(const Picture& picture) {
+  const std::vector<FootprintHit> probes = probes_of(picture);
+  return footprint_silhouette(probes.data(), kSide, kReach,
+                              [&](double x, double y) { return seen(picture, x, y); });
 }
 
 // The angle between two unoriented directions, radians.
@@ -111,27 +126,6 @@ TEST(FootprintEdge, ALargeCircleIsStraightEnough) {
   ASSERT_TRUE(n);
   EXPECT_LT(angle(*n, Vec2d{1, 0}), 0.01);
 }
-
-}  // namespace vg
-
-namespace vg {
-namespace {
-
-// The silhouette point the probes bracket for the picture, with the depths of depth_of.
-std::optional<Vec2d> silhouette_of(const Picture& picture) {
-  auto seen = [&](double x, double y) {
-    const int id = picture(x, y);
-    return FootprintHit{id, id < 0 ? 0.0 : depth_of(id)};
-  };
-  std::vector<FootprintHit> probes(kSide * kSide);
-  for (int j = 0; j < kSide; ++j)
-    for (int i = 0; i < kSide; ++i)
-      probes[j * kSide + i] =
-          seen(footprint_probe_offset(i, kSide, kReach), footprint_probe_offset(j, kSide, kReach));
-  return footprint_silhouette(probes.data(), kSide, kReach, seen);
-}
-
-}  // namespace
 
 // The pixel integral's rotation follows the occluder's point at the silhouette (pixel_integral.h): the point
 // must lie on the nearer object's side, within the bisection's 2^−6 of a probe spacing of the outline, on the
