@@ -3,7 +3,9 @@
 // a 16×16 displacement map on the sphere that shadows it).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -202,9 +204,9 @@ TEST(GridParameters, DisplacementControlsInOnePassEqualTheirOwnPasses) {
   }
 }
 
-// Seeding grid controls visits each vertex once (seed_controls) instead of the mesh once per control: every
-// vertex's derivative along control k is its direction times the control's hat weight there, exactly, for the
-// displacement map (u wrapping) and a heightfield's grid, in Jet and in the adjoint's Sparse.
+// Seeding grid controls visits each vertex once (add_control_moves) instead of the mesh once per control:
+// every vertex's derivative along control k is its direction times the control's hat weight there, exactly,
+// for the displacement map (u wrapping) and a heightfield's grid, in Jet and in the adjoint's Sparse.
 TEST(GridParameters, SeededControlsMoveEachVertexByItsHatWeight) {
   const Scene sphere = test::small_scene("many_params.json", 8);
   const int m = sphere.find_mesh("object");
@@ -235,6 +237,38 @@ TEST(GridParameters, SeededControlsMoveEachVertexByItsHatWeight) {
       const double w = control_weight(tm.height_controls, heights[k].axis, tm.uvs[v]);
       for (int a = 0; a < 3; ++a) ASSERT_EQ(h.positions[t][v][a].v[k], tm.height_controls.up[a] * w);
     }
+}
+
+// apply_parameters (what optimize's scene_at uses at every iterate) moves a displacement map's controls in
+// one pass over the mesh and recomputes its normals once; the positions and normals are bit for bit those of
+// apply_parameter on each parameter in turn (shapes, then rotations, then translations), so that a fit's
+// iterates do not depend on how the scene was moved there. The controls are listed out of node order and
+// with a rotation and a translation before them, as a fit's parameter list may be.
+TEST(GridParameters, ApplyingParametersAtOnceEqualsApplyingThemOneByOne) {
+  const Scene scene = test::small_scene("many_params.json", 8);
+  std::vector<Parameter> ps = find_parameters(scene, "object.translate.x,object.rotate.z");
+  std::vector<Parameter> controls = find_parameters(scene, "object.displace.*");
+  std::reverse(controls.begin(), controls.end());
+  ps.insert(ps.end(), controls.begin(), controls.end());
+  std::vector<double> x(ps.size());
+  for (size_t i = 0; i < x.size(); ++i) x[i] = 0.05 * std::sin(1.7 * double(i) + 0.3);
+  SceneState<double> at_once = lift<double>(scene), one_by_one = lift<double>(scene);
+  apply_parameters(scene, ps, x, at_once);
+  for (size_t i = 2; i < ps.size(); ++i) apply_parameter(scene, ps[i], x[i], one_by_one);
+  apply_parameter(scene, ps[1], x[1], one_by_one);  // the rotation
+  apply_parameter(scene, ps[0], x[0], one_by_one);  // then the translation
+  const int m = scene.find_mesh("object");
+  ASSERT_EQ(at_once.positions[m].size(), one_by_one.positions[m].size());
+  double moved = 0;
+  for (size_t v = 0; v < at_once.positions[m].size(); ++v) {
+    for (int a = 0; a < 3; ++a) {
+      ASSERT_EQ(at_once.positions[m][v][a], one_by_one.positions[m][v][a]) << "vertex " << v;
+      ASSERT_EQ(at_once.normals[m][v][a], one_by_one.normals[m][v][a]) << "vertex " << v;
+    }
+    moved = std::max(moved, length(at_once.positions[m][v] - scene.meshes[m].positions[v]));
+  }
+  EXPECT_GT(moved, 0.01);  // the controls did move the mesh
+  EXPECT_THROW(apply_parameters(scene, ps, std::vector<double>(2), at_once), std::invalid_argument);
 }
 
 }  // namespace vg

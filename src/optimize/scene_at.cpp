@@ -8,15 +8,6 @@
 
 namespace vg {
 
-namespace {
-// The order scene_at applies parameters in: shape, then rotation and scale, then translation.
-// (Materials, emitters and the camera do not interact with the meshes: any stage would do.)
-int stage_of(const Parameter& p) {
-  if (p.kind == ParamKind::kHeightControl || p.kind == ParamKind::kDisplaceControl) return 0;
-  return p.kind == ParamKind::kObjectTranslate ? 2 : 1;
-}
-}  // namespace
-
 void check_fit_parameter(const Parameter& p) {
   if (p.kind != ParamKind::kObjectTranslate && p.kind != ParamKind::kObjectRotate &&
       p.kind != ParamKind::kObjectScale && p.kind != ParamKind::kHeightControl &&
@@ -30,9 +21,7 @@ void check_fit_parameter(const Parameter& p) {
 Scene scene_at(const Scene& base, const std::vector<Parameter>& ps, const std::vector<double>& x) {
   if (ps.size() != x.size()) throw std::invalid_argument("scene_at: one value per parameter");
   SceneState<double> state = lift<double>(base);
-  for (int pass = 0; pass < 3; ++pass)
-    for (size_t i = 0; i < ps.size(); ++i)
-      if (stage_of(ps[i]) == pass) apply_parameter(base, ps[i], x[i], state);
+  apply_parameters(base, ps, x, state);
   Scene s = base;
   for (size_t m = 0; m < s.meshes.size(); ++m) {
     s.meshes[m].positions = state.positions[m];

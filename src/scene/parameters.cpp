@@ -260,31 +260,35 @@ static std::array<int, 4> nodes_near(int nx, int ny, bool wrap_u, const Vec2d& u
   return out;
 }
 
-// Seeds the requested controls (node, derivative component) of mesh's height or displacement grid into its
-// positions P: each vertex gets, for the requested nodes whose weight there is non-zero, in component order,
-// what move_by would add (the same sums in the same order).
-template <class T>
-void seed_controls(const Mesh& mesh, std::vector<std::pair<int, int>> controls, std::vector<Vec3<T>>& P) {
+// Adds to mesh's positions P the moves of some controls of its height or displacement grid, given as
+// (node, key) pairs with value_of(key) the control's θ: each vertex gets, for the listed nodes whose weight
+// there is non-zero, in key order, what move_by would add. With keys the parameters' indices, that is the
+// same sums in the same order as move_by over the parameters one by one, in one pass over the mesh instead
+// of one per control (4,096 for a 64 × 64 map).
+template <class T, class ValueOf>
+void add_control_moves(const Mesh& mesh, const std::vector<std::pair<int, int>>& controls, ValueOf&& value_of,
+                       std::vector<Vec3<T>>& P) {
   const bool height = mesh.height_controls.nx > 0;
   const DisplacementControls& dc = mesh.displacement;
   const int nx = height ? mesh.height_controls.nx : dc.nx, ny = height ? mesh.height_controls.ny : dc.ny;
-  std::vector<int> component(size_t(nx) * ny, -1);
-  for (const auto& [node, k] : controls) component[node] = k;
+  std::vector<std::vector<int>> keys(size_t(nx) * ny);  // per node, the keys that move it
+  for (const auto& [node, key] : controls) keys[size_t(node)].push_back(key);
+  std::vector<std::pair<int, double>> moves;  // (key, weight) at one vertex
   for (size_t v = 0; v < P.size(); ++v) {
     const Vec2d& uv = height ? mesh.uvs[v] : dc.uv[v];
     int count = 0;
     const std::array<int, 4> nodes = nodes_near(nx, ny, !height && dc.wrap_u, uv, count);
-    std::array<std::pair<int, double>, 4> seeds;  // (component, weight)
-    int n = 0;
+    moves.clear();
     for (int i = 0; i < count; ++i) {
-      if (component[nodes[i]] < 0) continue;
+      if (keys[size_t(nodes[i])].empty()) continue;
       const double w =
           height ? control_weight(mesh.height_controls, nodes[i], uv) : control_weight(dc, nodes[i], uv);
-      if (w > 0) seeds[n++] = {component[nodes[i]], w};
+      if (w > 0)
+        for (int key : keys[size_t(nodes[i])]) moves.push_back({key, w});
     }
-    std::sort(seeds.begin(), seeds.begin() + n);
+    std::sort(moves.begin(), moves.end());
     const Vec3<T> dir(height ? mesh.height_controls.up : dc.direction[v]);
-    for (int i = 0; i < n; ++i) P[v] += dir * (seed_variable<T>(0.0, seeds[i].first) * seeds[i].second);
+    for (const auto& [key, w] : moves) P[v] += dir * (value_of(key) * w);
   }
 }
 
@@ -299,8 +303,8 @@ void seed_parameters(const Scene& scene, std::span<const Parameter> params, Scen
   if (!is_sparse_v<T> && int(params.size()) > derivative_count<T>::value)
     throw std::logic_error("seed_parameters: more parameters than derivative components");
   std::vector<char> reshaped(scene.meshes.size(), 0);
-  // Grid controls are seeded per vertex (seed_controls), not per control: move_by visits every vertex of the
-  // mesh for each, which for a 64 × 64 map is 4,096 passes over the mesh.
+  // Grid controls are seeded per vertex (add_control_moves), not per control: move_by visits every vertex of
+  // the mesh for each, which for a 64 × 64 map is 4,096 passes over the mesh.
   std::vector<std::vector<std::pair<int, int>>> controls(scene.meshes.size());  // per mesh: (node, k)
   for (size_t k = 0; k < params.size(); ++k) {
     if (reshapes_mesh(params[k])) {
@@ -311,11 +315,39 @@ void seed_parameters(const Scene& scene, std::span<const Parameter> params, Scen
     }
   }
   for (size_t m = 0; m < controls.size(); ++m)
-    if (!controls[m].empty()) seed_controls(scene.meshes[m], controls[m], s.positions[m]);
+    if (!controls[m].empty())
+      add_control_moves(
+          scene.meshes[m], controls[m], [](int k) { return seed_variable<T>(0.0, k); }, s.positions[m]);
   // Once per mesh, not once per control: a 16-wide pass over a displacement map would otherwise recompute
   // the mesh's normals in 16-wide Jets 16 times.
   for (size_t m = 0; m < reshaped.size(); ++m)
     if (reshaped[m]) recompute_normals_of(scene, int(m), s);
+}
+
+namespace {
+// The order apply_parameters applies parameters in: shape, then rotation, scale and the rest, then
+// translation. (Materials, emitters and the camera do not interact with the meshes: any stage would do.)
+int stage_of(const Parameter& p) {
+  if (reshapes_mesh(p)) return 0;
+  return p.kind == ParamKind::kObjectTranslate ? 2 : 1;
+}
+}  // namespace
+
+void apply_parameters(const Scene& scene, std::span<const Parameter> params, std::span<const double> x,
+                      SceneState<double>& s) {
+  if (params.size() != x.size()) throw std::invalid_argument("apply_parameters: one value per parameter");
+  std::vector<std::vector<std::pair<int, int>>> controls(scene.meshes.size());  // per mesh: (node, index)
+  for (size_t i = 0; i < params.size(); ++i)
+    if (reshapes_mesh(params[i])) controls[params[i].target].push_back({params[i].axis, int(i)});
+  for (size_t m = 0; m < controls.size(); ++m)
+    if (!controls[m].empty()) {
+      add_control_moves(
+          scene.meshes[m], controls[m], [&](int i) { return x[size_t(i)]; }, s.positions[m]);
+      recompute_normals_of(scene, int(m), s);
+    }
+  for (int stage = 1; stage < 3; ++stage)
+    for (size_t i = 0; i < params.size(); ++i)
+      if (stage_of(params[i]) == stage) move_by(scene, params[i], x[i], s);
 }
 
 template void recompute_smooth_normals<double>(const Mesh&, const std::vector<Vec3d>&, std::vector<Vec3d>&);

@@ -1,8 +1,8 @@
 #pragma once
-// Differentiable scene parameters (docs/design.md § Parameters). A parameter is a curve θ ↦ scene with θ₀ = 0:
-// apply_parameter() moves a SceneState<T> to θ. With T = double it is exact (finite differences); with
-// T = Jet and θ seeded as a dual variable, the same code yields the tangent at θ₀ (vertex velocities,
-// light velocity, material derivative), so apply and tangent cannot disagree.
+// Differentiable scene parameters (docs/design.md § Parameters). A parameter is a curve θ ↦ scene with θ₀ =
+// 0: apply_parameter() moves a SceneState<T> to θ. With T = double it is exact (finite differences); with T =
+// Jet and θ seeded as a dual variable, the same code yields the tangent at θ₀ (vertex velocities, light
+// velocity, material derivative), so apply and tangent cannot disagree.
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -59,6 +59,13 @@ std::vector<Parameter> find_parameters(const Scene& scene, const std::string& li
 /// Moves state (lifted from scene at θ₀) to parameter value theta.
 template <class T>
 void apply_parameter(const Scene& scene, const Parameter& p, const T& theta, SceneState<T>& state);
+
+/// Moves state (lifted from scene at θ₀) to θ₀ + x, x[i] the value of params[i]: the shapes first (grid
+/// controls in one pass over each mesh, its normals recomputed once), then rotations, scales and the other
+/// kinds, then translations, each stage in the parameters' order. The same values as apply_parameter on
+/// each parameter in that order.
+void apply_parameters(const Scene& scene, std::span<const Parameter> params, std::span<const double> x,
+                      SceneState<double>& state);
 
 /// The scene state at θ₀ + theta for parameter p (p may be null: the θ₀ state).
 template <class T>
