@@ -44,6 +44,14 @@ TEST(ReparamRotation, IsTheIdentityAtTheta0AndTracksThePoint) {
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(rwp[i].v[0], dwp[i], 1e-7);
     // A rotation preserves length to first order: d|Rw|/dθ = 0.
     EXPECT_NEAR(length(rw).v[0], 0.0, 1e-12);
+    // Its first-order form (rotation_from_detached) is Eq. 29's rows in value and derivative.
+    const Vec3<Dual> wp = normalize(pd - xd);
+    const Rotation<Dual> full = rotation_between(detach(wp), wp);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(R.row[r][c].a, full.row[r][c].a, 1e-15);
+        EXPECT_NEAR(R.row[r][c].v[0], full.row[r][c].v[0], 1e-13 * (1 + std::abs(full.row[r][c].v[0])));
+      }
   }
 }
 

@@ -29,29 +29,35 @@ SurfaceHit<T> lift_hit(const SurfaceHit<double>& h) {
   return o;
 }
 
-/// Position and unit geometric normal at barycentrics (b1, b2): a point attached to the (moving) surface.
+/// Position at barycentrics (b1, b2): a point attached to the (moving) surface.
+template <class T>
+Vec3<T> surface_position(const Scene& scene, const SceneState<T>& state, int mesh, int tri, double b1,
+                         double b2) {
+  const auto& idx = scene.meshes[mesh].triangles[tri];
+  const auto& P = state.positions[mesh];
+  return P[idx[0]] * T(1.0 - b1 - b2) + P[idx[1]] * T(b1) + P[idx[2]] * T(b2);
+}
+
+/// The same and the unit geometric normal there.
 template <class T>
 void surface_position(const Scene& scene, const SceneState<T>& state, int mesh, int tri, double b1, double b2,
                       Vec3<T>& p, Vec3<T>& ng) {
   const auto& idx = scene.meshes[mesh].triangles[tri];
   const auto& P = state.positions[mesh];
-  const Vec3<T>&p0 = P[idx[0]], &p1 = P[idx[1]], &p2 = P[idx[2]];
-  p = p0 * T(1.0 - b1 - b2) + p1 * T(b1) + p2 * T(b2);
-  ng = normalize(cross(p1 - p0, p2 - p0));
+  p = surface_position(scene, state, mesh, tri, b1, b2);
+  ng = normalize(cross(P[idx[1]] - P[idx[0]], P[idx[2]] - P[idx[0]]));
 }
 
-/// Fills everything but t from barycentrics (b1, b2) on the given triangle.
+/// Fills everything but t and p from barycentrics (b1, b2) on the given triangle.
 template <class T>
-SurfaceHit<T> surface_point(const Scene& scene, const SceneState<T>& state, int mesh, int tri, const T& b1,
-                            const T& b2) {
+SurfaceHit<T> surface_attributes(const Scene& scene, const SceneState<T>& state, int mesh, int tri,
+                                 const T& b1, const T& b2, const T& b0) {
   const Mesh& m = scene.meshes[mesh];
   const auto& idx = m.triangles[tri];
   const auto& P = state.positions[mesh];
   const Vec3<T>&p0 = P[idx[0]], &p1 = P[idx[1]], &p2 = P[idx[2]];
   SurfaceHit<T> h;
   h.mesh = mesh, h.triangle = tri, h.b1 = b1, h.b2 = b2;
-  const T b0 = T(1.0) - b1 - b2;
-  h.p = p0 * b0 + p1 * b1 + p2 * b2;
   Vec3<T> c = cross(p1 - p0, p2 - p0);
   T len = length(c);
   h.area = len * T(0.5);
@@ -72,6 +78,18 @@ SurfaceHit<T> surface_point(const Scene& scene, const SceneState<T>& state, int 
   return h;
 }
 
+/// Fills everything but t from barycentrics (b1, b2) on the given triangle.
+template <class T>
+SurfaceHit<T> surface_point(const Scene& scene, const SceneState<T>& state, int mesh, int tri, const T& b1,
+                            const T& b2) {
+  const T b0 = T(1.0) - b1 - b2;
+  SurfaceHit<T> h = surface_attributes(scene, state, mesh, tri, b1, b2, b0);
+  const auto& idx = scene.meshes[mesh].triangles[tri];
+  const auto& P = state.positions[mesh];
+  h.p = P[idx[0]] * b0 + P[idx[1]] * b1 + P[idx[2]] * b2;
+  return h;
+}
+
 /// Möller–Trumbore intersection of the ray o + t d with the given triangle, in T. The position is o + t d,
 /// so it slides with the moving triangle along the fixed ray (the "attached" hit of naive AD).
 template <class T>
@@ -88,7 +106,9 @@ SurfaceHit<T> reintersect(const Scene& scene, const SceneState<T>& state, int me
   const Vec3<T> qvec = cross(tvec, e1);
   const T b2 = dot(d, qvec) * inv_det;
   const T t = dot(e2, qvec) * inv_det;
-  SurfaceHit<T> h = surface_point(scene, state, mesh, tri, b1, b2);
+  // The position is the ray's, not the barycentric interpolation's (the same point in value): the
+  // interpolation is not computed, which in an adjoint pass would be tape operations for nothing.
+  SurfaceHit<T> h = surface_attributes(scene, state, mesh, tri, b1, b2, T(1.0) - b1 - b2);
   h.t = t;
   h.p = o + d * t;
   return h;

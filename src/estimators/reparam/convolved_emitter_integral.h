@@ -83,7 +83,7 @@ class ConvolvedEmitterIntegral {
         batch.push_back({*r, n + j});
     }
     Scratch<RayHit> hits(n + m);
-    ctx_.trace_aux_rays(batch, occluders, hits, rays);
+    ctx_.trace_aux_rays(batch, occluders, hits, rays, ReparamContext<T>::AuxNormals::kValueOnly);
     for (const AuxRay& r : batch)
       if (r.slot < n) visible[r.slot] = !hits[r.slot].hit();
     // p(w) = P(emitter) k(uv(w) | u_o) |duv/dω|(w), seen from x0 at θ₀; only w carries a derivative.

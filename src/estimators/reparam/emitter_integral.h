@@ -44,7 +44,7 @@ class EmitterIntegral {
         batch.push_back({*r, k});
     }
     Scratch<RayHit> hits(n);
-    ctx_.trace_aux_rays(batch, occluders, hits, rays);
+    ctx_.trace_aux_rays(batch, occluders, hits, rays, ReparamContext<T>::AuxNormals::kValueOnly);
     int occluded = 0;
     for (const AuxRay& r : batch) visible[r.slot] = !hits[r.slot].hit(), occluded += hits[r.slot].hit();
     // Sample k follows the occluders the other n − 1 samples hit, and they miss one that covers a fraction q
@@ -64,7 +64,7 @@ class EmitterIntegral {
         if (const std::optional<Ray> r = shadow_ray_towards(hit, sf, es.wi, es.distance))
           search.push_back({*r, n + j});
       }
-      ctx_.trace_aux_rays(search, occluders, hits, rays);
+      ctx_.trace_aux_rays(search, occluders, hits, rays, ReparamContext<T>::AuxNormals::kValueOnly);
     }
     // Constant in θ when nothing it looks at moves: evaluated in double.
     bool constant = ctx_.constant_vertex(hit, sf, s.beta, s.W) && ctx_.found_only_still(hits);

@@ -138,18 +138,23 @@ struct ReparamContext {
   }
 
   /// Records a hit of a detached direction as a point attached to the surface (fixed barycentrics, vertices
-  /// in T), so that it moves with the object as P(θ) must (§4.3), unlike a point sliding along the ray.
-  void record(const RayHit& rh, AuxHit<T>& aux) const {
+  /// in T), so that it moves with the object as P(θ) must (§4.3), unlike a point sliding along the ray. Its
+  /// normal is in T for the integrals whose occluder point moves with the tangent planes (choose_occluder);
+  /// with kValueOnly it is the same normal as a constant, for the emitter integrals, which read its value
+  /// only (an adjoint pass then records no tape operations for it: 24 per hit on a moving mesh).
+  enum class AuxNormals { kDifferentiated, kValueOnly };
+  void record(const RayHit& rh, AuxHit<T>& aux, AuxNormals normals) const {
     if (!rh.hit()) return;
     aux.hit = true;
     aux.object = rh.mesh;
-    if (moves[rh.mesh]) {
+    if (moves[rh.mesh] && normals == AuxNormals::kDifferentiated) {
       surface_position(scene, state, rh.mesh, rh.triangle, rh.b1, rh.b2, aux.p, aux.n);
-    } else {  // a still mesh: the same point in double, without the Jet arithmetic
-      Vec3d p, n;
-      surface_position(scene, state0, rh.mesh, rh.triangle, rh.b1, rh.b2, p, n);
-      aux.p = Vec3<T>(p), aux.n = Vec3<T>(n);
+      return;
     }
+    Vec3d p, n;  // a still mesh: the same point in double, without the Jet arithmetic
+    surface_position(scene, state0, rh.mesh, rh.triangle, rh.b1, rh.b2, p, n);
+    aux.p = moves[rh.mesh] ? surface_position(scene, state, rh.mesh, rh.triangle, rh.b1, rh.b2) : Vec3<T>(p);
+    aux.n = Vec3<T>(n);
   }
 
   /// The scene in U: the Jet state for U = T, the θ₀ state for double (the same values wherever an integral
@@ -180,7 +185,7 @@ struct ReparamContext {
   /// The auxiliary rays of one integral, all known before any is traced, as packets of four (they leave one
   /// point in nearby directions): ray i's hit goes to hits[slot] and, recorded, to aux[slot].
   void trace_aux_rays(const Scratch<AuxRay>& batch, Scratch<AuxHit<T>>& aux, Scratch<RayHit>& hits,
-                      uint64_t& rays) const {
+                      uint64_t& rays, AuxNormals normals = AuxNormals::kDifferentiated) const {
     for (size_t i = 0; i < batch.size(); i += 4) {
       const int count = int(std::min<size_t>(4, batch.size() - i));
       Ray packet[4];
@@ -191,7 +196,7 @@ struct ReparamContext {
       for (int k = 0; k < count; ++k) {
         const int slot = batch[i + k].slot;
         hits[slot] = found[k];
-        record(found[k], aux[slot]);
+        record(found[k], aux[slot], normals);
       }
     }
   }

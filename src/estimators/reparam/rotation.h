@@ -43,11 +43,25 @@ Rotation<T> rotation_between(const Vec3<T>& a, const Vec3<T>& b) {
   return r;
 }
 
+/// rotation_between(detach(b), b) for a b of unit length to first order, in the form its first order takes:
+/// I + [β]× with β = detach(b) × b. At θ₀ α = 1 and β = 0, so ∂α = detach(b) · ∂b = ½ ∂|b|² = 0 and β βᵀ's
+/// derivative vanishes with β: Eq. 29's value and first derivative are the identity's and [∂β]×, which is all
+/// that this project's scalars carry. About a third of the tape operations of Eq. 29's rows, in every
+/// reparameterized integral.
+template <class T>
+Rotation<T> rotation_from_detached(const Vec3<T>& b) {
+  const Vec3<T> beta = cross(detach(b), b);  // zero in value: a vector's cross product with itself
+  Rotation<T> r;
+  r.row[0] = Vec3<T>(T(1.0), -beta.z, beta.y);
+  r.row[1] = Vec3<T>(beta.z, T(1.0), -beta.x);
+  r.row[2] = Vec3<T>(-beta.y, beta.x, T(1.0));
+  return r;
+}
+
 /// The rotation that follows the point P(θ) seen from x(θ): maps detach(ωP) to ωP(θ) (paper §4.3).
 template <class T>
 Rotation<T> rotation_following(const Vec3<T>& x, const Vec3<T>& p) {
-  const Vec3<T> w = normalize(p - x);
-  return rotation_between(detach(w), w);
+  return rotation_from_detached(normalize(p - x));
 }
 
 /// The same without ωP's motion along the unit direction t: for an edge whose tangent is t (the image's
@@ -61,7 +75,7 @@ Rotation<T> rotation_following_across(const Vec3<T>& x, const Vec3<T>& p, const 
   const Vec3<T> w = normalize(p - x);
   const Vec3<T> w0 = detach(w);
   const Vec3<T> m(normalize(cross(value(w), t)));
-  return rotation_between(w0, w0 + m * dot(m, w - w0));
+  return rotation_from_detached(w0 + m * dot(m, w - w0));  // w0 in value; unit to first order (m ⊥ w0)
 }
 
 }  // namespace vg
