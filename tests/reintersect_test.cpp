@@ -72,4 +72,40 @@ TEST(Reintersect, DerivativesMatchCentralDifferences) {
   }
 }
 
+// A triangle that nothing moves, re-intersected through its plane (reintersect_still, the emitter integrals'
+// light samples), gives Möller–Trumbore's hit to rounding: distance, barycentrics, position and uv, in value
+// and derivative, for a ray whose origin (camera.translate.z) and direction (a Dual turn) carry them.
+TEST(Reintersect, AStillTrianglesPlaneGivesMollerTrumboresHit) {
+  Scene scene = load_scene(test::scene_path("fig3_smooth.json"));
+  Accel accel(scene);
+  const int object = scene.find_mesh("object");
+  const Parameter p = find_parameter(scene, "camera.translate.z");
+  const SceneState<Dual> jet = scene_state_at<Dual>(scene, &p, Dual(0.0, 0));
+  const SceneState<double> still = lift<double>(scene);
+  int hits = 0;
+  double largest = 0;
+  for (int i = 0; i < 50; ++i) {
+    const Vec3d target =
+        scene.meshes[object].centre + Vec3d(0.3 * std::sin(i * 1.3), 0.0, 0.3 * std::cos(i * 0.7));
+    const Vec3d o = scene.camera.origin, d = normalize(target - o);
+    const RayHit rh = accel.intersect(o, d);
+    if (!rh.hit() || rh.mesh != object) continue;
+    ++hits;
+    Vec3<Dual> dd(d);
+    dd.x.v[0] = 0.3, dd.y.v[0] = -0.2 * std::cos(i * 1.0);  // a direction that turns with θ
+    const SurfaceHit<Dual> a = reintersect(scene, jet, rh.mesh, rh.triangle, jet.camera.origin, dd);
+    const SurfaceHit<Dual> b =
+        reintersect_still(scene, jet, still, rh.mesh, rh.triangle, jet.camera.origin, dd);
+    auto near = [&](const Dual& x, const Dual& y) {
+      EXPECT_NEAR(x.a, y.a, 1e-12 * (1 + std::abs(x.a)));
+      EXPECT_NEAR(x.v[0], y.v[0], 1e-10 * (1 + std::abs(x.v[0])));
+      largest = std::max(largest, std::abs(x.v[0]));
+    };
+    near(a.t, b.t), near(a.b1, b.b1), near(a.b2, b.b2), near(a.u, b.u), near(a.v, b.v);
+    for (int k = 0; k < 3; ++k) near(a.p[k], b.p[k]), near(a.ng[k], b.ng[k]), near(a.ns[k], b.ns[k]);
+  }
+  EXPECT_GT(hits, 20);
+  EXPECT_GT(largest, 1e-2);  // derivatives to compare
+}
+
 }  // namespace vg

@@ -114,4 +114,29 @@ SurfaceHit<T> reintersect(const Scene& scene, const SceneState<T>& state, int me
   return h;
 }
 
+/// reintersect for a triangle that nothing moves (its vertices in `still` are those of the T state, without
+/// derivatives), through its plane: t from the plane's equation and the barycentrics from the dual basis of
+/// its edges, both with constant coefficients. The same hit as Möller–Trumbore's to rounding, with about half
+/// its operations on the values that carry derivatives (o, d), each of which an adjoint pass records: what
+/// the emitter integrals' re-intersection of a still light does at every light sample.
+template <class T>
+SurfaceHit<T> reintersect_still(const Scene& scene, const SceneState<T>& state,
+                                const SceneState<double>& still, int mesh, int tri, const Vec3<T>& o,
+                                const Vec3<T>& d) {
+  const auto& idx = scene.meshes[mesh].triangles[tri];
+  const auto& P = still.positions[mesh];
+  const Vec3d p0 = P[idx[0]], e1 = P[idx[1]] - p0, e2 = P[idx[2]] - p0;
+  const Vec3d n = cross(e1, e2);
+  const double n2 = dot(n, n);
+  const Vec3d a1 = cross(e2, n) / n2, a2 = cross(n, e1) / n2;  // dot(a_i, e_j) = δ_ij, both ⊥ n
+  const T t = (T(dot(n, p0)) - dot(Vec3<T>(n), o)) / dot(Vec3<T>(n), d);
+  const Vec3<T> y = o + d * t;
+  const Vec3<T> r = y - Vec3<T>(p0);
+  const T b1 = dot(r, Vec3<T>(a1)), b2 = dot(r, Vec3<T>(a2));
+  SurfaceHit<T> h = surface_attributes(scene, state, mesh, tri, b1, b2, T(1.0) - b1 - b2);
+  h.t = t;
+  h.p = y;
+  return h;
+}
+
 }  // namespace vg

@@ -115,8 +115,11 @@ class EmitterIntegral {
       Vec3<U> Le;
       U light_pdf;
       if (e.is_area()) {
-        SurfaceHit<U> y =
-            reintersect(ctx_.scene, ctx_.template state_of<U>(), e.mesh, es.triangle, hit.p, wi);
+        const SurfaceHit<U> y =
+            ctx_.moves[e.mesh] || std::is_same_v<U, double>
+                ? reintersect(ctx_.scene, ctx_.template state_of<U>(), e.mesh, es.triangle, hit.p, wi)
+                : reintersect_still(ctx_.scene, ctx_.template state_of<U>(), ctx_.state0, e.mesh, es.triangle,
+                                    hit.p, wi);
         U cos_light = -dot(y.ng, wi);
         if (!(value(cos_light) > 0) || !(value(y.t) > 0)) continue;
         Le = ctx_.template state_of<U>().emitters[es.emitter].radiance * falloff_profile(e, y.u, y.v);
