@@ -145,6 +145,46 @@ TEST(Multiview, SurfaceTruthStartAndErrors) {
   EXPECT_NEAR(surface_texture_error(truth, start, half, st.object, seen), 0.5, 1e-9);
 }
 
+// The smoothness penalty of a texture means the same penalty of the albedo, as a function of uv, at every
+// stage's resolution (surface_prior): one smooth albedo sampled at the texel centres of fig8_starfish's 8²,
+// 32² and 128² textures costs about the same at each, its curvature and its distance from the start alike.
+// With the first stage's weights at every stage (what the fit did before), the 128² texture's curvature cost
+// 1/256 of the 8²'s and its pull 256 times as much, and the finer albedo took up the shading of a wrong
+// shape.
+TEST(Multiview, TexturePenaltyIsTheSameForTheSameAlbedoAtEveryResolution) {
+  const OptimizeSpec spec =
+      load_optimize_spec(std::string(VISGRAD_SOURCE_DIR) + "/experiments/optimize/fig8_starfish.json", false);
+  const SurfaceStages& st = spec.surface;
+  ASSERT_EQ(st.texture.front(), 8);
+  // Its curvature vanishes towards the v borders, whose texels have no Laplacian row.
+  auto albedo = [](double u, double v) { return 0.2 * std::sin(2 * kPi * u) * std::sin(kPi * v); };
+  auto penalties = [&](int n) {
+    const Scene stage = surface_stage_scene(spec.scene, st, st.controls.front(), n);
+    const std::vector<Parameter> ps = surface_parameters(stage, st);
+    const size_t controls = size_t(st.controls.front()) * st.controls.front();
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(Eigen::Index(ps.size()));
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i)
+        x[Eigen::Index(controls + size_t(j) * n + i)] = albedo((i + 0.5) / n, (j + 0.5) / n);
+    const Eigen::VectorXd r = surface_prior(stage, st, ps.size()) * x;
+    const Eigen::Index pulls = Eigen::Index(ps.size()), laplacian = r.size() - pulls;
+    return std::pair{r.head(laplacian).squaredNorm(), r.tail(pulls).squaredNorm()};
+  };
+  const auto [curvature8, pull8] = penalties(8);
+  EXPECT_GT(curvature8, 0);
+  EXPECT_GT(pull8, 0);
+  for (int n : {32, 128}) {
+    const auto [curvature, pull] = penalties(n);
+    std::printf("[ measured ] %d² texture over 8²: curvature %.3f, pull %.3f\n", n, curvature / curvature8,
+                pull / pull8);
+    // 1.19–1.20 (a sixth of the curvature is in the 8² grid's border texels, which have no row); with the
+    // first stage's weights, 1/16 and 1/256 of it at 32² and 128², and the pull 16 and 256 times.
+    EXPECT_GT(curvature / curvature8, 0.9) << n;
+    EXPECT_LT(curvature / curvature8, 1.35) << n;
+    EXPECT_NEAR(pull / pull8, 1.0, 0.02) << n;
+  }
+}
+
 }  // namespace vg
 
 namespace vg {

@@ -67,27 +67,6 @@ void add_laplacian_rows(std::vector<Eigen::Triplet<double>>& entries, int& rows,
     }
 }
 
-Eigen::SparseMatrix<double> surface_prior(const Scene& stage, const SurfaceStages& st, size_t columns) {
-  if (!(st.smoothness > 0)) return {};
-  std::vector<Eigen::Triplet<double>> entries;
-  int rows = 0, first = 0;
-  if (st.fits_shape()) {
-    const DisplacementControls& d = stage.meshes[stage.require_mesh(st.object)].displacement;
-    add_laplacian_rows(entries, rows, d.nx, d.ny, d.wrap_u, 0, st.smoothness);
-    first = d.nx * d.ny;
-  }
-  if (st.fits_texture()) {
-    const AlbedoTexture& t = stage.materials[stage.require_material(st.material)].texture;
-    add_laplacian_rows(entries, rows, t.nx, t.ny, false, first, st.smoothness);
-  }
-  // A weak pull of every value towards the start (the sphere, the uniform albedo): the Laplacian leaves
-  // linear ramps free, and what no view sees would follow them.
-  for (size_t c = 0; c < columns; ++c) entries.emplace_back(rows++, int(c), 0.1 * st.smoothness);
-  Eigen::SparseMatrix<double> P(rows, Eigen::Index(columns));
-  P.setFromTriplets(entries.begin(), entries.end());  // a node its own neighbour (nx ≤ 2) sums, as += did
-  return P;
-}
-
 // The stage's scene: the fitted grids at the stage's resolution and the file's values, a held grid at the
 // truth's resolution and values.
 Scene held_stage_scene(const std::string& scene_path, const SurfaceStages& st, size_t k) {
@@ -103,6 +82,36 @@ Scene held_stage_scene(const std::string& scene_path, const SurfaceStages& st, s
 }
 
 }  // namespace
+
+Eigen::SparseMatrix<double> surface_prior(const Scene& stage, const SurfaceStages& st, size_t columns) {
+  if (!(st.smoothness > 0)) return {};
+  std::vector<Eigen::Triplet<double>> entries;
+  int rows = 0, first = 0;
+  if (st.fits_shape()) {
+    const DisplacementControls& d = stage.meshes[stage.require_mesh(st.object)].displacement;
+    add_laplacian_rows(entries, rows, d.nx, d.ny, d.wrap_u, 0, st.smoothness);
+    first = d.nx * d.ny;
+  }
+  // The texture's penalty is that of the albedo as a function of uv, whatever the stage's texel spacing h:
+  // ∫|∇²a|² ≈ Σ (Δa / h²)² h² and ∫a² ≈ Σ a² h², so the Laplacian rows weigh n / n₀ and the pull n₀ / n
+  // for an n² texture after an n₀² first stage. With the first stage's weights at every stage, the 128²
+  // texture's curvature cost 16 times less than the 8²'s and its pull towards the start 16 times more:
+  // the fine albedo took up the shading of a wrong shape (on fig8_starfish naive ended at texture error 0.82
+  // and shape 0.62, against 0.23 and 0.40 with the texture held at 8² through the four stages).
+  double texture_scale = 1;
+  if (st.fits_texture()) {
+    const AlbedoTexture& t = stage.materials[stage.require_material(st.material)].texture;
+    texture_scale = double(t.nx) / st.texture.front();
+    add_laplacian_rows(entries, rows, t.nx, t.ny, false, first, st.smoothness * texture_scale);
+  }
+  // A weak pull of every value towards the start (the sphere, the uniform albedo): the Laplacian leaves
+  // linear ramps free, and what no view sees would follow them.
+  for (size_t c = 0; c < columns; ++c)
+    entries.emplace_back(rows++, int(c), 0.1 * st.smoothness / (int(c) >= first ? texture_scale : 1.0));
+  Eigen::SparseMatrix<double> P(rows, Eigen::Index(columns));
+  P.setFromTriplets(entries.begin(), entries.end());  // a node its own neighbour (nx ≤ 2) sums, as += did
+  return P;
+}
 
 Scene surface_stage_scene(const std::string& scene_path, const SurfaceStages& st, int controls, int texture) {
   nlohmann::json root = read_json_object(scene_path);

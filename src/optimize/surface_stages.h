@@ -3,6 +3,7 @@
 // the object's uv (<object>.displace.<i>.<j>) and its albedo a texture (<material>.albedo.<i>.<j>), fitted
 // from several views on grids that refine stage by stage, each stage starting from the surface and texture
 // the one before ended at.
+#include <Eigen/Sparse>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,11 @@ Scene surface_stage_scene(const std::string& scene_path, const SurfaceStages& st
 /// (only the fitted grids' when `fitted_only`).
 std::vector<Parameter> surface_parameters(const Scene& stage, const SurfaceStages& stages,
                                           bool fitted_only = false);
+/// ½‖P x‖² is the stage's smoothness penalty on its parameters x (surface_parameters' order, `columns` of
+/// them): λ × the discrete Laplacian of each fitted grid and 0.1 λ × every value, the texture's rows weighed
+/// so that they mean the same penalty of the albedo as a function of uv at every texture resolution. Empty
+/// when `smoothness` is 0.
+Eigen::SparseMatrix<double> surface_prior(const Scene& stage, const SurfaceStages& stages, size_t columns);
 /// The truth scene: the truth grids with the truth values.
 Scene surface_truth_scene(const std::string& scene_path, const SurfaceStages& stages);
 
