@@ -115,6 +115,7 @@ class EmitterIntegral {
       Vec3<U> Le;
       U light_pdf;
       if (e.is_area()) {
+        // A still light through its plane (fewer tape operations); in double (nothing recorded) as before.
         const SurfaceHit<U> y =
             ctx_.moves[e.mesh] || std::is_same_v<U, double>
                 ? reintersect(ctx_.scene, ctx_.template state_of<U>(), e.mesh, es.triangle, hit.p, wi)

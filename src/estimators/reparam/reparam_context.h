@@ -151,7 +151,7 @@ struct ReparamContext {
       surface_position(scene, state, rh.mesh, rh.triangle, rh.b1, rh.b2, aux.p, aux.n);
       return;
     }
-    Vec3d p, n;  // a still mesh: the same point in double, without the Jet arithmetic
+    Vec3d p, n;  // in double, without the Jet arithmetic: the normal, and the point on a still mesh
     surface_position(scene, state0, rh.mesh, rh.triangle, rh.b1, rh.b2, p, n);
     aux.p = moves[rh.mesh] ? surface_position(scene, state, rh.mesh, rh.triangle, rh.b1, rh.b2) : Vec3<T>(p);
     aux.n = Vec3<T>(n);
