@@ -94,8 +94,8 @@ Eigen::SparseMatrix<double> surface_prior(const Scene& stage, const SurfaceStage
   }
   // The texture's penalty is that of the albedo as a function of uv, whatever the stage's texel spacing h:
   // ∫|∇²a|² ≈ Σ (Δa / h²)² h² and ∫a² ≈ Σ a² h², so the Laplacian rows weigh n / n₀ and the pull n₀ / n
-  // for an n² texture after an n₀² first stage. With the first stage's weights at every stage, the 128²
-  // texture's curvature cost 16 times less than the 8²'s and its pull towards the start 16 times more:
+  // for an n² texture after an n₀² first stage. With the first stage's weights at every stage, one albedo's
+  // curvature cost 1/256 as much at 128² as at 8², and its pull towards the start 256 times as much:
   // the fine albedo took up the shading of a wrong shape (on fig8_starfish naive ended at texture error 0.82
   // and shape 0.62, against 0.23 and 0.40 with the texture held at 8² through the four stages).
   double texture_scale = 1;
