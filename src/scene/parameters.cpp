@@ -292,6 +292,22 @@ void add_control_moves(const Mesh& mesh, const std::vector<std::pair<int, int>>&
   }
 }
 
+// The grid controls among params, value_of(i) the value of params[i]: moved in one pass over each mesh they
+// reshape (add_control_moves), not one per control, whose normals are then recomputed once, not once per
+// control (a 16-wide pass over a displacement map would recompute them in 16-wide Jets 16 times).
+template <class T, class ValueOf>
+void move_grid_controls(const Scene& scene, std::span<const Parameter> params, ValueOf&& value_of,
+                        SceneState<T>& s) {
+  std::vector<std::vector<std::pair<int, int>>> controls(scene.meshes.size());  // per mesh: (node, index)
+  for (size_t i = 0; i < params.size(); ++i)
+    if (reshapes_mesh(params[i])) controls[params[i].target].push_back({params[i].axis, int(i)});
+  for (size_t m = 0; m < controls.size(); ++m)
+    if (!controls[m].empty()) {
+      add_control_moves(scene.meshes[m], controls[m], value_of, s.positions[m]);
+      recompute_normals_of(scene, int(m), s);
+    }
+}
+
 template <class T>
 void apply_parameter(const Scene& scene, const Parameter& p, const T& theta, SceneState<T>& s) {
   move_by(scene, p, theta, s);
@@ -302,26 +318,10 @@ template <class T>
 void seed_parameters(const Scene& scene, std::span<const Parameter> params, SceneState<T>& s) {
   if (!is_sparse_v<T> && int(params.size()) > derivative_count<T>::value)
     throw std::logic_error("seed_parameters: more parameters than derivative components");
-  std::vector<char> reshaped(scene.meshes.size(), 0);
-  // Grid controls are seeded per vertex (add_control_moves), not per control: move_by visits every vertex of
-  // the mesh for each, which for a 64 × 64 map is 4,096 passes over the mesh.
-  std::vector<std::vector<std::pair<int, int>>> controls(scene.meshes.size());  // per mesh: (node, k)
-  for (size_t k = 0; k < params.size(); ++k) {
-    if (reshapes_mesh(params[k])) {
-      reshaped[params[k].target] = 1;
-      controls[params[k].target].push_back({params[k].axis, int(k)});
-    } else {
-      move_by(scene, params[k], seed_variable<T>(0.0, int(k)), s);
-    }
-  }
-  for (size_t m = 0; m < controls.size(); ++m)
-    if (!controls[m].empty())
-      add_control_moves(
-          scene.meshes[m], controls[m], [](int k) { return seed_variable<T>(0.0, k); }, s.positions[m]);
-  // Once per mesh, not once per control: a 16-wide pass over a displacement map would otherwise recompute
-  // the mesh's normals in 16-wide Jets 16 times.
-  for (size_t m = 0; m < reshaped.size(); ++m)
-    if (reshaped[m]) recompute_normals_of(scene, int(m), s);
+  for (size_t k = 0; k < params.size(); ++k)
+    if (!reshapes_mesh(params[k])) move_by(scene, params[k], seed_variable<T>(0.0, int(k)), s);
+  move_grid_controls(
+      scene, params, [](int k) { return seed_variable<T>(0.0, k); }, s);
 }
 
 namespace {
@@ -336,15 +336,8 @@ int stage_of(const Parameter& p) {
 void apply_parameters(const Scene& scene, std::span<const Parameter> params, std::span<const double> x,
                       SceneState<double>& s) {
   if (params.size() != x.size()) throw std::invalid_argument("apply_parameters: one value per parameter");
-  std::vector<std::vector<std::pair<int, int>>> controls(scene.meshes.size());  // per mesh: (node, index)
-  for (size_t i = 0; i < params.size(); ++i)
-    if (reshapes_mesh(params[i])) controls[params[i].target].push_back({params[i].axis, int(i)});
-  for (size_t m = 0; m < controls.size(); ++m)
-    if (!controls[m].empty()) {
-      add_control_moves(
-          scene.meshes[m], controls[m], [&](int i) { return x[size_t(i)]; }, s.positions[m]);
-      recompute_normals_of(scene, int(m), s);
-    }
+  move_grid_controls(
+      scene, params, [&](int i) { return x[size_t(i)]; }, s);
   for (int stage = 1; stage < 3; ++stage)
     for (size_t i = 0; i < params.size(); ++i)
       if (stage_of(params[i]) == stage) move_by(scene, params[i], x[i], s);
