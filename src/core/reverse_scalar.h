@@ -178,14 +178,14 @@ Reverse record_binary(const Reverse& x, const Reverse& y, double value, double w
 
 inline Reverse operator+(const Reverse& x) { return x; }
 inline Reverse operator-(const Reverse& x) { return unary(x, -x.a, -1.0); }
+// The two-operand operators are always inlined: GCC kept out-of-line copies, and the calls to operator* alone
+// were 9.7 % of a reparam step's time (with the four inlined, a fig8_apple step took 4–5 % less).
 [[gnu::always_inline]] inline Reverse operator+(const Reverse& x, const Reverse& y) {
   return binary(x, y, x.a + y.a, 1.0, 1.0);
 }
 [[gnu::always_inline]] inline Reverse operator-(const Reverse& x, const Reverse& y) {
   return binary(x, y, x.a - y.a, 1.0, -1.0);
 }
-// The two-operand operators are always inlined: GCC kept out-of-line copies, and the calls to operator* alone
-// were 9.7 % of a reparam step's time (with the four inlined, a fig8_apple step took 4–5 % less).
 [[gnu::always_inline]] inline Reverse operator*(const Reverse& x, const Reverse& y) {
   return binary(x, y, x.a * y.a, y.a, x.a);
 }
