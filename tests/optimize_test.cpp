@@ -178,6 +178,44 @@ TEST(Optimize, AdamStopsOnItsTimeBudgetWithoutCountingTheObserver) {
   stage.time_budget_s = 10;
   EXPECT_GT(stage_budget(stage, {30, 10}, 1), 100000);
   EXPECT_DOUBLE_EQ(stage.time_budget_s, 2.5);
+  EXPECT_EQ(stage.planned_steps, 10);
+}
+
+// equal_travel: a step's rate is scaled by its mean cost over the plan's share of the budget, so that a fit
+// whose steps cost less than planned takes shorter ones and one whose steps cost more takes longer ones.
+TEST(Optimize, AdamEqualTravelScalesTheRateByTheStepsCostOverThePlans) {
+  EXPECT_DOUBLE_EQ(equal_travel_factor(6.0, 3, 10.0, 10), 2.0);  // 2 s a step where 1 s was planned
+  EXPECT_DOUBLE_EQ(equal_travel_factor(1.0, 4, 10.0, 20), 0.5);
+  const Scene truth = test::small_scene("opt_shadow_cube.json", 12);
+  FitProblem p = shadow_problem(truth, "reparam");  // naive has no gradient here: the shadow is all there is
+  p.scale = {0.1, 0.1};
+  p.time_budget_s = 0.3;
+  auto first_step = [&](int planned) {
+    FitProblem q = p;
+    q.equal_travel = true;
+    q.planned_steps = planned;
+    const FitResult r = fit_adam(q, 1, 0.5, nullptr);
+    const std::vector<double>&a = r.iterations[1].x, &b = r.iterations[0].x;
+    return std::hypot(a[0] - b[0], a[1] - b[1]);
+  };
+  const FitResult plain = fit_adam(p, 1, 0.5, nullptr);
+  const double fixed =
+      std::hypot(plain.iterations[1].x[0] - p.start[0], plain.iterations[1].x[1] - p.start[1]);
+  // A step here takes milliseconds: planned at 0.3 s a step it is far shorter than the fixed rate's, planned
+  // at 3 µs a step far longer; without a budget equal_travel changes nothing.
+  EXPECT_LT(first_step(1), 0.2 * fixed);
+  EXPECT_GT(first_step(100000), 5 * fixed);
+  FitProblem unbudgeted = p;
+  unbudgeted.time_budget_s = 0;
+  unbudgeted.equal_travel = true;
+  EXPECT_EQ(fit_adam(unbudgeted, 1, 0.5, nullptr).iterations[1].x,
+            [&] {
+              FitProblem q = p;
+              q.time_budget_s = 0;
+              return fit_adam(q, 1, 0.5, nullptr);
+            }()
+                .iterations[1]
+                .x);
 }
 
 // Paper Fig. 9b's light from the mean luminance: each render scaled to the target's mean luminance makes the
@@ -272,6 +310,9 @@ TEST(Optimize, SpecErrorsNameTheKey) {
   EXPECT_NE(message(R"(, "start": [0.1], "solver": "adam", "time_budget": -1)").find("time_budget"),
             std::string::npos);
   EXPECT_EQ(message(R"(, "start": [0.1], "solver": "adam", "time_budget": 10)"), "");
+  EXPECT_NE(message(R"(, "start": [0.1], "solver": "adam", "equal_travel": true)").find("equal_travel"),
+            std::string::npos);  // no budget to plan the steps by
+  EXPECT_EQ(message(R"(, "start": [0.1], "solver": "adam", "time_budget": 10, "equal_travel": true)"), "");
   EXPECT_NE(message(R"(, "start": [0.1], "target_scale": 0)").find("target_scale"), std::string::npos);
   // A parameter that is not a pose is refused by name when the problem is set up.
   const Scene truth = test::small_scene("opt_shadow_cube.json", 8);

@@ -126,6 +126,7 @@ void run_optimize(const OptimizeOptions& o) {
   problem.fresh_seeds = spec.fresh_seeds;
   problem.rate_decay = spec.rate_decay;
   problem.time_budget_s = spec.time_budget;
+  problem.equal_travel = spec.equal_travel;
   problem.match_mean_luminance = spec.match_mean_luminance;
   problem.tiles.threads = o.threads;
   const std::vector<std::string> estimators = o.estimators.empty() ? spec.estimators : o.estimators;
@@ -269,6 +270,7 @@ void run_optimize(const OptimizeOptions& o) {
      << (spec.time_budget > 0 ? std::to_string(int(std::lround(spec.time_budget))) +
                                     " s of stepping per estimator (stages share it as their iterations do)"
                               : std::to_string(spec.iterations) + " iterations at most")
+     << (spec.equal_travel ? ", each step's rate scaled by its cost over the plan's (equal travel)" : "")
      << (spec.match_mean_luminance ? ", each render scaled to the target's mean luminance" : "") << ". "
      << error_definition << " Snapshots are written for the "
      << "iterations a fit reached (Levenberg–Marquardt stops early when it cannot decrease the loss).\n\n"

@@ -239,7 +239,12 @@ int stage_budget(FitProblem& stage, const std::vector<int>& iterations, size_t k
   double total = 0;
   for (int n : iterations) total += n;
   stage.time_budget_s *= iterations.at(k) / total;
+  stage.planned_steps = iterations.at(k);
   return 1000000;
+}
+
+double equal_travel_factor(double elapsed_s, int steps, double time_budget_s, int planned_steps) {
+  return (elapsed_s / steps) / (time_budget_s / planned_steps);
 }
 
 std::vector<double> fit_loss_gradient(const FitProblem& p, const std::vector<double>& x) {
@@ -330,6 +335,9 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
   FitResult result;
   const auto t0 = Clock::now();
   double observed_s = 0;  // spent in the observer, not stepping
+  const bool equal_travel = p.equal_travel && p.time_budget_s > 0;
+  const int planned = p.planned_steps > 0 ? p.planned_steps : iterations;
+  double travel = 1;  // equal_travel's factor at the last step
   for (int k = 0;; ++k) {
     FitProblem step = p;  // the iteration's seed
     if (p.fresh_seeds) step.seed = p.seed + uint64_t(k);
@@ -357,7 +365,10 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
     // The rate's progress through its decay: over the time budget if there is one, else the iterations.
     const double progress = p.time_budget_s > 0 ? std::min(1.0, it.time_s / p.time_budget_s)
                                                 : double(k) / std::max(1, iterations - 1);
-    const double rate = learning_rate * std::pow(p.rate_decay, progress);
+    // With equal_travel, the steps so far (this one's gradient included) set how long each must be.
+    if (equal_travel)
+      travel = equal_travel_factor(seconds_since(t0) - observed_s, k + 1, p.time_budget_s, planned);
+    const double rate = learning_rate * travel * std::pow(p.rate_decay, progress);
     for (size_t i = 0; i < n; ++i) {
       const double g = prior_gradient[Eigen::Index(i)] + image_gradient[i];
       m[i] = b1 * m[i] + (1 - b1) * g;
@@ -369,7 +380,8 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
   }
   result.report = "Adam, " + std::to_string(result.iterations.back().iteration) + " iterations" +
                   (p.time_budget_s > 0 ? " in a budget of " + std::to_string(p.time_budget_s) + " s" : "") +
-                  ", learning rate " + std::to_string(learning_rate);
+                  ", learning rate " + std::to_string(learning_rate) +
+                  (equal_travel ? " × " + std::to_string(travel) + " for equal travel" : "");
   return result;
 }
 

@@ -45,6 +45,13 @@ struct FitProblem {
   /// of different cost per step are compared at the same wall time. The observer's time (snapshots) does not
   /// count.
   double time_budget_s = 0;
+  /// Adam under a time budget: the steps the budget was planned for (the stage's iterations; 0: the
+  /// iteration count fit_adam is given). With equal_travel each step's rate is multiplied by
+  /// equal_travel_factor, so that a fit whose steps cost more than the plan's share of the budget takes
+  /// longer ones: at the same wall time every estimator can move its parameters as far as the plan, where a
+  /// fixed rate per step lets a costlier estimator travel only (its steps) / (the plan's) of that distance.
+  int planned_steps = 0;
+  bool equal_travel = false;
   /// Scale each render by mean luminance(target) / mean luminance(render) before comparing (paper Fig. 9b:
   /// the light's intensity estimated from the mean luminance): the image is linear in the emitters'
   /// intensity, so this fits the shape whatever intensity the scene gives its lights. The gradient holds the
@@ -95,6 +102,10 @@ FitResult fit_stage(const Solver& solve, const FitProblem& stage, int iterations
 /// (stage.time_budget_s becomes that share) and runs until it is spent; returns the iteration cap to solve
 /// with: iterations[k] without a budget, else one the budget reaches first.
 int stage_budget(FitProblem& stage, const std::vector<int>& iterations, size_t k);
+
+/// FitProblem::equal_travel's rate factor after `steps` gradients took `elapsed_s` of stepping: the mean
+/// seconds of a step over the plan's, time_budget_s / planned_steps.
+double equal_travel_factor(double elapsed_s, int steps, double time_budget_s, int planned_steps);
 
 /// ∂(½‖r‖²)/∂x_i at x, r the residual image (without the prior), from one adjoint pass per view: the gradient
 /// Adam and L-BFGS step on; Σ_r r · fit_jacobian's column i, to rounding.

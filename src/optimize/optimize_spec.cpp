@@ -134,36 +134,18 @@ void read_surface_stages(JsonObject o, SurfaceStages& st) {
 }  // namespace
 
 OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
-  json effective =
-      with_variant_settings(read_json_object(path), path, quick ? "quick" : "",
-                            {"size", "spp", "target_spp", "iterations", "estimators", "snapshots",
-                             "heightfield", "surface", "views", "learning_rate", "solver", "fresh_seeds",
-                             "rate_decay", "time_budget", "match_mean_luminance", "target_scale"});
+  json effective = with_variant_settings(
+      read_json_object(path), path, quick ? "quick" : "",
+      {"size", "spp", "target_spp", "iterations", "estimators", "snapshots", "heightfield", "surface",
+       "views", "learning_rate", "solver", "fresh_seeds", "rate_decay", "time_budget", "equal_travel",
+       "match_mean_luminance", "target_scale"});
   JsonObject o(effective, path, "");
-  o.allow_only({"name",
-                "description",
-                "scene",
-                "params",
-                "start",
-                "heightfield",
-                "size",
-                "spp",
-                "target",
-                "target_spp",
-                "iterations",
-                "seed",
-                "solver",
-                "learning_rate",
-                "estimators",
-                "snapshots",
-                "surface",
-                "views",
-                "novel_view",
-                "fresh_seeds",
-                "rate_decay",
-                "time_budget",
-                "match_mean_luminance",
-                "target_scale"});
+  o.allow_only(
+      {"name",        "description",   "scene",      "params",      "start",        "heightfield",
+       "size",        "spp",           "target",     "target_spp",  "iterations",   "seed",
+       "solver",      "learning_rate", "estimators", "snapshots",   "surface",      "views",
+       "novel_view",  "fresh_seeds",   "rate_decay", "time_budget", "equal_travel", "match_mean_luminance",
+       "target_scale"});
   OptimizeSpec s;
   s.file = path;
   s.name = o.string("name");
@@ -234,6 +216,9 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
     o.fail("time_budget", "expected seconds per estimator in [0, 1e6] (0: none)");
   if (s.time_budget > 0 && s.solver != "adam")
     o.fail("time_budget", "only Adam stops on time (Ceres' solvers stop on iterations)");
+  s.equal_travel = o.boolean("equal_travel", false);
+  if (s.equal_travel && !(s.time_budget > 0))
+    o.fail("equal_travel", "needs a time_budget (Adam's steps are planned as a share of it)");
   s.match_mean_luminance = o.boolean("match_mean_luminance", false);
   s.target_scale = o.number("target_scale", 1.0);
   if (!(s.target_scale > 0 && s.target_scale <= 1e6)) o.fail("target_scale", "expected a factor in (0, 1e6]");

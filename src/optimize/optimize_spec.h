@@ -46,6 +46,8 @@ struct OptimizeSpec {
   /// adam: seconds of stepping per estimator (0: none), shared among stages as their iterations are
   /// (FitProblem::time_budget_s): estimators compared at the same wall time.
   double time_budget = 0;
+  /// adam with a time budget: each step's rate scaled by its cost over the plan's (FitProblem::equal_travel)
+  bool equal_travel = false;
   bool match_mean_luminance = false;  ///< the light's intensity from the mean luminance (FitProblem)
   /// The target's brightness relative to the scene's own lights (an image is linear in its emitters'
   /// intensity): a photograph whose light is not known.
