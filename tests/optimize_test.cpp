@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "optimize/fit.h"
@@ -271,6 +272,26 @@ TEST(Optimize, ShippedProblemsRunQuickAndBadSpecsWriteNothing) {
       EXPECT_EQ(it.back()[1], "5");  // the last stage's
       EXPECT_EQ(it[1][4], "1");      // flat: surface error 1
     }
+  }
+  // The estimator options of render and compare (option_table.h) reach the fit's gradients, are recorded
+  // with the settings, and a value out of range is refused before anything is written.
+  {
+    const std::string spec = std::string(VISGRAD_SOURCE_DIR) + "/experiments/optimize/shadow_pose.json";
+    const auto out = dir / "shadow_pose-aux";
+    const test::CommandResult r = test::run_visgrad(
+        "optimize " + spec + " --quick --quiet --estimators reparam --aux-rays 2 --out " + out.string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json with = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+    const nlohmann::json plain = nlohmann::json::parse(std::ifstream(dir / "shadow_pose" / "summary.json"));
+    EXPECT_EQ(with["settings"]["estimator_options"]["aux-rays"], "2");
+    EXPECT_FALSE(plain["settings"].contains("estimator_options"));
+    EXPECT_NE(with["results"][0]["x_final"], plain["results"][1]["x_final"]);  // [1]: plain's reparam
+    const test::CommandResult bad_value = test::run_visgrad(
+        "optimize " + spec + " --quick --quiet --aux-rays 99 --out " + (dir / "aux-out").string());
+    EXPECT_NE(bad_value.exit_code, 0);
+    EXPECT_NE(bad_value.err.find("--aux-rays"), std::string::npos) << bad_value.err;
+    EXPECT_EQ(std::count(bad_value.err.begin(), bad_value.err.end(), '\n'), 1) << bad_value.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "aux-out"));
   }
   const auto bad = dir / "bad.json";
   std::ofstream(bad) << R"({"name": "b", "scene": ")" << test::scene_path("opt_shadow_cube.json")

@@ -69,8 +69,7 @@ spec = {
                    "(the renderer has no layered material). Adam on the stacked views' residuals, a Laplacian "
                    "smoothness penalty, a new seed every step and a rate falling to a tenth over each stage; "
                    "every estimator gets 300 s of stepping, shared among the stages as their iteration counts "
-                   "are, each step's rate scaled by its cost over the plan's so that every estimator can travel "
-                   "as far. Written by make_fig8_apple.py.",
+                   "are. Written by make_fig8_apple.py.",
     "scene": "../scenes/fig8_apple.json",
     "surface": {
         "object": "apple",
@@ -81,12 +80,11 @@ spec = {
     "views": [view(-90 + 60 * k) for k in range(6)],
     "novel_view": view(-60, radius=3.0, height=2.6),
     "size": [128, 128], "spp": 16, "target_spp": 256,
-    "solver": "adam", "learning_rate": 1.0, "fresh_seeds": True, "rate_decay": 0.1,
-    "time_budget": 300, "equal_travel": True,
+    "solver": "adam", "learning_rate": 1.0, "fresh_seeds": True, "rate_decay": 0.1, "time_budget": 300,
     "estimators": ["naive", "reparam", "edge", "hybrid"],
     "snapshots": [0],
     "quick": {
-        "size": [32, 32], "spp": 16, "target_spp": 128, "time_budget": 0, "equal_travel": False,
+        "size": [32, 32], "spp": 16, "target_spp": 128, "time_budget": 0,
         "views": [view(-90 + 120 * k) for k in range(3)],
         "surface": {
             "object": "apple",

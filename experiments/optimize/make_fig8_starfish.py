@@ -68,8 +68,7 @@ spec = {
                    "recovered coarse to fine from views around it, starting from the plain flattened sphere with a "
                    "uniform albedo; Adam on the stacked views' residuals, a Laplacian smoothness penalty on both "
                    "grids, a new seed every step and a rate falling to a tenth over each stage; every estimator gets "
-                   "300 s of stepping, shared among the stages as their iteration counts are, each step's rate "
-                   "scaled by its cost over the plan's so that every estimator can travel as far. Written by "
+                   "300 s of stepping, shared among the stages as their iteration counts are. Written by "
                    "make_fig8_starfish.py.",
     "scene": "../scenes/fig8_starfish.json",
     "surface": {
@@ -82,12 +81,11 @@ spec = {
     "views": [view(-90 + 60 * k) for k in range(6)],
     "novel_view": view(-60, radius=3.2, height=2.2),
     "size": [128, 128], "spp": 16, "target_spp": 256,
-    "solver": "adam", "learning_rate": 1.0, "fresh_seeds": True, "rate_decay": 0.1,
-    "time_budget": 300, "equal_travel": True,
+    "solver": "adam", "learning_rate": 1.0, "fresh_seeds": True, "rate_decay": 0.1, "time_budget": 300,
     "estimators": ["naive", "reparam", "edge", "hybrid"],
     "snapshots": [0],
     "quick": {
-        "size": [32, 32], "spp": 16, "target_spp": 128, "time_budget": 0, "equal_travel": False,
+        "size": [32, 32], "spp": 16, "target_spp": 128, "time_budget": 0,
         "views": [view(-90 + 120 * k) for k in range(3)],
         "surface": {
             "object": "star", "material": "star_albedo",

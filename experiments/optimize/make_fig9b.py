@@ -60,18 +60,16 @@ spec = {
                    "cast shadows into the bowls; the light's intensity estimated from the mean luminance of the "
                    "rendered and target images (the target is three times as bright as the scene's sun makes it), starting "
                    "flat, coarse to fine on 5 x 5 to 33 x 33 controls, Adam with a new seed every step; every "
-                   "estimator gets 180 s of stepping, each step's rate scaled by its cost over the plan's so that "
-                   "every estimator can travel as far. Written by make_fig9b.py.",
+                   "estimator gets 180 s of stepping. Written by make_fig9b.py.",
     "scene": "../scenes/fig9b_moon.json",
     "heightfield": {"object": "terrain", "controls": [5, 9, 17, 33], "iterations": [40, 40, 40, 40],
                     "height_scale": 0.05, "smoothness": 0.05},
     "size": [128, 128], "spp": 16, "target_spp": 1024,
     "solver": "adam", "learning_rate": 0.5, "fresh_seeds": True, "rate_decay": 0.1, "time_budget": 180,
-    "equal_travel": True,
     "match_mean_luminance": True, "target_scale": 3.0,
     "estimators": ["naive", "reparam", "edge", "hybrid"],
     "snapshots": [0],
-    "quick": {"size": [24, 24], "spp": 4, "target_spp": 64, "time_budget": 0, "equal_travel": False,
+    "quick": {"size": [24, 24], "spp": 4, "target_spp": 64, "time_budget": 0,
               "heightfield": {"object": "terrain", "controls": [3, 5], "iterations": [4, 4]},
               "estimators": ["naive", "reparam"]},
 }

@@ -20,19 +20,24 @@ void add_common_options(CLI::App& cmd, CommonOptions& o, const std::string& defa
       ->check(CLI::Range(1, 1024));
   cmd.add_option("--fd-eps", o.fd_eps, "finite-difference step h, in the parameter's unit (default 1e-3)")
       ->check(CLI::PositiveNumber);
-  // Estimator options, from their table (estimators/option_table.h): checked when the request is made.
+  add_estimator_options(cmd, o.numbers, o.flags);
+  cmd.add_flag("--quiet", o.quiet, "no progress on stderr");
+  o.out = default_out;
+  cmd.add_option("--out", o.out, "output folder")->capture_default_str();
+}
+
+void add_estimator_options(CLI::App& cmd, std::map<std::string, std::string>& numbers,
+                           std::map<std::string, bool>& flags) {
+  // From their table (estimators/option_table.h): checked when the request is made.
   for (const OptionSpec& spec : estimator_options_table()) {
     const std::string help =
         spec.estimators + ": " + spec.help +
         (spec.kind == OptionSpec::Kind::kFlag ? "" : " (default " + spec.default_text + ")");
     if (spec.kind == OptionSpec::Kind::kFlag)
-      cmd.add_flag("--" + spec.name, o.flags[spec.name], help);
+      cmd.add_flag("--" + spec.name, flags[spec.name], help);
     else
-      cmd.add_option("--" + spec.name, o.numbers[spec.name], help);
+      cmd.add_option("--" + spec.name, numbers[spec.name], help);
   }
-  cmd.add_flag("--quiet", o.quiet, "no progress on stderr");
-  o.out = default_out;
-  cmd.add_option("--out", o.out, "output folder")->capture_default_str();
 }
 
 Scene prepare_scene(const CommonOptions& o) {
@@ -44,16 +49,22 @@ Scene prepare_scene(const CommonOptions& o) {
 int effective_spp(const CommonOptions& o, const Scene& scene) { return o.spp > 0 ? o.spp : scene.render.spp; }
 
 EstimatorOptions estimator_options(const CommonOptions& o) {
-  EstimatorOptions e;
+  EstimatorOptions e = estimator_options(o.numbers, o.flags);
   e.fd_eps = o.fd_eps;
-  for (const auto& [name, text] : o.numbers) {
+  return e;
+}
+
+EstimatorOptions estimator_options(const std::map<std::string, std::string>& numbers,
+                                   const std::map<std::string, bool>& flags) {
+  EstimatorOptions e;
+  for (const auto& [name, text] : numbers) {
     if (text.empty()) continue;  // not given
     double value;
     if (!parse_number(text, value))
       throw std::invalid_argument("--" + name + ": '" + text + "' is not a number");
     set_estimator_option(e, *find_estimator_option(name), value);
   }
-  for (const auto& [name, on] : o.flags)
+  for (const auto& [name, on] : flags)
     if (on) set_estimator_option(e, *find_estimator_option(name), 1);
   return e;
 }

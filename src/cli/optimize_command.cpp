@@ -31,6 +31,8 @@ struct OptimizeOptions {
   std::vector<std::string> estimators;
   bool quick = false, quiet = false;
   int threads = 0;
+  std::map<std::string, std::string> numbers;  ///< estimator options (add_estimator_options)
+  std::map<std::string, bool> flags;
 };
 
 struct Outcome {
@@ -129,6 +131,12 @@ void run_optimize(const OptimizeOptions& o) {
   problem.equal_travel = spec.equal_travel;
   problem.match_mean_luminance = spec.match_mean_luminance;
   problem.tiles.threads = o.threads;
+  problem.options = estimator_options(o.numbers, o.flags);
+  // The estimator options given go into summary.json with the spec's settings.
+  for (const auto& [name, text] : o.numbers)
+    if (!text.empty()) spec.settings["estimator_options"][name] = text;
+  for (const auto& [name, on] : o.flags)
+    if (on) spec.settings["estimator_options"][name] = true;
   const std::vector<std::string> estimators = o.estimators.empty() ? spec.estimators : o.estimators;
   for (const auto& name : estimators) {
     const Estimator& e = find_estimator(name);
@@ -335,6 +343,7 @@ void add_optimize_command(CLI::App& app) {
          "surface problems: fit both grids, or the shape or the texture alone with the other held at "
          "the truth (default: the spec's \"fit\")")
       ->check(CLI::IsMember({"both", "shape", "texture"}));
+  add_estimator_options(*cmd, o.numbers, o.flags);
   cmd->add_flag("--quiet", o.quiet, "no progress on stderr");
   cmd->callback([] { run_optimize(o); });
 }
