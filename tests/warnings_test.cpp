@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "estimators/estimator.h"
+#include "scene/scene_loader.h"
 #include "test_util.h"
 
 namespace vg {
@@ -49,6 +50,42 @@ TEST(Warnings, SmoothLightsAndOtherEstimatorsWarnNothing) {
     EXPECT_EQ(joined(find_estimator(estimator).warnings(smooth)), "") << estimator;
   for (const char* estimator : {"edge", "naive", "fd"})
     EXPECT_EQ(joined(find_estimator(estimator).warnings(uniform)), "") << estimator;
+}
+
+}  // namespace vg
+
+namespace vg {
+
+// --emitter-convolution applies only where every emitter is a rectangle: with a sky it changes nothing, and
+// reparam and hybrid say so (fig8_apple's scene); with rectangles only (fig8_starfish's) it changes the
+// gradient and nobody warns; without the option, or for another estimator, there is nothing to say.
+TEST(Warnings, EmitterConvolutionWithALightThatIsNotARectangleWarnsThatItChangesNothing) {
+  const std::string dir = std::string(VISGRAD_SOURCE_DIR) + "/experiments/scenes/";
+  Scene sky = load_scene(dir + "fig8_apple.json");
+  Scene rectangles = load_scene(dir + "fig8_starfish.json");
+  EstimatorOptions on;
+  on.reparam.emitter_convolution = true;
+  for (const char* estimator : {"reparam", "hybrid"}) {
+    const std::string w = joined(find_estimator(estimator).option_warnings(sky, on));
+    EXPECT_TRUE(has(w, "--emitter-convolution: emitter 'sky' is not a rectangle")) << w;
+    EXPECT_EQ(joined(find_estimator(estimator).option_warnings(sky, EstimatorOptions{})), "") << estimator;
+    EXPECT_EQ(joined(find_estimator(estimator).option_warnings(rectangles, on)), "") << estimator;
+  }
+  for (const char* estimator : {"edge", "naive"})
+    EXPECT_EQ(joined(find_estimator(estimator).option_warnings(sky, on)), "") << estimator;
+  // What the warning says: the same gradient with and without the option where it warns, another one where
+  // it does not.
+  auto gradient = [](Scene& scene, const std::string& param, bool convolve) {
+    scene.camera.width = scene.camera.height = 12;
+    EstimateRequest req;
+    req.scene = &scene;
+    req.params = {find_parameter(scene, param)};
+    req.spp = 4;
+    req.options.reparam.emitter_convolution = convolve;
+    return run_estimator(find_estimator("reparam"), req).gradient().values();
+  };
+  EXPECT_EQ(gradient(sky, "apple.translate.x", true), gradient(sky, "apple.translate.x", false));
+  EXPECT_NE(gradient(rectangles, "star.translate.x", true), gradient(rectangles, "star.translate.x", false));
 }
 
 }  // namespace vg

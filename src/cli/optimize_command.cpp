@@ -142,7 +142,7 @@ void run_optimize(const OptimizeOptions& o) {
     const Estimator& e = find_estimator(name);
     if (!e.differentiates()) throw std::runtime_error("estimator '" + name + "' produces no gradient");
     e.check_supported(staged || surface ? first_stage : truth, std::span<const Parameter>(&checked, 1));
-    print_warnings(e, staged || surface ? first_stage : truth);
+    print_warnings(e, staged || surface ? first_stage : truth, problem.options);
   }
   const std::string out = o.out.empty() ? "results/optimize/" + spec.name + (o.quick ? "-quick" : "") : o.out;
 

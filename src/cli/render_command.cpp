@@ -62,8 +62,6 @@ void run_render(const RenderOptions& o) {
   if (!o.param.empty()) params = find_parameters(scene, o.param);
   const std::string est_name = est.name();
   est.check_supported(scene, params);
-  print_warnings(est, scene);
-
   EstimateRequest req;
   req.scene = &scene;
   req.params = params;
@@ -71,6 +69,7 @@ void run_render(const RenderOptions& o) {
   req.seed = o.common.seed;
   req.tiles = tile_options(o.common);
   req.options = estimator_options(o.common);
+  print_warnings(est, scene, req.options);
   const bool adjoint = !o.adjoint.empty() || !o.target.empty();
   if (adjoint && params.empty()) throw std::runtime_error("--adjoint and --target need --param");
   // The adjoint or target, read and checked here so that its errors name the option and the file.

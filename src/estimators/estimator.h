@@ -72,6 +72,12 @@ class Estimator {
   virtual void check_supported(const Scene& scene, std::span<const Parameter> params) const {}
   /// What the estimator takes but does poorly on this scene, one line each (the CLI prints them on stderr).
   virtual std::vector<std::string> warnings(const Scene& scene) const { return {}; }
+  /// The same about options that the scene makes do nothing (reparam's emitter convolution with a light
+  /// that is not a rectangle), so that a result is not read as the option's.
+  virtual std::vector<std::string> option_warnings(const Scene& scene,
+                                                   const EstimatorOptions& options) const {
+    return {};
+  }
   virtual Estimate run(const EstimateRequest& request) const = 0;
 };
 
@@ -109,7 +115,7 @@ const std::vector<std::unique_ptr<Estimator>>& estimator_registry();
 const Estimator& find_estimator(const std::string& name);
 /// The estimator's warnings about this scene on stderr, "visgrad: warning: …", one line each (even when
 /// progress is off: they say what a result will not mean).
-void print_warnings(const Estimator& estimator, const Scene& scene);
+void print_warnings(const Estimator& estimator, const Scene& scene, const EstimatorOptions& options);
 
 /// The estimator a render uses: `name`, or (empty) naive with parameters and none without. Throws when a
 /// gradient estimator gets no parameters or `none` gets some, naming the option (`param_word`) and where to

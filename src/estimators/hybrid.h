@@ -1,5 +1,6 @@
 #pragma once
 #include "estimators/estimator.h"
+#include "estimators/reparam/reparam.h"
 
 namespace vg {
 
@@ -16,6 +17,10 @@ class HybridEstimator : public Estimator {
   void check_supported(const Scene& scene, std::span<const Parameter> params) const override;
   std::vector<std::string> warnings(const Scene& scene) const override {
     return uniform_area_light_warnings(scene, "hybrid");
+  }
+  std::vector<std::string> option_warnings(const Scene& scene,
+                                           const EstimatorOptions& options) const override {
+    return emitter_convolution_warnings(scene, options, "hybrid");
   }
   Estimate run(const EstimateRequest& request) const override;
 };

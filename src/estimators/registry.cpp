@@ -16,8 +16,10 @@
 
 namespace vg {
 
-void print_warnings(const Estimator& estimator, const Scene& scene) {
+void print_warnings(const Estimator& estimator, const Scene& scene, const EstimatorOptions& options) {
   for (const std::string& w : estimator.warnings(scene))
+    std::fprintf(stderr, "visgrad: warning: %s\n", w.c_str());
+  for (const std::string& w : estimator.option_warnings(scene, options))
     std::fprintf(stderr, "visgrad: warning: %s\n", w.c_str());
 }
 

@@ -4,6 +4,12 @@
 
 namespace vg {
 
+const Emitter* first_emitter_not_a_rectangle(const Scene& scene) {
+  for (const Emitter& e : scene.emitters)
+    if (!e.is_area() || !EmitterPlane::of(scene.meshes[e.mesh], scene.meshes[e.mesh].positions)) return &e;
+  return nullptr;
+}
+
 std::optional<EmitterPlane> EmitterPlane::of(const Mesh& m, const std::vector<Vec3d>& P) {
   if (m.uvs.empty() || m.triangles.empty()) return std::nullopt;
   std::optional<EmitterPlane> plane;

@@ -46,6 +46,10 @@ struct EmitterPlane {
   }
 };
 
+/// The first emitter of `scene` (at its file's positions) that is not such a rectangle, or null. With one,
+/// the emitter convolution leaves every emitter integral as light samples (ReparamContext).
+const Emitter* first_emitter_not_a_rectangle(const Scene& scene);
+
 /// The Gaussian kernel over uv, isotropic in the plane: σ_world along both axes.
 struct UvKernel {
   double su, sv;  ///< σ in u and v

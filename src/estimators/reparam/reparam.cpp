@@ -8,10 +8,20 @@
 #include <stdexcept>
 
 #include "estimators/param_passes.h"
+#include "estimators/reparam/emitter_kernel.h"
 #include "estimators/reparam/reparam_tracer.h"
 #include "render/render_image.h"
 
 namespace vg {
+
+std::vector<std::string> emitter_convolution_warnings(const Scene& scene, const EstimatorOptions& options,
+                                                      const std::string& estimator) {
+  if (!options.reparam.emitter_convolution) return {};
+  const Emitter* e = first_emitter_not_a_rectangle(scene);
+  if (!e) return {};
+  return {"--emitter-convolution: emitter '" + e->name + "' is not a rectangle, so " + estimator +
+          "'s emitter integrals stay light samples in this scene (the option changes nothing)"};
+}
 
 namespace {
 

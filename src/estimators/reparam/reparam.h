@@ -4,6 +4,11 @@
 
 namespace vg {
 
+/// "--emitter-convolution: emitter 'sky' is not a rectangle, …" when the option is set and an emitter is not
+/// a rectangle (for reparam and hybrid, named by `estimator`).
+std::vector<std::string> emitter_convolution_warnings(const Scene& scene, const EstimatorOptions& options,
+                                                      const std::string& estimator);
+
 /// `reparam`: Loubet, Holzschuch, Jakob 2019 — rotation reparameterization of every small-support integral,
 /// vMF convolution of large-support BSDF integrals, path-pair control variates. One sample is a pair of
 /// paths.
@@ -16,6 +21,10 @@ class ReparamEstimator : public Estimator {
   void check_supported(const Scene& scene, std::span<const Parameter> params) const override;
   std::vector<std::string> warnings(const Scene& scene) const override {
     return uniform_area_light_warnings(scene, "reparam");
+  }
+  std::vector<std::string> option_warnings(const Scene& scene,
+                                           const EstimatorOptions& options) const override {
+    return emitter_convolution_warnings(scene, options, "reparam");
   }
   Estimate run(const EstimateRequest& request) const override;
 };
