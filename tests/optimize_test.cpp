@@ -190,7 +190,7 @@ TEST(Optimize, AdamEqualTravelScalesTheRateByTheStepsCostOverThePlans) {
   const Scene truth = test::small_scene("opt_shadow_cube.json", 12);
   FitProblem p = shadow_problem(truth, "reparam");  // naive has no gradient here: the shadow is all there is
   p.scale = {0.1, 0.1};
-  p.time_budget_s = 0.3;
+  p.time_budget_s = 3;
   auto first_step = [&](int planned) {
     FitProblem q = p;
     q.equal_travel = true;
@@ -202,21 +202,15 @@ TEST(Optimize, AdamEqualTravelScalesTheRateByTheStepsCostOverThePlans) {
   const FitResult plain = fit_adam(p, 1, 0.5, nullptr);
   const double fixed =
       std::hypot(plain.iterations[1].x[0] - p.start[0], plain.iterations[1].x[1] - p.start[1]);
-  // A step here takes milliseconds: planned at 0.3 s a step it is far shorter than the fixed rate's, planned
-  // at 3 µs a step far longer; without a budget equal_travel changes nothing.
+  // A step here takes milliseconds: planned at 3 s a step it is far shorter than the fixed rate's, planned
+  // at 30 µs a step far longer; without a budget equal_travel changes nothing.
   EXPECT_LT(first_step(1), 0.2 * fixed);
   EXPECT_GT(first_step(100000), 5 * fixed);
   FitProblem unbudgeted = p;
   unbudgeted.time_budget_s = 0;
+  const FitResult without = fit_adam(unbudgeted, 1, 0.5, nullptr);
   unbudgeted.equal_travel = true;
-  EXPECT_EQ(fit_adam(unbudgeted, 1, 0.5, nullptr).iterations[1].x,
-            [&] {
-              FitProblem q = p;
-              q.time_budget_s = 0;
-              return fit_adam(q, 1, 0.5, nullptr);
-            }()
-                .iterations[1]
-                .x);
+  EXPECT_EQ(fit_adam(unbudgeted, 1, 0.5, nullptr).iterations[1].x, without.iterations[1].x);
 }
 
 // Paper Fig. 9b's light from the mean luminance: each render scaled to the target's mean luminance makes the

@@ -52,10 +52,6 @@ TEST(Warnings, SmoothLightsAndOtherEstimatorsWarnNothing) {
     EXPECT_EQ(joined(find_estimator(estimator).warnings(uniform)), "") << estimator;
 }
 
-}  // namespace vg
-
-namespace vg {
-
 // --emitter-convolution applies only where every emitter is a rectangle: with a sky it changes nothing, and
 // reparam and hybrid say so (fig8_apple's scene); with rectangles only (fig8_starfish's) it changes the
 // gradient and nobody warns; without the option, or for another estimator, there is nothing to say.
