@@ -94,8 +94,8 @@ CompareResult compare_estimators(const Scene& scene, const CompareSettings& s,
     if (!e.differentiates()) throw std::runtime_error("--estimators: '" + name + "' produces no gradient");
     try {
       e.check_supported(scene, params);
-      print_warnings(e, scene,
-                     s.options);  // even when quiet, as on the command line (an experiment's cells are quiet)
+      // Even when quiet, as on the command line (an experiment's cells are quiet).
+      print_warnings(e, scene, s.options);
       refusals.emplace_back();
     } catch (const Unsupported& why) {
       if (!s.record_refusals) throw;
