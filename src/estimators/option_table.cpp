@@ -54,6 +54,11 @@ std::vector<OptionSpec> make_table() {
       "one sample was occluded (each sample's rotation follows what the others found, and they miss an "
       "occluder that covers part of a small light)",
       0, 16, "4", [](EstimatorOptions& o, double v) { o.reparam.light_search_rays = int(v); });
+  flag("grazing-light-occluder", reparam,
+       "light samples: each rotated to follow the occluder hit most nearly tangent to its shadow ray instead "
+       "of the mean of the hits, which also moves with occluder points below the silhouette that no shadow "
+       "outline depends on",
+       [](EstimatorOptions& o) { o.reparam.grazing_light_occluder = true; });
   number("edge-spp", Kind::kInt, "edge, hybrid",
          "primary edge samples per pixel (the interior term uses --spp)", 1, 1 << 20, "--spp",
          [](EstimatorOptions& o, double v) { o.edge.primary_spp = int(v); });

@@ -34,11 +34,13 @@ class EmitterIntegral {
     Scratch<EmitterSample<double>> samples(n);
     Scratch<AuxHit<T>> occluders(n);
     Scratch<char> visible(n, 0);
+    Scratch<Vec3d> dirs(n);  // each occluder slot's shadow-ray direction (the grazing choice reads them)
     Scratch<AuxRay> batch;
     for (int k = 0; k < n; ++k) {
       samples[k] = sample_emitter(ctx_.scene, ctx_.state0, value(hit.p), v.own,
                                   reparam_dims::bounce(depth, reparam_dims::kLightSamples + 4 * k));
       const EmitterSample<double>& es = samples[k];
+      dirs[k] = es.wi;
       if (!es.valid || !geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, es.wi)) continue;
       if (const std::optional<Ray> r = shadow_ray_towards(hit, sf, es.wi, es.distance))
         batch.push_back({*r, k});
@@ -55,11 +57,12 @@ class EmitterIntegral {
     // on where it landed.
     if (occluded <= 1) {
       const int m = ctx_.opt.light_search_rays;
-      occluders.resize(size_t(n + m)), hits.resize(size_t(n + m));
+      occluders.resize(size_t(n + m)), hits.resize(size_t(n + m)), dirs.resize(size_t(n + m));
       Scratch<AuxRay> search;
       for (int j = 0; j < m; ++j) {
         const EmitterSample<double> es = sample_emitter(ctx_.scene, ctx_.state0, value(hit.p), v.own,
                                                         reparam_dims::light_search(depth, j));
+        dirs[n + j] = es.wi;
         if (!es.valid || !geometry_allows(at0.bsdf, at0.sf.ng, at0.wo_world, es.wi)) continue;
         if (const std::optional<Ray> r = shadow_ray_towards(hit, sf, es.wi, es.distance))
           search.push_back({*r, n + j});
@@ -77,8 +80,8 @@ class EmitterIntegral {
       // The light-border term needs each sample's rotation, and carries only a derivative: in T alone.
       const bool border = std::is_same_v<U, T> && !ctx_.borders.empty();
       Scratch<Rotation<U>> rotations(border ? n : 0, Rotation<U>::identity());
-      light_samples<U>(p, in_scalar<U>(s.beta), in_scalar<U>(s.W), aux, samples, visible, depth, out,
-                       border ? &rotations : nullptr);
+      light_samples<U>(p, in_scalar<U>(s.beta), in_scalar<U>(s.W), aux, view(dirs), samples, visible, depth,
+                       out, border ? &rotations : nullptr);
       if constexpr (std::is_same_v<U, T>)
         if (border) border_(v, s.beta, rotations, out, rays);
     });
@@ -89,9 +92,9 @@ class EmitterIntegral {
   // out's slots (U: T, or double where the integral is constant in θ).
   template <class U>
   void light_samples(const ShadingPoint<U>& at, const Vec3<U>& beta, const U& W,
-                     std::span<const AuxHit<U>> occluders, const Scratch<EmitterSample<double>>& samples,
-                     const Scratch<char>& visible, int depth, PathContributions<T>& out,
-                     Scratch<Rotation<U>>* rotations = nullptr) const {
+                     std::span<const AuxHit<U>> occluders, std::span<const Vec3d> dirs,
+                     const Scratch<EmitterSample<double>>& samples, const Scratch<char>& visible, int depth,
+                     PathContributions<T>& out, Scratch<Rotation<U>>* rotations = nullptr) const {
     const SurfaceHit<U>& hit = at.hit;
     const ShadingFrame<U>& sf = at.sf;
     const Bsdf<U>& bsdf = at.bsdf;
@@ -104,8 +107,15 @@ class EmitterIntegral {
       // Leave-one-out: sample k is rotated by the occluders the other samples found (or, if none, the search
       // rays'), so its rotation does not depend on where it landed and E[∂W_k/∂θ] = 0 holds. Occluded samples
       // contribute nothing but keep their weight, which the other path's control variate needs.
-      std::optional<Vec3<U>> p = mean_of_occluders<U>(occluders.first(size_t(n)), k);
-      if (!p && occluders.size() > size_t(n)) p = mean_of_occluders<U>(occluders.subspan(size_t(n)));
+      // Which point of what they found: the mean (the public implementation's), or the hit nearest the
+      // silhouette (--grazing-light-occluder), whose motion the shadow's outline follows more closely.
+      auto follow = [&](std::span<const AuxHit<U>> hits, std::span<const Vec3d> d, int skip) {
+        return ctx_.opt.grazing_light_occluder ? most_grazing_occluder<U>(hits, d, skip)
+                                               : mean_of_occluders<U>(hits, skip);
+      };
+      std::optional<Vec3<U>> p = follow(occluders.first(size_t(n)), dirs.first(size_t(n)), k);
+      if (!p && occluders.size() > size_t(n))
+        p = follow(occluders.subspan(size_t(n)), dirs.subspan(size_t(n)), -1);
       const Rotation<U> R = p ? rotation_following(hit.p, *p) : Rotation<U>::identity();
       if (rotations) (*rotations)[k] = R;
       if (!es.valid) continue;

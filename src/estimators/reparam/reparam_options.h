@@ -25,6 +25,11 @@ struct ReparamOptions {
   /// Light samples (without emitter_convolution): shadow rays to points of the lights, drawn independently of
   /// the samples, that only look for occluders, traced where at most one sample was occluded.
   int light_search_rays = 4;
+  /// Light samples (without emitter_convolution): rotate each to follow the occluder hit most nearly tangent
+  /// to its shadow ray (most_grazing_occluder, as the emitter convolution does) instead of the mean of the
+  /// hits (the public implementation's). The mean also moves with occluder points below the silhouette, on
+  /// which no shadow outline depends.
+  bool grazing_light_occluder = false;
 };
 
 }  // namespace vg
