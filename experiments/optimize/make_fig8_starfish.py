@@ -66,14 +66,18 @@ spec = {
                    "pushes four thin arms out of its equator) with an albedo pattern on its top, on a floor under "
                    "a smooth area light, so that the arms are thin silhouettes and cast shadows; shape and texture "
                    "recovered coarse to fine from views around it, starting from the plain flattened sphere with a "
-                   "uniform albedo; Adam on the stacked views' residuals, a Laplacian smoothness penalty on both "
+                   "uniform albedo, the texture a stage behind the map until the last; Adam on the stacked views' residuals, a Laplacian smoothness penalty on both "
                    "grids, a new seed every step and a rate falling to a tenth over each stage; every estimator gets "
                    "300 s of stepping, shared among the stages as their iteration counts are. Written by "
                    "make_fig8_starfish.py.",
     "scene": "../scenes/fig8_starfish.json",
     "surface": {
         "object": "star", "material": "star_albedo",
-        "controls": [8, 16, 32, 64], "texture": [8, 16, 32, 128], "iterations": [30, 30, 20, 20],
+        # The texture lags the map until the last stage, as the paper (§ 7) keeps it coarser than the map early
+        # on, so that the texels do not take up the misfit of a shape still without its arms: at 300 s that
+        # took naive's texture error from 0.48 to 0.28 and edge's from 0.43 to 0.33 (results/README §
+        # fig8_starfish).
+        "controls": [8, 16, 32, 64], "texture": [8, 8, 16, 128], "iterations": [30, 30, 20, 20],
         "truth": {"controls": N_CONTROLS, "displace": truth_displace(),
                   "texture": N_TEXTURE, "albedo": truth_albedo()},
         "smoothness": 0.3,
