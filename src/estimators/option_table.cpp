@@ -57,7 +57,7 @@ std::vector<OptionSpec> make_table() {
   flag("grazing-light-occluder", reparam,
        "light samples: each rotated to follow the occluder hit most nearly tangent to its shadow ray instead "
        "of the mean of the hits, which also moves with occluder points below the silhouette that no shadow "
-       "outline depends on",
+       "outline depends on (--emitter-convolution always follows the most grazing hit)",
        [](EstimatorOptions& o) { o.reparam.grazing_light_occluder = true; });
   number("edge-spp", Kind::kInt, "edge, hybrid",
          "primary edge samples per pixel (the interior term uses --spp)", 1, 1 << 20, "--spp",
