@@ -26,11 +26,12 @@ EstimatorOptions grazing(bool on) {
 
 }  // namespace
 
-// fig8_starfish: control (0, 5) of the 16² displacement map lies below the silhouette's row, so no pixel
-// depends on it (fd is 0 in every pixel; naive and edge give exactly 0). Light samples of floor points beside
-// the object's outline still hit the lower body it moves: following the mean of those hits rotates them as
-// it moves, and reparam gives the control a gradient that Adam, which divides by the gradient's size, turns
-// into full steps. The most grazing hit lies nearer the silhouette, which the control does not move.
+// fig8_starfish: control (0, 5) of the scene's 8² displacement map lies below the silhouette's row, so no
+// pixel depends on it (fd is 0 in every pixel; naive and edge give exactly 0). Yet reparam gives it a
+// gradient on the pixels of the object's outline, from the emitter integral (results/README § Equal travel),
+// and Adam, which divides by the gradient's size, turns that into full steps. The likely cause: light samples
+// hit occluder points that the control moves while the shadow's outline does not, and their mean follows
+// them; the most grazing hit lies nearer the silhouette.
 // Measured here (64×64, 32 spp, 2 runs): RMS per pixel 0.00264 with the mean, 0.00108 grazing (hybrid
 // 0.00279, 0.00095). It removes less than the emitter convolution does (0.00063 for reparam, 1.5e-9 for
 // hybrid; results/README), whose samples and search ring lie close together about one point.
