@@ -4,9 +4,15 @@
 
 namespace vg {
 
+std::optional<EmitterPlane> emitter_rectangle(const Scene& scene, const Emitter& e,
+                                              const std::vector<Vec3d>& P) {
+  if (!e.is_area()) return std::nullopt;
+  return EmitterPlane::of(scene.meshes[e.mesh], P);
+}
+
 const Emitter* first_emitter_not_a_rectangle(const Scene& scene) {
   for (const Emitter& e : scene.emitters)
-    if (!e.is_area() || !EmitterPlane::of(scene.meshes[e.mesh], scene.meshes[e.mesh].positions)) return &e;
+    if (!emitter_rectangle(scene, e, scene.meshes[e.mesh].positions)) return &e;
   return nullptr;
 }
 

@@ -46,6 +46,11 @@ struct EmitterPlane {
   }
 };
 
+/// Emitter e's rectangle with its mesh at positions P, or none when e is not an area light or its mesh not
+/// such a rectangle: the test of ReparamContext (at θ₀) and of first_emitter_not_a_rectangle.
+std::optional<EmitterPlane> emitter_rectangle(const Scene& scene, const Emitter& e,
+                                              const std::vector<Vec3d>& P);
+
 /// The first emitter of `scene` (at its file's positions) that is not such a rectangle, or null. With one,
 /// the emitter convolution leaves every emitter integral as light samples (ReparamContext).
 const Emitter* first_emitter_not_a_rectangle(const Scene& scene);

@@ -127,8 +127,7 @@ struct ReparamContext {
     // outer sample's); otherwise they are all left as light samples.
     if (!opt.emitter_convolution) return;
     for (const Emitter& e : scene.emitters) {
-      std::optional<EmitterPlane> plane;
-      if (e.is_area()) plane = EmitterPlane::of(scene.meshes[e.mesh], state0.positions[e.mesh]);
+      const std::optional<EmitterPlane> plane = emitter_rectangle(scene, e, state0.positions[e.mesh]);
       if (!plane) {
         planes.clear();
         return;
