@@ -8,6 +8,7 @@
 #include <map>
 
 #include "core/atomic_file.h"
+#include "core/image.h"
 #include "optimize/fit.h"
 #include "optimize/optimize_spec.h"
 #include "optimize/scene_at.h"
@@ -265,6 +266,38 @@ TEST(Multiview, StarfishShapeNeedsTheBoundaryTermAndEveryEstimatorRecoversTheTex
   EXPECT_LT(by.at("naive").second, 0.5);
   EXPECT_LT(by.at("reparam").first, by.at("naive").first);
   EXPECT_LT(by.at("edge").first, by.at("naive").first);
+  // The final grids are EXR images: the start's scene moved to their values has the shape and texture errors
+  // the summary gives (to the float precision of the files).
+  const OptimizeSpec spec =
+      load_optimize_spec(std::string(VISGRAD_SOURCE_DIR) + "/experiments/optimize/fig8_starfish.json", true);
+  const SurfaceStages& st = spec.surface;
+  const Scene truth = surface_truth_scene(spec.scene, st);
+  const Scene start = surface_stage_scene(spec.scene, st, st.controls.back(), st.texture.back());
+  std::vector<Camera> views;  // as the optimize command reads them, at the spec's size
+  for (const auto& view : spec.views) {
+    views.push_back(load_camera(view, spec.file, "views"));
+    views.back().width = spec.width, views.back().height = spec.height;
+  }
+  const std::vector<char> seen = seen_vertices(truth, views, st.object);
+  std::vector<char> seen_and_lit = lit_vertices(truth, st.object);
+  for (size_t v = 0; v < seen.size(); ++v) seen_and_lit[v] = seen_and_lit[v] && seen[v];
+  for (const auto& row : q.summary.at("results")) {
+    const std::string dir = q.out + "/" + row.at("estimator").get<std::string>();
+    std::vector<double> x;
+    for (const char* file : {"/displacement_final.exr", "/texture_final.exr"}) {
+      const Image grid = read_exr(dir + file);
+      for (int j = 0; j < grid.height(); ++j)
+        for (int i = 0; i < grid.width(); ++i) x.push_back(grid.get(i, j).x);
+    }
+    const Scene at = scene_at(start, surface_parameters(start, st), x);
+    EXPECT_NEAR(surface_shape_error(truth, start, at, st.object, seen), row.at("param_error_final"), 1e-5)
+        << dir;
+    EXPECT_NEAR(surface_texture_error(truth, start, at, st.object, seen_and_lit),
+                row.at("texture_error_final"), 1e-5)
+        << dir;
+  }
+  EXPECT_FALSE(q.summary.at("results").at(0).contains("x_final"));
+  EXPECT_EQ(q.summary.at("results").at(0).at("grids_final").at("controls"), 8);
   std::filesystem::remove_all(q.out);
 }
 

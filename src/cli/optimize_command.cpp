@@ -12,6 +12,7 @@
 
 #include "cli/cli_common.h"
 #include "core/atomic_file.h"
+#include "core/image.h"
 #include "optimize/fit.h"
 #include "optimize/heightfield_stages.h"
 #include "optimize/optimize_spec.h"
@@ -51,6 +52,25 @@ std::string stage_list(const HeightfieldStages& hs) {
     s += (k ? ", " : "") + std::to_string(hs.controls[k]) + "×" + std::to_string(hs.controls[k]) +
          " controls (" + std::to_string(hs.iterations[k]) + " iterations)";
   return s;
+}
+
+// A surface problem's final grids (the last stage's fitted ones, `x` in parameter order: the map's nodes,
+// then the texels, each row-major with j along v) as grey float EXR, one node or texel per pixel: a viewer
+// opens them, and summary.json stays small (fig8_starfish's final grids are 20,480 values per estimator).
+void write_surface_grids(const SurfaceStages& st, const Outcome& oc, const std::vector<double>& x,
+                         const fs::path& dir) {
+  size_t at = 0;
+  auto grid = [&](int n, const char* file) {
+    Image image(n, n);
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i, ++at) image.set(i, j, {x.at(at), x.at(at), x.at(at)});
+    write_exr(image, (dir / file).string());
+  };
+  if (st.fits_shape()) grid(oc.controls.back(), "displacement_final.exr");
+  if (st.textured() && st.fits_texture()) grid(oc.texture.back(), "texture_final.exr");
+  if (at != x.size())
+    throw std::logic_error("surface grids: " + std::to_string(at) + " of " + std::to_string(x.size()) +
+                           " final values written");
 }
 
 // A camera of the spec ("views", "novel_view") in the scene's camera format, at the spec's size.
@@ -234,6 +254,8 @@ void run_optimize(const OptimizeOptions& o) {
   for (const auto& oc : outcomes) {
     fs::create_directories(fs::path(staging) / oc.estimator);
     write_text_file((fs::path(staging) / oc.estimator / "iterations.csv").string(), csv_of(spec, oc));
+    if (surface)
+      write_surface_grids(spec.surface, oc, oc.fit.iterations.back().x, fs::path(staging) / oc.estimator);
   }
   if (staged) {  // heights on one diverging scale, the truth's: blue below the flat start, red above
     const Image truth_heights = height_image(first_stage, truth, spec.heightfield.object);
@@ -301,16 +323,20 @@ void run_optimize(const OptimizeOptions& o) {
       md << line;
     }
     md << "\n";
-    summary["results"].push_back({{"estimator", oc.estimator},
-                                  {"iterations", last.iteration},
-                                  {"time_s", last.time_s},
-                                  {"loss_start", first.loss},
-                                  {"loss_final", last.loss},
-                                  {"param_error_final", last.param_error},
-                                  {"texture_error_final", textured ? nlohmann::json(oc.texture_error.back())
-                                                                   : nlohmann::json(nullptr)},
-                                  {"x_final", staged ? oc.grid : last.x},
-                                  {"solver", oc.fit.report}});
+    nlohmann::json row = {
+        {"estimator", oc.estimator},
+        {"iterations", last.iteration},
+        {"time_s", last.time_s},
+        {"loss_start", first.loss},
+        {"loss_final", last.loss},
+        {"param_error_final", last.param_error},
+        {"texture_error_final", textured ? nlohmann::json(oc.texture_error.back()) : nlohmann::json(nullptr)},
+        {"solver", oc.fit.report}};
+    if (surface)  // the values are in the EXR grids (write_surface_grids)
+      row["grids_final"] = {{"controls", oc.controls.back()}, {"texture", textured ? oc.texture.back() : 0}};
+    else
+      row["x_final"] = staged ? oc.grid : last.x;
+    summary["results"].push_back(std::move(row));
   }
   write_text_file((fs::path(staging) / "summary.csv").string(), csv.str());
   write_text_file((fs::path(staging) / "summary.md").string(), md.str());
