@@ -243,6 +243,11 @@ TEST(Multiview, TextureAloneIsRecoveredByNaive) {
   EXPECT_LT(texture, 0.5);
   EXPECT_EQ(shape, 0.0);  // held at the truth
   EXPECT_EQ(q.summary.at("settings").at("surface").at("fit"), "texture");
+  // Only the fitted grid is written: the texture, not the map held at the truth.
+  EXPECT_EQ(naive.at("grids_final").at("controls"), 0);
+  EXPECT_GT(naive.at("grids_final").at("texture"), 0);
+  EXPECT_TRUE(std::filesystem::exists(q.out + "/naive/texture_final.exr"));
+  EXPECT_FALSE(std::filesystem::exists(q.out + "/naive/displacement_final.exr"));
   std::filesystem::remove_all(q.out);
   const QuickRun bad = optimize_quick("shadow_pose.json", "--fit texture", "multiview-tex");
   EXPECT_NE(bad.result.exit_code, 0);

@@ -332,8 +332,9 @@ void run_optimize(const OptimizeOptions& o) {
         {"param_error_final", last.param_error},
         {"texture_error_final", textured ? nlohmann::json(oc.texture_error.back()) : nlohmann::json(nullptr)},
         {"solver", oc.fit.report}};
-    if (surface)  // the values are in the EXR grids (write_surface_grids)
-      row["grids_final"] = {{"controls", oc.controls.back()}, {"texture", textured ? oc.texture.back() : 0}};
+    if (surface)  // the values are in the EXR grids (write_surface_grids); 0: that grid was not fitted
+      row["grids_final"] = {{"controls", spec.surface.fits_shape() ? oc.controls.back() : 0},
+                            {"texture", textured && spec.surface.fits_texture() ? oc.texture.back() : 0}};
     else
       row["x_final"] = staged ? oc.grid : last.x;
     summary["results"].push_back(std::move(row));
