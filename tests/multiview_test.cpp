@@ -284,8 +284,7 @@ TEST(Multiview, StarfishShapeNeedsTheBoundaryTermAndEveryEstimatorRecoversTheTex
     views.back().width = spec.width, views.back().height = spec.height;
   }
   const std::vector<char> seen = seen_vertices(truth, views, st.object);
-  std::vector<char> seen_and_lit = lit_vertices(truth, st.object);
-  for (size_t v = 0; v < seen.size(); ++v) seen_and_lit[v] = seen_and_lit[v] && seen[v];
+  const std::vector<char> seen_and_lit = seen_and_lit_vertices(truth, st.object, seen);
   for (const auto& row : q.summary.at("results")) {
     const std::string dir = q.out + "/" + row.at("estimator").get<std::string>();
     std::vector<double> x;

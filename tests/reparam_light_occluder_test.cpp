@@ -11,12 +11,8 @@ namespace vg {
 
 namespace {
 
-double rms(const Image& image) {
-  const std::vector<double>& v = image.values();
-  double sum = 0;
-  for (double x : v) sum += x * x;
-  return std::sqrt(sum / double(v.size()));
-}
+// RMS per pixel value: the RMS error against a zero gradient.
+double rms(const Image& image) { return rmse(image, Image(image.width(), image.height())); }
 
 EstimatorOptions grazing(bool on) {
   EstimatorOptions o;

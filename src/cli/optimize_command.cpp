@@ -57,6 +57,12 @@ std::string stage_list(const HeightfieldStages& hs) {
 // A surface problem's final grids (the last stage's fitted ones, `x` in parameter order: the map's nodes,
 // then the texels, each row-major with j along v) as grey float EXR, one node or texel per pixel: a viewer
 // opens them, and summary.json stays small (fig8_starfish's final grids are 20,480 values per estimator).
+// Sizes (nodes or texels per side) of the final map and texture, 0 for a grid not fitted.
+std::pair<int, int> fitted_grid_sizes(const SurfaceStages& st, const Outcome& oc) {
+  return {st.fits_shape() ? oc.controls.back() : 0,
+          st.textured() && st.fits_texture() ? oc.texture.back() : 0};
+}
+
 void write_surface_grids(const SurfaceStages& st, const Outcome& oc, const std::vector<double>& x,
                          const fs::path& dir) {
   size_t at = 0;
@@ -66,8 +72,9 @@ void write_surface_grids(const SurfaceStages& st, const Outcome& oc, const std::
       for (int i = 0; i < n; ++i, ++at) image.set(i, j, {x.at(at), x.at(at), x.at(at)});
     write_exr(image, (dir / file).string());
   };
-  if (st.fits_shape()) grid(oc.controls.back(), "displacement_final.exr");
-  if (st.textured() && st.fits_texture()) grid(oc.texture.back(), "texture_final.exr");
+  const auto [controls, texture] = fitted_grid_sizes(st, oc);
+  if (controls) grid(controls, "displacement_final.exr");
+  if (texture) grid(texture, "texture_final.exr");
   if (at != x.size())
     throw std::logic_error("surface grids: " + std::to_string(at) + " of " + std::to_string(x.size()) +
                            " final values written");
@@ -332,11 +339,12 @@ void run_optimize(const OptimizeOptions& o) {
         {"param_error_final", last.param_error},
         {"texture_error_final", textured ? nlohmann::json(oc.texture_error.back()) : nlohmann::json(nullptr)},
         {"solver", oc.fit.report}};
-    if (surface)  // the values are in the EXR grids (write_surface_grids); 0: that grid was not fitted
-      row["grids_final"] = {{"controls", spec.surface.fits_shape() ? oc.controls.back() : 0},
-                            {"texture", textured && spec.surface.fits_texture() ? oc.texture.back() : 0}};
-    else
+    if (surface) {  // the values are in the EXR grids (write_surface_grids); 0: that grid was not fitted
+      const auto [controls, texture] = fitted_grid_sizes(spec.surface, oc);
+      row["grids_final"] = {{"controls", controls}, {"texture", texture}};
+    } else {
       row["x_final"] = staged ? oc.grid : last.x;
+    }
     summary["results"].push_back(std::move(row));
   }
   write_text_file((fs::path(staging) / "summary.csv").string(), csv.str());

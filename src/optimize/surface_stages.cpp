@@ -239,12 +239,18 @@ double surface_texture_error(const Scene& truth, const Scene& start, const Scene
   return den > 0 ? std::sqrt(num / den) : 0.0;
 }
 
+std::vector<char> seen_and_lit_vertices(const Scene& truth, const std::string& object,
+                                        const std::vector<char>& seen) {
+  std::vector<char> out = lit_vertices(truth, object);
+  for (size_t v = 0; v < seen.size(); ++v) out[v] = out[v] && seen[v];
+  return out;
+}
+
 SurfaceFit fit_surface_stages(const FitProblem& common, const Scene& truth, const std::string& scene_path,
                               const SurfaceStages& st, const Solver& solve, const FitObserver& observe) {
   SurfaceFit out;
   const std::vector<char> seen = seen_vertices(truth, common.views, st.object);
-  std::vector<char> seen_and_lit = lit_vertices(truth, st.object);
-  for (size_t v = 0; v < seen.size(); ++v) seen_and_lit[v] = seen_and_lit[v] && seen[v];
+  const std::vector<char> seen_and_lit = seen_and_lit_vertices(truth, st.object, seen);
   std::vector<double> previous_controls;
   for (size_t k = 0; k < st.controls.size(); ++k) {
     Scene stage = held_stage_scene(scene_path, st, k);

@@ -59,6 +59,9 @@ std::vector<char> seen_vertices(const Scene& truth, const std::vector<Camera>& v
 /// a cosine above 0.1 to its normal): where no light arrives the albedo changes no image, and the texture
 /// error leaves those vertices out. Every vertex when the scene has no area light.
 std::vector<char> lit_vertices(const Scene& truth, const std::string& object);
+/// The vertices of `seen` that are also lit (lit_vertices): those the texture error counts.
+std::vector<char> seen_and_lit_vertices(const Scene& truth, const std::string& object,
+                                        const std::vector<char>& seen);
 
 /// RMS distance of the seen vertices of `object` in `at` from `truth`, over the same for `start` (1 at the
 /// start, 0 at the truth); the three scenes share the object's tessellation.
