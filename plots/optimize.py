@@ -1,8 +1,7 @@
 #!/usr/bin/python3
 """Inverse rendering: parameter error, texture error (surface problems) and loss against iteration and against
 wall time, one line per estimator, for every problem
-under results/optimize/ (visgrad optimize experiments/optimize/NAME.json); written to plots/optimize_NAME.png
-and to results/optimize/NAME/curves.png."""
+under results/optimize/ (visgrad optimize experiments/optimize/NAME.json); written to plots/optimize_NAME.png."""
 import csv
 import os
 import sys
@@ -61,7 +60,6 @@ for name in problems:
     fig.legend(*axes[0][0].get_legend_handles_labels(), loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=4,
                fontsize=8)  # below the panels (save() crops to what is drawn)
     save(fig, f"optimize_{name.replace('-quick', '')}.png")
-    fig.savefig(os.path.join(folder, "curves.png"), dpi=110, bbox_inches="tight")  # beside the CSVs it charts
 
     # A staged problem (Fig. 8 and 9b-like), as the paper's figure shows it: columns target, start and each
     # estimator's result; rows two of the fitted views, the view no residual used (novel_view), and the
