@@ -155,6 +155,29 @@ TEST(Optimize, AdamRateDecayAndFreshSeeds) {
   EXPECT_NE(fresh.iterations[2].x, constant.iterations[2].x);
 }
 
+// rate_warmup: step k of a fit takes (k + 1) / rate_warmup of the rate until it reaches 1. The first step
+// comes from the same gradient as without warm-up, and Adam's first step is the rate times the gradient's
+// sign, so it is exactly a quarter of it; from step 4 on the rate is whole again, so the steps are of the
+// same length (their gradients differ, as they are taken elsewhere).
+TEST(Optimize, AdamRateWarmup) {
+  const Scene truth = test::small_scene("opt_shadow_cube.json", 12);
+  FitProblem p = shadow_problem(truth, "reparam");
+  p.scale = {0.1, 0.1};
+  auto step = [](const FitResult& f, size_t k) {
+    const std::vector<double>&a = f.iterations[k].x, &b = f.iterations[k - 1].x;
+    return std::hypot(a[0] - b[0], a[1] - b[1]);
+  };
+  const FitResult plain = fit_adam(p, 6, 0.5, nullptr);
+  p.rate_warmup = 4;
+  const FitResult warm = fit_adam(p, 6, 0.5, nullptr);
+  EXPECT_NEAR(step(warm, 1), 0.25 * step(plain, 1), 1e-12);
+  EXPECT_LT(step(warm, 2), 0.75 * step(plain, 2));
+  double warm_travel = 0, plain_travel = 0;
+  for (size_t k = 1; k <= 3; ++k) warm_travel += step(warm, k), plain_travel += step(plain, k);
+  EXPECT_LT(warm_travel, 0.75 * plain_travel);
+  EXPECT_GT(step(warm, 5), 0.5 * step(plain, 5));  // the whole rate again
+}
+
 // A time budget stops Adam at the first iteration that finds it spent; the observer's time (snapshots) is
 // not counted; a staged fit shares the budget among its stages as their iteration counts are.
 TEST(Optimize, AdamStopsOnItsTimeBudgetWithoutCountingTheObserver) {
@@ -329,6 +352,10 @@ TEST(Optimize, SpecErrorsNameTheKey) {
             std::string::npos);  // no budget to plan the steps by
   EXPECT_EQ(message(R"(, "start": [0.1], "solver": "adam", "time_budget": 10, "equal_travel": true)"), "");
   EXPECT_NE(message(R"(, "start": [0.1], "target_scale": 0)").find("target_scale"), std::string::npos);
+  EXPECT_NE(message(R"(, "start": [0.1], "rate_warmup": 3)").find("rate_warmup"), std::string::npos);
+  EXPECT_NE(message(R"(, "start": [0.1], "solver": "adam", "rate_warmup": -1)").find("rate_warmup"),
+            std::string::npos);
+  EXPECT_EQ(message(R"(, "start": [0.1], "solver": "adam", "rate_warmup": 3)"), "");
   // A parameter that is not a pose is refused by name when the problem is set up.
   const Scene truth = test::small_scene("opt_shadow_cube.json", 8);
   try {

@@ -154,6 +154,7 @@ void run_optimize(const OptimizeOptions& o) {
   problem.seed = spec.seed;
   problem.fresh_seeds = spec.fresh_seeds;
   problem.rate_decay = spec.rate_decay;
+  problem.rate_warmup = spec.rate_warmup;
   problem.time_budget_s = spec.time_budget;
   problem.equal_travel = spec.equal_travel;
   problem.match_mean_luminance = spec.match_mean_luminance;
@@ -308,6 +309,9 @@ void run_optimize(const OptimizeOptions& o) {
                                     " s of stepping per estimator (stages share it as their iterations do)"
                               : std::to_string(spec.iterations) + " iterations at most")
      << (spec.equal_travel ? ", each step's rate scaled by its cost over the plan's (equal travel)" : "")
+     << (spec.rate_warmup > 0
+             ? ", the rate rising over each stage's first " + std::to_string(spec.rate_warmup) + " steps"
+             : "")
      << (spec.match_mean_luminance ? ", each render scaled to the target's mean luminance" : "") << ". "
      << error_definition << " Snapshots are written for the "
      << "iterations a fit reached (Levenberg–Marquardt stops early when it cannot decrease the loss).\n\n"

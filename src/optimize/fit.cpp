@@ -368,7 +368,8 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
     // With equal_travel, the steps so far (this one's gradient included) set how long each must be.
     if (equal_travel)
       travel = equal_travel_factor(seconds_since(t0) - observed_s, k + 1, p.time_budget_s, planned);
-    const double rate = learning_rate * travel * std::pow(p.rate_decay, progress);
+    const double warmup = p.rate_warmup > 0 ? std::min(1.0, double(k + 1) / p.rate_warmup) : 1.0;
+    const double rate = learning_rate * travel * warmup * std::pow(p.rate_decay, progress);
     for (size_t i = 0; i < n; ++i) {
       const double g = prior_gradient[Eigen::Index(i)] + image_gradient[i];
       m[i] = b1 * m[i] + (1 - b1) * g;

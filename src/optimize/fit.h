@@ -40,6 +40,13 @@ struct FitProblem {
   /// constant). A constant rate keeps stepping a fixed distance where the gradient is noise, and the fit
   /// walks off after it came close.
   double rate_decay = 1;
+  /// Adam: the rate rises linearly over a fit's (a stage's) first `rate_warmup` steps, step k taking
+  /// min(1, (k + 1) / rate_warmup) of it (0: none). Adam's first steps rest on a moment estimate of one or
+  /// two gradients, so bias correction makes each about a full-rate step in the sign of its gradient, noise
+  /// or not: a freshly refined 128² texture, each texel seen by a few noisy samples, moved every texel by
+  /// about the rate in a random direction (fig8_starfish's texture error rose by 0.016 at the 128² stage's
+  /// start).
+  int rate_warmup = 0;
   /// Adam: stop at the first iteration that finds this many seconds of stepping spent (0: no limit but
   /// `iterations`), and let rate_decay run over this time instead of over the iterations, so that estimators
   /// of different cost per step are compared at the same wall time. The observer's time (snapshots) does not

@@ -137,15 +137,15 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
   json effective = with_variant_settings(
       read_json_object(path), path, quick ? "quick" : "",
       {"size", "spp", "target_spp", "iterations", "estimators", "snapshots", "heightfield", "surface",
-       "views", "learning_rate", "solver", "fresh_seeds", "rate_decay", "time_budget", "equal_travel",
-       "match_mean_luminance", "target_scale"});
+       "views", "learning_rate", "solver", "fresh_seeds", "rate_decay", "rate_warmup", "time_budget",
+       "equal_travel", "match_mean_luminance", "target_scale"});
   JsonObject o(effective, path, "");
   o.allow_only(
-      {"name",        "description",   "scene",      "params",      "start",        "heightfield",
-       "size",        "spp",           "target",     "target_spp",  "iterations",   "seed",
-       "solver",      "learning_rate", "estimators", "snapshots",   "surface",      "views",
-       "novel_view",  "fresh_seeds",   "rate_decay", "time_budget", "equal_travel", "match_mean_luminance",
-       "target_scale"});
+      {"name",         "description",   "scene",      "params",      "start",        "heightfield",
+       "size",         "spp",           "target",     "target_spp",  "iterations",   "seed",
+       "solver",       "learning_rate", "estimators", "snapshots",   "surface",      "views",
+       "novel_view",   "fresh_seeds",   "rate_decay", "time_budget", "equal_travel", "match_mean_luminance",
+       "target_scale", "rate_warmup"});
   OptimizeSpec s;
   s.file = path;
   s.name = o.string("name");
@@ -211,6 +211,8 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
   s.rate_decay = o.number("rate_decay", 1.0);
   if (!(s.rate_decay > 0 && s.rate_decay <= 1)) o.fail("rate_decay", "expected a fraction in (0, 1]");
   if (s.rate_decay != 1 && s.solver != "adam") o.fail("rate_decay", "only Adam has a learning rate");
+  s.rate_warmup = o.integer("rate_warmup", 0, 0, 1000);
+  if (s.rate_warmup != 0 && s.solver != "adam") o.fail("rate_warmup", "only Adam has a learning rate");
   s.time_budget = o.number("time_budget", 0.0);
   if (!(s.time_budget >= 0 && s.time_budget <= 1e6))
     o.fail("time_budget", "expected seconds per estimator in [0, 1e6] (0: none)");

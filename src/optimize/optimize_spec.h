@@ -43,6 +43,7 @@ struct OptimizeSpec {
   double learning_rate = 0.05;                 ///< adam: step as a fraction of |start_i|
   bool fresh_seeds = false;                    ///< adam: seed + k at iteration k (FitProblem::fresh_seeds)
   double rate_decay = 1;  ///< adam: the rate's fraction at a stage's last iteration (FitProblem::rate_decay)
+  int rate_warmup = 0;    ///< adam: a stage's first steps on a rising rate (FitProblem::rate_warmup)
   /// adam: seconds of stepping per estimator (0: none), shared among stages as their iterations are
   /// (FitProblem::time_budget_s): estimators compared at the same wall time.
   double time_budget = 0;
