@@ -176,6 +176,17 @@ TEST(Optimize, AdamRateWarmup) {
   for (size_t k = 1; k <= 3; ++k) warm_travel += step(warm, k), plain_travel += step(plain, k);
   EXPECT_LT(warm_travel, 0.75 * plain_travel);
   EXPECT_GT(step(warm, 5), 0.5 * step(plain, 5));  // the whole rate again
+  // A staged fit warms up its refined stages only: fit_stage hands the first stage's solver no warm-up.
+  std::vector<int> warmups;
+  const Solver record = [&](const FitProblem& stage, int, const FitObserver&) {
+    warmups.push_back(stage.rate_warmup);
+    FitResult r;
+    r.iterations.resize(2);
+    return r;
+  };
+  FitResult all;
+  for (int k = 0; k < 3; ++k) fit_stage(record, p, 1, all, nullptr);
+  EXPECT_EQ(warmups, (std::vector<int>{0, 4, 4}));
 }
 
 // A time budget stops Adam at the first iteration that finds it spent; the observer's time (snapshots) is
@@ -300,9 +311,33 @@ TEST(Optimize, ShippedProblemsRunQuickAndBadSpecsWriteNothing) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const nlohmann::json with = nlohmann::json::parse(std::ifstream(out / "summary.json"));
     const nlohmann::json plain = nlohmann::json::parse(std::ifstream(dir / "shadow_pose" / "summary.json"));
-    EXPECT_EQ(with["settings"]["estimator_options"]["aux-rays"], "2");
+    EXPECT_EQ(with["settings"]["estimator_options"]["aux-rays"], 2);
     EXPECT_FALSE(plain["settings"].contains("estimator_options"));
     EXPECT_NE(with["results"][0]["x_final"], plain["results"][1]["x_final"]);  // [1]: plain's reparam
+    // The same option from the spec's estimator_options gives the same fit, bit for bit, and is recorded
+    // under the same key; the command line's value replaces the spec's.
+    nlohmann::json copy = nlohmann::json::parse(std::ifstream(spec));
+    copy["scene"] = (std::filesystem::path(spec).parent_path() / copy["scene"].get<std::string>()).string();
+    copy["estimator_options"] = {{"aux-rays", 2}};
+    const auto copy_path = dir / "shadow_pose-aux-spec.json";
+    std::ofstream(copy_path) << copy.dump();
+    const auto from_spec_out = dir / "shadow_pose-aux-spec";
+    ASSERT_EQ(test::run_visgrad("optimize " + copy_path.string() +
+                                " --quick --quiet --estimators reparam --out " + from_spec_out.string())
+                  .exit_code,
+              0);
+    const nlohmann::json from_spec = nlohmann::json::parse(std::ifstream(from_spec_out / "summary.json"));
+    EXPECT_EQ(from_spec["settings"]["estimator_options"], with["settings"]["estimator_options"]);
+    EXPECT_EQ(from_spec["results"][0]["x_final"], with["results"][0]["x_final"]);
+    const auto overridden_out = dir / "shadow_pose-aux-override";
+    ASSERT_EQ(test::run_visgrad("optimize " + copy_path.string() +
+                                " --quick --quiet --estimators reparam --aux-rays 4 --out " +
+                                overridden_out.string())
+                  .exit_code,
+              0);
+    const nlohmann::json overridden = nlohmann::json::parse(std::ifstream(overridden_out / "summary.json"));
+    EXPECT_EQ(overridden["settings"]["estimator_options"]["aux-rays"], 4);
+    EXPECT_EQ(overridden["results"][0]["x_final"], plain["results"][1]["x_final"]);  // 4: the default's
     const test::CommandResult bad_value = test::run_visgrad(
         "optimize " + spec + " --quick --quiet --aux-rays 99 --out " + (dir / "aux-out").string());
     EXPECT_NE(bad_value.exit_code, 0);
@@ -356,6 +391,16 @@ TEST(Optimize, SpecErrorsNameTheKey) {
   EXPECT_NE(message(R"(, "start": [0.1], "solver": "adam", "rate_warmup": -1)").find("rate_warmup"),
             std::string::npos);
   EXPECT_EQ(message(R"(, "start": [0.1], "solver": "adam", "rate_warmup": 3)"), "");
+  EXPECT_NE(
+      message(R"(, "start": [0.1], "estimator_options": {"aux-ray": 2})").find("estimator_options.aux-ray"),
+      std::string::npos);
+  EXPECT_NE(message(R"(, "start": [0.1], "estimator_options": {"aux-rays": 9})").find("not in [1, 8]"),
+            std::string::npos);
+  EXPECT_NE(message(R"(, "start": [0.1], "estimator_options": {"no-cv": 1})").find("true or false"),
+            std::string::npos);
+  EXPECT_NE(message(R"(, "start": [0.1], "estimator_options": {"kappa": "100"})").find("a number"),
+            std::string::npos);
+  EXPECT_EQ(message(R"(, "start": [0.1], "estimator_options": {"kappa": 100, "no-cv": true})"), "");
   // A parameter that is not a pose is refused by name when the problem is set up.
   const Scene truth = test::small_scene("opt_shadow_cube.json", 8);
   try {

@@ -13,6 +13,7 @@
 #include "cli/cli_common.h"
 #include "core/atomic_file.h"
 #include "core/image.h"
+#include "core/number_text.h"
 #include "optimize/fit.h"
 #include "optimize/heightfield_stages.h"
 #include "optimize/optimize_spec.h"
@@ -159,11 +160,20 @@ void run_optimize(const OptimizeOptions& o) {
   problem.equal_travel = spec.equal_travel;
   problem.match_mean_luminance = spec.match_mean_luminance;
   problem.tiles.threads = o.threads;
-  problem.options = estimator_options(o.numbers, o.flags);
-  // The estimator options given go into summary.json with the spec's settings.
-  for (const auto& [name, text] : o.numbers)
-    if (!text.empty()) spec.settings["estimator_options"][name] = text;
-  for (const auto& [name, on] : o.flags)
+  // The spec's estimator options, the command line's added (a number given in both: the command line's).
+  std::map<std::string, std::string> numbers = o.numbers;
+  std::map<std::string, bool> flags = o.flags;
+  for (const auto& [name, value] : spec.option_numbers)
+    if (numbers[name].empty()) numbers[name] = nlohmann::json(value).dump();  // round-trips the double
+  for (const std::string& name : spec.option_flags) flags[name] = true;
+  problem.options = estimator_options(numbers, flags);
+  // What the fits took goes into summary.json with the spec's settings, under the spec's key.
+  spec.settings.erase("estimator_options");
+  for (const auto& [name, text] : numbers) {
+    double value;
+    if (!text.empty() && parse_number(text, value)) spec.settings["estimator_options"][name] = value;
+  }
+  for (const auto& [name, on] : flags)
     if (on) spec.settings["estimator_options"][name] = true;
   const std::vector<std::string> estimators = o.estimators.empty() ? spec.estimators : o.estimators;
   for (const auto& name : estimators) {
@@ -309,9 +319,9 @@ void run_optimize(const OptimizeOptions& o) {
                                     " s of stepping per estimator (stages share it as their iterations do)"
                               : std::to_string(spec.iterations) + " iterations at most")
      << (spec.equal_travel ? ", each step's rate scaled by its cost over the plan's (equal travel)" : "")
-     << (spec.rate_warmup > 0
-             ? ", the rate rising over each stage's first " + std::to_string(spec.rate_warmup) + " steps"
-             : "")
+     << (spec.rate_warmup > 0 ? ", the rate rising over the first " + std::to_string(spec.rate_warmup) +
+                                    " steps of each stage after the first"
+                              : "")
      << (spec.match_mean_luminance ? ", each render scaled to the target's mean luminance" : "") << ". "
      << error_definition << " Snapshots are written for the "
      << "iterations a fit reached (Levenberg–Marquardt stops early when it cannot decrease the loss).\n\n"

@@ -226,7 +226,10 @@ FitResult fit_stage(const Solver& solve, const FitProblem& stage, int iterations
     it.time_s += time_offset;
     return it;
   };
-  FitResult r = solve(stage, iterations, [&](const FitIteration& it, const Scene& at) {
+  // The warm-up is for a refined start (FitProblem::rate_warmup): the first stage's steps are whole.
+  FitProblem p = stage;
+  if (!later) p.rate_warmup = 0;
+  FitResult r = solve(p, iterations, [&](const FitIteration& it, const Scene& at) {
     if ((!later || it.iteration > 0) && observe) observe(renumber(it), at);
   });
   for (const FitIteration& it : r.iterations)

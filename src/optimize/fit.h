@@ -40,12 +40,14 @@ struct FitProblem {
   /// constant). A constant rate keeps stepping a fixed distance where the gradient is noise, and the fit
   /// walks off after it came close.
   double rate_decay = 1;
-  /// Adam: the rate rises linearly over a fit's (a stage's) first `rate_warmup` steps, step k taking
-  /// min(1, (k + 1) / rate_warmup) of it (0: none). Adam's first steps rest on a moment estimate of one or
-  /// two gradients, so bias correction makes each about a full-rate step in the sign of its gradient, noise
-  /// or not: a freshly refined 128² texture, each texel seen by a few noisy samples, moved every texel by
-  /// about the rate in a random direction (fig8_starfish's texture error rose by 0.016 at the 128² stage's
-  /// start).
+  /// Adam: the rate rises linearly over a fit's first `rate_warmup` steps, step k taking
+  /// min(1, (k + 1) / rate_warmup) of it (0: none); a staged fit (fit_stage) warms up every stage but the
+  /// first. Adam's first steps rest on a moment estimate of one or two gradients, so bias correction makes
+  /// each about a full-rate step in the sign of its gradient, noise or not. A refined stage starts near the
+  /// previous one's end, where the gradient is small against its noise: a freshly refined 128² texture, each
+  /// texel seen by a few noisy samples, moved every texel by about the rate in a random direction
+  /// (fig8_starfish's texture error rose by 0.016 at the 128² stage's start). The first stage starts far from
+  /// the truth, where the gradient is the signal, and a warm-up there cost reparam travel.
   int rate_warmup = 0;
   /// Adam: stop at the first iteration that finds this many seconds of stepping spent (0: no limit but
   /// `iterations`), and let rate_decay run over this time instead of over the iterations, so that estimators
@@ -101,7 +103,7 @@ FitResult fit_lbfgs(const FitProblem& problem, int iterations, const FitObserver
 /// One stage of a coarse-to-fine fit (heightfield_stages.h, surface_stages.h): solves `stage` and appends its
 /// iterations to `all`, numbered and timed on from the last one there; a later stage's iteration 0 (the
 /// previous stage's end, already recorded) is not repeated. `observe` sees them so numbered. Returns the
-/// stage's own result, numbered from 0.
+/// stage's own result, numbered from 0. The first stage (`all` empty) is solved without rate_warmup.
 FitResult fit_stage(const Solver& solve, const FitProblem& stage, int iterations, FitResult& all,
                     const FitObserver& observe);
 

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <numeric>
 
+#include "estimators/option_table.h"
 #include "scene/json_reader.h"
 
 namespace vg {
@@ -138,14 +139,17 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
       read_json_object(path), path, quick ? "quick" : "",
       {"size", "spp", "target_spp", "iterations", "estimators", "snapshots", "heightfield", "surface",
        "views", "learning_rate", "solver", "fresh_seeds", "rate_decay", "rate_warmup", "time_budget",
-       "equal_travel", "match_mean_luminance", "target_scale"});
+       "equal_travel", "match_mean_luminance", "target_scale", "estimator_options"});
   JsonObject o(effective, path, "");
-  o.allow_only(
-      {"name",         "description",   "scene",      "params",      "start",        "heightfield",
-       "size",         "spp",           "target",     "target_spp",  "iterations",   "seed",
-       "solver",       "learning_rate", "estimators", "snapshots",   "surface",      "views",
-       "novel_view",   "fresh_seeds",   "rate_decay", "time_budget", "equal_travel", "match_mean_luminance",
-       "target_scale", "rate_warmup"});
+  o.allow_only({"name",         "description",   "scene",
+                "params",       "start",         "heightfield",
+                "size",         "spp",           "target",
+                "target_spp",   "iterations",    "seed",
+                "solver",       "learning_rate", "estimators",
+                "snapshots",    "surface",       "views",
+                "novel_view",   "fresh_seeds",   "rate_decay",
+                "time_budget",  "equal_travel",  "match_mean_luminance",
+                "target_scale", "rate_warmup",   "estimator_options"});
   OptimizeSpec s;
   s.file = path;
   s.name = o.string("name");
@@ -229,6 +233,29 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
     s.estimators.push_back(e.get<std::string>());
     return true;
   });
+  if (o.has("estimator_options")) {
+    const json& opts = o.require("estimator_options");
+    if (!opts.is_object())
+      o.fail("estimator_options", "expected an object of option names (the command line's, without --)");
+    EstimatorOptions checked;  // only for the ranges: the fit takes them with the command line's
+    for (const auto& [name, value] : opts.items()) {
+      const std::string key = "estimator_options." + name;
+      const OptionSpec* option = find_estimator_option(name);
+      if (!option) o.fail(key, "unknown estimator option (visgrad optimize --help lists them)");
+      if (option->kind == OptionSpec::Kind::kFlag) {
+        if (!value.is_boolean()) o.fail(key, "expected true or false");
+        if (value.get<bool>()) s.option_flags.insert(option->name);
+        continue;
+      }
+      if (!value.is_number()) o.fail(key, "expected a number");
+      try {
+        set_estimator_option(checked, *option, value.get<double>());
+      } catch (const std::invalid_argument& e) {
+        o.fail(key, e.what());
+      }
+      s.option_numbers[option->name] = value.get<double>();
+    }
+  }
   if (o.has("snapshots"))
     each_element(o, "snapshots", "iteration numbers", [&](const json& e) {
       if (!e.is_number_integer() || e.get<int>() < 0) return false;

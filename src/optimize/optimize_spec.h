@@ -2,7 +2,9 @@
 // An inverse-rendering problem (experiments/optimize/NAME.json): a ground-truth scene, the pose parameters to
 // recover and where they start (or a heightfield to recover coarse to fine), how the target is rendered, the
 // solver, and the estimators to compare.
+#include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -54,6 +56,11 @@ struct OptimizeSpec {
   /// intensity): a photograph whose light is not known.
   double target_scale = 1;
   std::vector<std::string> estimators;
+  /// Estimator options for every fit of the spec (option_table.h, by command-line name without "--"):
+  /// numbers, and flags that are on. The command line's add to them and replace a number given in both;
+  /// summary.json records the result under the same key, so a summary's settings read back as a spec.
+  std::map<std::string, double> option_numbers;
+  std::set<std::string> option_flags;
   std::vector<int> snapshots;  ///< iterations whose image is written
   nlohmann::json settings;     ///< the effective spec, for summary.json
 };
