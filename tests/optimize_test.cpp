@@ -34,6 +34,12 @@ FitProblem shadow_problem(const Scene& truth, const std::string& estimator) {
   return p;
 }
 
+// The length of Adam's step k (from iterate k - 1 to k) on shadow_problem's two offsets.
+double step_length(const FitResult& f, size_t k) {
+  const std::vector<double>&a = f.iterations[k].x, &b = f.iterations[k - 1].x;
+  return std::hypot(a[0] - b[0], a[1] - b[1]);
+}
+
 }  // namespace
 
 TEST(SceneAt, TranslationAndRotationComposeAsARigidPose) {
@@ -138,15 +144,11 @@ TEST(Optimize, AdamRateDecayAndFreshSeeds) {
   const Scene truth = test::small_scene("opt_shadow_cube.json", 12);
   FitProblem p = shadow_problem(truth, "reparam");  // naive has no gradient here: the shadow is all there is
   p.scale = {0.1, 0.1};
-  auto step = [](const FitResult& f, size_t k) {
-    const std::vector<double>&a = f.iterations[k].x, &b = f.iterations[k - 1].x;
-    return std::hypot(a[0] - b[0], a[1] - b[1]);
-  };
   const FitResult constant = fit_adam(p, 8, 0.5, nullptr);
   p.rate_decay = 0.01;
   const FitResult decayed = fit_adam(p, 8, 0.5, nullptr);
-  EXPECT_EQ(step(decayed, 1), step(constant, 1));  // the first step at the full rate
-  EXPECT_LT(step(decayed, 8), 0.03 * step(constant, 8));
+  EXPECT_EQ(step_length(decayed, 1), step_length(constant, 1));  // the first step at the full rate
+  EXPECT_LT(step_length(decayed, 8), 0.03 * step_length(constant, 8));
   p.rate_decay = 1;
   p.fresh_seeds = true;
   const FitResult fresh = fit_adam(p, 8, 0.5, nullptr);
@@ -157,25 +159,21 @@ TEST(Optimize, AdamRateDecayAndFreshSeeds) {
 
 // rate_warmup: step k of a fit takes (k + 1) / rate_warmup of the rate until it reaches 1. The first step
 // comes from the same gradient as without warm-up, and Adam's first step is the rate times the gradient's
-// sign, so it is exactly a quarter of it; from step 4 on the rate is whole again, so the steps are of the
-// same length (their gradients differ, as they are taken elsewhere).
+// sign, so it is exactly a quarter of it; from the fourth step on the rate is whole again, and the steps are
+// about as long as without (not equal: their gradients are taken elsewhere).
 TEST(Optimize, AdamRateWarmup) {
   const Scene truth = test::small_scene("opt_shadow_cube.json", 12);
   FitProblem p = shadow_problem(truth, "reparam");
   p.scale = {0.1, 0.1};
-  auto step = [](const FitResult& f, size_t k) {
-    const std::vector<double>&a = f.iterations[k].x, &b = f.iterations[k - 1].x;
-    return std::hypot(a[0] - b[0], a[1] - b[1]);
-  };
   const FitResult plain = fit_adam(p, 6, 0.5, nullptr);
   p.rate_warmup = 4;
   const FitResult warm = fit_adam(p, 6, 0.5, nullptr);
-  EXPECT_NEAR(step(warm, 1), 0.25 * step(plain, 1), 1e-12);
-  EXPECT_LT(step(warm, 2), 0.75 * step(plain, 2));
+  EXPECT_NEAR(step_length(warm, 1), 0.25 * step_length(plain, 1), 1e-12);
+  EXPECT_LT(step_length(warm, 2), 0.75 * step_length(plain, 2));
   double warm_travel = 0, plain_travel = 0;
-  for (size_t k = 1; k <= 3; ++k) warm_travel += step(warm, k), plain_travel += step(plain, k);
+  for (size_t k = 1; k <= 3; ++k) warm_travel += step_length(warm, k), plain_travel += step_length(plain, k);
   EXPECT_LT(warm_travel, 0.75 * plain_travel);
-  EXPECT_GT(step(warm, 5), 0.5 * step(plain, 5));  // the whole rate again
+  EXPECT_GT(step_length(warm, 5), 0.5 * step_length(plain, 5));  // the whole rate again
   // A staged fit warms up its refined stages only: fit_stage hands the first stage's solver no warm-up.
   std::vector<int> warmups;
   const Solver record = [&](const FitProblem& stage, int, const FitObserver&) {
