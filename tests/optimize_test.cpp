@@ -187,6 +187,34 @@ TEST(Optimize, AdamRateWarmup) {
   EXPECT_EQ(warmups, (std::vector<int>{0, 4, 4}));
 }
 
+// rate_warmup_texels_only: the albedo texels warm up, the other parameters step at the whole rate. Adam's
+// first step is the rate times its gradient's sign, so from one start a texel's first step is exactly a
+// quarter of the plain fit's and a pose parameter's is the same, where the plain warm-up quarters both.
+TEST(Optimize, AdamRateWarmupOfTheTexelsOnly) {
+  const Scene truth = test::small_scene("multiview_blob.json", 12);
+  FitProblem p;
+  p.base = &truth;
+  p.params = {find_parameter(truth, "blob.translate.x"), find_parameter(truth, "blob_albedo.albedo.2.3")};
+  ASSERT_EQ(p.params[1].kind, ParamKind::kAlbedoTexel);
+  p.start = {0.1, 0.1};
+  p.scale = {0.1, 0.1};
+  p.spp = 4;
+  p.estimator = "naive";
+  p.target = render_for_fit(p, truth);
+  const FitResult plain = fit_adam(p, 2, 0.5, nullptr);
+  p.rate_warmup = 4;
+  const FitResult all = fit_adam(p, 2, 0.5, nullptr);
+  p.rate_warmup_texels_only = true;
+  const FitResult texels = fit_adam(p, 2, 0.5, nullptr);
+  auto step = [](const FitResult& f, size_t i) { return f.iterations[1].x[i] - f.iterations[0].x[i]; };
+  ASSERT_GT(std::abs(step(plain, 0)), 0.01);
+  ASSERT_GT(std::abs(step(plain, 1)), 0.01);
+  EXPECT_NEAR(step(all, 0), 0.25 * step(plain, 0), 1e-12);
+  EXPECT_NEAR(step(all, 1), 0.25 * step(plain, 1), 1e-12);
+  EXPECT_NEAR(step(texels, 0), step(plain, 0), 1e-12);
+  EXPECT_NEAR(step(texels, 1), 0.25 * step(plain, 1), 1e-12);
+}
+
 // A time budget stops Adam at the first iteration that finds it spent; the observer's time (snapshots) is
 // not counted; a staged fit shares the budget among its stages as their iteration counts are.
 TEST(Optimize, AdamStopsOnItsTimeBudgetWithoutCountingTheObserver) {
@@ -389,6 +417,14 @@ TEST(Optimize, SpecErrorsNameTheKey) {
   EXPECT_NE(message(R"(, "start": [0.1], "solver": "adam", "rate_warmup": -1)").find("rate_warmup"),
             std::string::npos);
   EXPECT_EQ(message(R"(, "start": [0.1], "solver": "adam", "rate_warmup": 3)"), "");
+  EXPECT_NE(
+      message(R"(, "start": [0.1], "solver": "adam", "rate_warmup_on": "texels")").find("rate_warmup_on"),
+      std::string::npos);  // without a warm-up
+  EXPECT_NE(message(R"(, "start": [0.1], "solver": "adam", "rate_warmup": 3, "rate_warmup_on": "shape")")
+                .find("rate_warmup_on"),
+            std::string::npos);
+  EXPECT_EQ(message(R"(, "start": [0.1], "solver": "adam", "rate_warmup": 3, "rate_warmup_on": "texels")"),
+            "");
   EXPECT_NE(
       message(R"(, "start": [0.1], "estimator_options": {"aux-ray": 2})").find("estimator_options.aux-ray"),
       std::string::npos);

@@ -156,6 +156,7 @@ void run_optimize(const OptimizeOptions& o) {
   problem.fresh_seeds = spec.fresh_seeds;
   problem.rate_decay = spec.rate_decay;
   problem.rate_warmup = spec.rate_warmup;
+  problem.rate_warmup_texels_only = spec.rate_warmup_texels_only;
   problem.time_budget_s = spec.time_budget;
   problem.equal_travel = spec.equal_travel;
   problem.match_mean_luminance = spec.match_mean_luminance;
@@ -320,7 +321,8 @@ void run_optimize(const OptimizeOptions& o) {
                               : std::to_string(spec.iterations) + " iterations at most")
      << (spec.equal_travel ? ", each step's rate scaled by its cost over the plan's (equal travel)" : "")
      << (spec.rate_warmup > 0 ? ", the rate rising over the first " + std::to_string(spec.rate_warmup) +
-                                    " steps of each stage after the first"
+                                    " steps of each stage after the first" +
+                                    (spec.rate_warmup_texels_only ? " for the texels" : "")
                               : "")
      << (spec.match_mean_luminance ? ", each render scaled to the target's mean luminance" : "") << ". "
      << error_definition << " Snapshots are written for the "

@@ -372,14 +372,15 @@ FitResult fit_adam(const FitProblem& p, int iterations, double learning_rate, co
     if (equal_travel)
       travel = equal_travel_factor(seconds_since(t0) - observed_s, k + 1, p.time_budget_s, planned);
     const double warmup = p.rate_warmup > 0 ? std::min(1.0, double(k + 1) / p.rate_warmup) : 1.0;
-    const double rate = learning_rate * travel * warmup * std::pow(p.rate_decay, progress);
+    const double rate = learning_rate * travel * std::pow(p.rate_decay, progress);
     for (size_t i = 0; i < n; ++i) {
+      const bool warmed = !p.rate_warmup_texels_only || p.params[i].kind == ParamKind::kAlbedoTexel;
       const double g = prior_gradient[Eigen::Index(i)] + image_gradient[i];
       m[i] = b1 * m[i] + (1 - b1) * g;
       v[i] = b2 * v[i] + (1 - b2) * g * g;
       const double mh = m[i] / (1 - std::pow(b1, k + 1)), vh = v[i] / (1 - std::pow(b2, k + 1));
       const double unit = p.scale.empty() ? std::abs(p.start[i]) : p.scale[i];
-      x[i] -= rate * unit * mh / (std::sqrt(vh) + 1e-12);
+      x[i] -= (warmed ? warmup : 1.0) * rate * unit * mh / (std::sqrt(vh) + 1e-12);
     }
   }
   result.report = "Adam, " + std::to_string(result.iterations.back().iteration) + " iterations" +

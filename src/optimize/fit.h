@@ -46,9 +46,13 @@ struct FitProblem {
   /// each about a full-rate step in the sign of its gradient, noise or not. A refined stage starts near the
   /// previous one's end, where the gradient is small against its noise: a freshly refined 128² texture, each
   /// texel seen by a few noisy samples, moved every texel by about the rate in a random direction
-  /// (fig8_starfish's texture error rose by 0.009–0.017 at the 128² stage's start). The first stage starts far
-  /// from the truth, where the gradient is the signal, and a warm-up there cost reparam travel.
+  /// (fig8_starfish's texture error rose by 0.009–0.017 at the 128² stage's start). The first stage starts
+  /// far from the truth, where the gradient is the signal, and a warm-up there cost reparam travel.
   int rate_warmup = 0;
+  /// Adam: rate_warmup for the albedo texels only, the shape's controls stepping at the whole rate. A
+  /// refined texel is seen by a few noisy samples; a refined displacement control moves silhouettes that
+  /// many pixels see, and warming it up too cost reparam and hybrid 0.03–0.04 of fig8_starfish's shape error.
+  bool rate_warmup_texels_only = false;
   /// Adam: stop at the first iteration that finds this many seconds of stepping spent (0: no limit but
   /// `iterations`), and let rate_decay run over this time instead of over the iterations, so that estimators
   /// of different cost per step are compared at the same wall time. The observer's time (snapshots) does not

@@ -135,21 +135,25 @@ void read_surface_stages(JsonObject o, SurfaceStages& st) {
 }  // namespace
 
 OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
-  json effective = with_variant_settings(
-      read_json_object(path), path, quick ? "quick" : "",
-      {"size", "spp", "target_spp", "iterations", "estimators", "snapshots", "heightfield", "surface",
-       "views", "learning_rate", "solver", "fresh_seeds", "rate_decay", "rate_warmup", "time_budget",
-       "equal_travel", "match_mean_luminance", "target_scale", "estimator_options"});
+  json effective = with_variant_settings(read_json_object(path), path, quick ? "quick" : "",
+                                         {"size",           "spp",
+                                          "target_spp",     "iterations",
+                                          "estimators",     "snapshots",
+                                          "heightfield",    "surface",
+                                          "views",          "learning_rate",
+                                          "solver",         "fresh_seeds",
+                                          "rate_decay",     "rate_warmup",
+                                          "rate_warmup_on", "time_budget",
+                                          "equal_travel",   "match_mean_luminance",
+                                          "target_scale",   "estimator_options"});
   JsonObject o(effective, path, "");
-  o.allow_only({"name",         "description",   "scene",
-                "params",       "start",         "heightfield",
-                "size",         "spp",           "target",
-                "target_spp",   "iterations",    "seed",
-                "solver",       "learning_rate", "estimators",
-                "snapshots",    "surface",       "views",
-                "novel_view",   "fresh_seeds",   "rate_decay",
-                "time_budget",  "equal_travel",  "match_mean_luminance",
-                "target_scale", "rate_warmup",   "estimator_options"});
+  o.allow_only({"name",         "description",   "scene",          "params",
+                "start",        "heightfield",   "size",           "spp",
+                "target",       "target_spp",    "iterations",     "seed",
+                "solver",       "learning_rate", "estimators",     "snapshots",
+                "surface",      "views",         "novel_view",     "fresh_seeds",
+                "rate_decay",   "time_budget",   "equal_travel",   "match_mean_luminance",
+                "target_scale", "rate_warmup",   "rate_warmup_on", "estimator_options"});
   OptimizeSpec s;
   s.file = path;
   s.name = o.string("name");
@@ -217,6 +221,10 @@ OptimizeSpec load_optimize_spec(const std::string& path, bool quick) {
   if (s.rate_decay != 1 && s.solver != "adam") o.fail("rate_decay", "only Adam has a learning rate");
   s.rate_warmup = o.integer("rate_warmup", 0, 0, 1000);
   if (s.rate_warmup != 0 && s.solver != "adam") o.fail("rate_warmup", "only Adam has a learning rate");
+  const std::string warmup_on = o.string("rate_warmup_on", "all");
+  if (warmup_on != "all" && warmup_on != "texels") o.fail("rate_warmup_on", "expected \"all\" or \"texels\"");
+  if (o.has("rate_warmup_on") && s.rate_warmup == 0) o.fail("rate_warmup_on", "needs a rate_warmup");
+  s.rate_warmup_texels_only = warmup_on == "texels";
   s.time_budget = o.number("time_budget", 0.0);
   if (!(s.time_budget >= 0 && s.time_budget <= 1e6))
     o.fail("time_budget", "expected seconds per estimator in [0, 1e6] (0: none)");

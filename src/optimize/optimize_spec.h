@@ -46,6 +46,7 @@ struct OptimizeSpec {
   bool fresh_seeds = false;                    ///< adam: seed + k at iteration k (FitProblem::fresh_seeds)
   double rate_decay = 1;  ///< adam: the rate's fraction at a stage's last iteration (FitProblem::rate_decay)
   int rate_warmup = 0;    ///< adam: a stage's first steps on a rising rate (FitProblem::rate_warmup)
+  bool rate_warmup_texels_only = false;  ///< "rate_warmup_on": "texels" (FitProblem::rate_warmup_texels_only)
   /// adam: seconds of stepping per estimator (0: none), shared among stages as their iterations are
   /// (FitProblem::time_budget_s): estimators compared at the same wall time.
   double time_budget = 0;
