@@ -146,6 +146,27 @@ TEST(Multiview, SurfaceTruthStartAndErrors) {
   EXPECT_NEAR(surface_texture_error(truth, start, half, st.object, seen), 0.5, 1e-9);
 }
 
+// fig8_starfish_600s is fig8_starfish with the settings under which edge, hybrid and reparam met the texture
+// target (results/README § fig8_starfish at 600 s with only the texels warmed up), and nothing else changed:
+// the problem, its views and its quick variant are the same.
+TEST(Multiview, Starfish600sIsTheStarfishWithItsSettings) {
+  const std::string dir = std::string(VISGRAD_SOURCE_DIR) + "/experiments/optimize/";
+  nlohmann::json base = nlohmann::json::parse(read_text_file(dir + "fig8_starfish.json"));
+  nlohmann::json long_run = nlohmann::json::parse(read_text_file(dir + "fig8_starfish_600s.json"));
+  EXPECT_EQ(long_run["time_budget"], 600);
+  EXPECT_EQ(long_run["rate_warmup"], 5);
+  EXPECT_EQ(long_run["rate_warmup_on"], "texels");
+  EXPECT_EQ(long_run["estimator_options"], nlohmann::json({{"emitter-convolution", true}}));
+  for (const char* key :
+       {"name", "description", "time_budget", "rate_warmup", "rate_warmup_on", "estimator_options"})
+    base.erase(key), long_run.erase(key);
+  EXPECT_EQ(base, long_run);
+  const OptimizeSpec spec = load_optimize_spec(dir + "fig8_starfish_600s.json", false);
+  EXPECT_EQ(spec.time_budget, 600);
+  EXPECT_TRUE(spec.rate_warmup_texels_only);
+  EXPECT_EQ(spec.option_flags, (std::set<std::string>{"emitter-convolution"}));
+}
+
 // The smoothness penalty of a texture means the same penalty of the albedo, as a function of uv, at every
 // stage's resolution (surface_prior): one smooth albedo sampled at the texel centres of fig8_starfish's 8²,
 // 32² and 128² textures costs about the same at each, its curvature and its distance from the start alike.

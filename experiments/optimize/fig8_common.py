@@ -14,10 +14,18 @@ def orbit_view(angle_deg, radius, height, target_z, fov):
                         "target": [0, 0, target_z], "up": [0, 0, 1]}, "fov": fov}
 
 
+def write_json(path, data):
+    with open(path, "w") as f:
+        json.dump(data, f, indent=1)
+        f.write("\n")
+
+
 def write_problem(name, scene, spec):
     """experiments/scenes/NAME.json and experiments/optimize/NAME.json."""
-    for path, data in ((os.path.join(HERE, "..", "scenes", name + ".json"), scene),
-                       (os.path.join(HERE, name + ".json"), spec)):
-        with open(path, "w") as f:
-            json.dump(data, f, indent=1)
-            f.write("\n")
+    write_json(os.path.join(HERE, "..", "scenes", name + ".json"), scene)
+    write_spec(name, spec)
+
+
+def write_spec(name, spec):
+    """experiments/optimize/NAME.json alone (a variant of a problem whose scene is written)."""
+    write_json(os.path.join(HERE, name + ".json"), spec)
