@@ -147,8 +147,8 @@ TEST(Multiview, SurfaceTruthStartAndErrors) {
 }
 
 // fig8_starfish_600s is fig8_starfish with the settings under which edge, hybrid and reparam met the texture
-// target (results/README § fig8_starfish at 600 s with only the texels warmed up), and nothing else changed:
-// the problem, its views and its quick variant are the same.
+// target (results/README § fig8_starfish_600s), and nothing else changed: the problem, its views and its quick
+// variant are the same.
 TEST(Multiview, Starfish600sIsTheStarfishWithItsSettings) {
   const std::string dir = std::string(VISGRAD_SOURCE_DIR) + "/experiments/optimize/";
   nlohmann::json base = nlohmann::json::parse(read_text_file(dir + "fig8_starfish.json"));

@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
 """Writes experiments/scenes/fig8_starfish.json, experiments/optimize/fig8_starfish.json and
-experiments/optimize/fig8_starfish_600s.json: paper Fig. 8's
-starfish-like problem. A flattened uv sphere on a floor whose truth displacement map pushes four thin arms out
-of its equator (a one-node ridge of a 16 × 16 map every fourth column), with a smooth albedo pattern on its top,
-under a smooth area light that makes the arms cast shadows; views around it at 50 degrees elevation. At the
-paper's scale: 6 views of 128 × 128 at 16 spp, the displacement map refined to 64 × 64 and the texture to
-128 × 128, every estimator given the same seconds of stepping. The 600-s spec is the same problem with twice the budget,
-the emitter convolution and the texels' rate warmed up on refined stages."""
+experiments/optimize/fig8_starfish_600s.json: paper Fig. 8's starfish-like problem. A flattened uv sphere on a
+floor whose truth displacement map pushes four thin arms out of its equator (a one-node ridge of a 16 × 16 map
+every fourth column), with a smooth albedo pattern on its top, under a smooth area light that makes the arms cast
+shadows; views around it at 50 degrees elevation. At the paper's scale: 6 views of 128 × 128 at 16 spp, the
+displacement map refined to 64 × 64 and the texture to 128 × 128, every estimator given the same seconds of
+stepping. The 600-s spec is the same problem with twice the budget, the emitter convolution and the texels'
+rate warmed up on refined stages."""
 import math
 
 from fig8_common import orbit_view, write_problem, write_spec
@@ -110,7 +110,7 @@ write_problem("fig8_starfish", scene, spec)
 # At 600 s, with the emitter convolution (which removes reparam's push on the hidden controls below the arms)
 # and the texels' rate warmed up on refined stages (Adam's first full-rate step after the 128² refinement
 # raised the texture error by 0.009–0.017): the settings under which edge, hybrid and reparam end below 0.3 of
-# the start's texture error (results/README § fig8_starfish at 600 s with only the texels warmed up).
+# the start's texture error (results/README § fig8_starfish_600s).
 spec_600s = dict(spec, name="fig8_starfish_600s", time_budget=600, rate_warmup=5, rate_warmup_on="texels",
                  estimator_options={"emitter-convolution": True})
 spec_600s["description"] = spec["description"].replace("300 s of stepping", "600 s of stepping").replace(
